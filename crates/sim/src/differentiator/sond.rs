@@ -1,0 +1,161 @@
+//! The SOND, the paper's second-order nonlinear differentiator (its eq. 1).
+
+use serde::{Deserialize, Serialize};
+
+use super::Differentiator;
+use crate::error::{check, ParamError};
+use crate::linearised::SecondOrder;
+use crate::System;
+
+/// SOND parameters (the paper's eq. 1). Table I: a = 0.958128, b = 128.13044,
+/// c = 0.03758384, ρ = 19.159814.
+///
+/// | field | unit | valid range |
+/// |---|---|---|
+/// | `a` | – | 0 < a < 1 |
+/// | `b` | – | b > 0 |
+/// | `c` | signal units | c > 0 |
+/// | `rho` | rad/s | ρ > 0 |
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SondParams {
+    /// Input scaling: the tanh argument weighs the input by (1 − a).
+    pub a: f64,
+    /// State scaling: the tanh argument weighs x1 by b.
+    pub b: f64,
+    /// Width of the tanh's linear region.
+    pub c: f64,
+    /// Gain ρ: ρ² on the tanh term, ρ on the velocity damping.
+    pub rho: f64,
+}
+
+impl SondParams {
+    /// Table I of the paper.
+    pub const PAPER: SondParams = SondParams {
+        a: 0.958128,
+        b: 128.13044,
+        c: 0.03758384,
+        rho: 19.159814,
+    };
+}
+
+/// A validated SOND:
+///
+/// ```text
+/// x1' = x2
+/// x2' = −ρ²·tanh((b·x1 − (1−a)·r)/c) − ρ·x2
+/// tracked signal = b/(1−a)·x1,  derivative estimate = b/(1−a)·x2
+/// ```
+///
+/// ```
+/// use sim::{Differentiator, Sond, SondParams};
+/// let sond = Sond::new(SondParams::PAPER).unwrap();
+/// let lin = sond.linearisation().unwrap();
+/// assert!((lin.wn - 1118.7).abs() < 0.1); // the paper rounds it to "ωn = 1120 rad/s"
+/// assert!(Sond::new(SondParams { a: 1.0, ..SondParams::PAPER }).is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sond {
+    params: SondParams,
+    one_minus_a: f64,
+    scale: f64,
+    rho2: f64,
+    inv_c: f64,
+}
+
+impl Sond {
+    /// Validate the parameters: 0 < a < 1, b > 0, c > 0, ρ > 0, all finite.
+    pub fn new(p: SondParams) -> Result<Self, ParamError> {
+        check("a", p.a, p.a > 0.0 && p.a < 1.0, "must satisfy 0 < a < 1")?;
+        check("b", p.b, p.b > 0.0, "must be > 0")?;
+        check("c", p.c, p.c > 0.0, "must be > 0")?;
+        check("rho", p.rho, p.rho > 0.0, "must be > 0")?;
+        let one_minus_a = 1.0 - p.a;
+        Ok(Self {
+            params: p,
+            one_minus_a,
+            scale: p.b / one_minus_a,
+            rho2: p.rho * p.rho,
+            inv_c: 1.0 / p.c,
+        })
+    }
+
+    /// The parameters it was built from.
+    pub fn params(&self) -> SondParams {
+        self.params
+    }
+
+    /// The output scale b/(1−a) that turns x1, x2 into the tracked signal and the estimate.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+}
+
+impl System<2> for Sond {
+    type Input = f64;
+
+    #[inline]
+    fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
+        let s = (self.params.b * x[0] - self.one_minus_a * r) * self.inv_c;
+        [x[1], -self.rho2 * s.tanh() - self.params.rho * x[1]]
+    }
+}
+
+impl Differentiator for Sond {
+    const NAME: &'static str = "SOND";
+
+    #[inline]
+    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
+        self.scale * x[1]
+    }
+
+    #[inline]
+    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
+        self.scale * x[0]
+    }
+
+    /// Near zero tanh argument: `s² + ρ·s + ρ²·b/c`, so ωn = ρ√(b/c), ξ = ½√(c/b).
+    fn linearisation(&self) -> Option<SecondOrder> {
+        let p = self.params;
+        Some(SecondOrder::from_polynomial(p.rho, self.rho2 * p.b / p.c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_linearisation_matches_the_closed_forms() {
+        let s = Sond::new(SondParams::PAPER).unwrap();
+        let l = s.linearisation().unwrap();
+        let p = SondParams::PAPER;
+        assert!((l.wn - p.rho * (p.b / p.c).sqrt()).abs() < 1e-9);
+        assert!((l.zeta - 0.5 * (p.c / p.b).sqrt()).abs() < 1e-12);
+        assert!((l.roots[0].re + p.rho / 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn every_rule_is_enforced() {
+        let p = SondParams::PAPER;
+        let bad = [
+            ("a", SondParams { a: 0.0, ..p }),
+            ("a", SondParams { a: 1.0, ..p }),
+            ("a", SondParams { a: f64::NAN, ..p }),
+            ("b", SondParams { b: 0.0, ..p }),
+            ("c", SondParams { c: -1.0, ..p }),
+            (
+                "c",
+                SondParams {
+                    c: f64::INFINITY,
+                    ..p
+                },
+            ),
+            ("rho", SondParams { rho: 0.0, ..p }),
+        ];
+        for (name, q) in bad {
+            let e = Sond::new(q).unwrap_err();
+            assert_eq!(e.name, name, "{q:?}");
+        }
+    }
+}

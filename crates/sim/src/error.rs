@@ -1,0 +1,51 @@
+//! Error types of the simulation core.
+
+use thiserror::Error;
+
+/// A parameter that breaks its rule.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{name} = {value}: {rule}")]
+pub struct ParamError {
+    /// Parameter name as written in configs.
+    pub name: &'static str,
+    /// The offending value.
+    pub value: f64,
+    /// The rule it breaks, e.g. `must satisfy 0 < a < 1`.
+    pub rule: &'static str,
+}
+
+/// Check that `value` is finite and satisfies `ok`, or name the rule it breaks.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    rule: &'static str,
+) -> Result<(), ParamError> {
+    if !value.is_finite() {
+        return Err(ParamError {
+            name,
+            value,
+            rule: "must be a finite number",
+        });
+    }
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamError { name, value, rule })
+    }
+}
+
+/// A simulation that could not be completed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// The state left every bound (or became NaN) at time `t`.
+    #[error("{what} diverged at t = {t} s (|state| exceeded {limit:e} or became NaN)")]
+    Diverged {
+        /// What diverged (a method's name).
+        what: &'static str,
+        /// The first sample time at which the state was found out of bounds.
+        t: f64,
+        /// The bound.
+        limit: f64,
+    },
+}

@@ -1,0 +1,27 @@
+//! Simulation core: tracking differentiators, fixed-step integrators, sampled
+//! inputs, streaming error indices and step-halving convergence checks.
+//!
+//! Pure library: no I/O, no threads, no command line. See `ARCHITECTURE.md`.
+#![warn(missing_docs)]
+
+pub mod differentiator;
+pub mod error;
+pub mod input;
+pub mod integrate;
+pub mod linearised;
+pub mod metrics;
+pub mod noise;
+pub mod refine;
+pub mod run;
+pub mod scenario;
+pub mod signal;
+pub mod spec;
+mod system;
+
+pub use differentiator::{Differentiator, Sond, SondParams};
+pub use error::{ParamError, SimError};
+pub use input::InputGrid;
+pub use integrate::Scheme;
+pub use metrics::Metrics;
+pub use scenario::{Method, MethodEntry, PaperFigures, Scenario};
+pub use system::System;

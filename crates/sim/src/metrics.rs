@@ -1,0 +1,210 @@
+//! Streaming error indices (methods.md §1), allocation-free per sample.
+
+use serde::{Deserialize, Serialize};
+
+/// Which samples the indices cover, and the settle time and band for peak and arrival.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MetricWindow {
+    /// First sample time included, in s.
+    pub start: f64,
+    /// Samples with `t < end` are included, in s.
+    pub end: f64,
+    /// The peak |e| is taken over samples with `t ≥ settle_time`, in s.
+    pub settle_time: f64,
+    /// Arrival band: the arrival time is the first sample time after which |e| ≤ band.
+    pub arrival_band: f64,
+}
+
+/// The indices of one run, on the samples `t_k = k·h` inside the window, by the
+/// rectangle rule:
+/// `MSE = mean(e²)`, `IAE = Σ|e|·h`, `ITAE = Σ t|e|·h`, `ITSE = Σ t·e²·h`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Mean squared error.
+    pub mse: f64,
+    /// Integral of the absolute error.
+    pub iae: f64,
+    /// Integral of time times the absolute error.
+    pub itae: f64,
+    /// Integral of time times the squared error.
+    pub itse: f64,
+    /// Largest |e| at or after the settle time (0 if no sample is there).
+    pub peak_after_settle: f64,
+    /// First sample time after which |e| stays inside the band; `None` if the last
+    /// sample is outside it.
+    pub arrival_time: Option<f64>,
+    /// Number of samples the indices cover.
+    pub samples: usize,
+}
+
+impl Metrics {
+    /// The four indices the convergence check compares.
+    pub fn indices(&self) -> [(&'static str, f64); 4] {
+        [
+            ("mse", self.mse),
+            ("iae", self.iae),
+            ("itae", self.itae),
+            ("itse", self.itse),
+        ]
+    }
+}
+
+/// Accumulates the indices one sample at a time.
+///
+/// ```
+/// use sim::metrics::{Accumulator, MetricWindow};
+/// let w = MetricWindow { start: 0.0, end: 1.0, settle_time: 0.5, arrival_band: 0.1 };
+/// let mut acc = Accumulator::new(w, 0.5);
+/// acc.push(0.0, 2.0);
+/// acc.push(0.5, -1.0);
+/// let m = acc.finish();
+/// assert_eq!((m.mse, m.iae, m.itae, m.itse), (2.5, 1.5, 0.25, 0.25));
+/// assert_eq!(m.peak_after_settle, 1.0);
+/// assert_eq!(m.arrival_time, None);
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Accumulator {
+    window: MetricWindow,
+    h: f64,
+    eps: f64,
+    sum_e2: f64,
+    sum_abs: f64,
+    sum_t_abs: f64,
+    sum_t_e2: f64,
+    n: usize,
+    peak: f64,
+    inside_since: Option<f64>,
+}
+
+impl Accumulator {
+    /// An empty accumulator for samples spaced `h` apart.
+    pub fn new(window: MetricWindow, h: f64) -> Self {
+        Self {
+            window,
+            h,
+            eps: 1e-9 * h,
+            sum_e2: 0.0,
+            sum_abs: 0.0,
+            sum_t_abs: 0.0,
+            sum_t_e2: 0.0,
+            n: 0,
+            peak: 0.0,
+            inside_since: None,
+        }
+    }
+
+    /// Add the error `e` at sample time `t` (ignored outside the window).
+    #[inline]
+    pub fn push(&mut self, t: f64, e: f64) {
+        let w = &self.window;
+        if t < w.start - self.eps || t >= w.end - self.eps {
+            return;
+        }
+        let a = e.abs();
+        let e2 = e * e;
+        self.sum_e2 += e2;
+        self.sum_abs += a;
+        self.sum_t_abs += t * a;
+        self.sum_t_e2 += t * e2;
+        self.n += 1;
+        if t >= w.settle_time - self.eps && a > self.peak {
+            self.peak = a;
+        }
+        if a > w.arrival_band {
+            self.inside_since = None;
+        } else if self.inside_since.is_none() {
+            self.inside_since = Some(t);
+        }
+    }
+
+    /// The indices of the samples pushed so far.
+    pub fn finish(&self) -> Metrics {
+        let h = self.h;
+        Metrics {
+            mse: if self.n == 0 {
+                0.0
+            } else {
+                self.sum_e2 / self.n as f64
+            },
+            iae: self.sum_abs * h,
+            itae: self.sum_t_abs * h,
+            itse: self.sum_t_e2 * h,
+            peak_after_settle: self.peak,
+            arrival_time: self.inside_since,
+            samples: self.n,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn window(end: f64) -> MetricWindow {
+        MetricWindow {
+            start: 0.0,
+            end,
+            settle_time: 0.0,
+            arrival_band: 0.5,
+        }
+    }
+
+    /// e(t) = cos(2πt) over one period: ∫e² = 1/2, ∫|e| = 2/π, ∫t|e| = 1/π, ∫t e² = 1/4.
+    #[test]
+    fn indices_match_known_integrals() {
+        let h = 1e-5;
+        let mut acc = Accumulator::new(window(1.0), h);
+        let n = (1.0 / h).round() as usize;
+        for k in 0..n {
+            let t = k as f64 * h;
+            acc.push(t, (std::f64::consts::TAU * t).cos());
+        }
+        let m = acc.finish();
+        let pi = std::f64::consts::PI;
+        assert_eq!(m.samples, n);
+        assert!((m.mse - 0.5).abs() < 1e-4, "{}", m.mse);
+        assert!((m.iae - 2.0 / pi).abs() < 1e-4, "{}", m.iae);
+        assert!((m.itae - 1.0 / pi).abs() < 1e-4, "{}", m.itae);
+        assert!((m.itse - 0.25).abs() < 1e-4, "{}", m.itse);
+        assert!((m.peak_after_settle - 1.0).abs() < 1e-12);
+    }
+
+    /// e(t) = e^{−t}: ∫₀² t·e^{−t} = 1 − 3e^{−2}; the arrival in band 0.5 is at ln 2.
+    #[test]
+    fn decaying_error_and_arrival_time() {
+        let h = 1e-4;
+        let mut acc = Accumulator::new(window(2.0), h);
+        for k in 0..20_000 {
+            let t = k as f64 * h;
+            acc.push(t, -(-t).exp());
+        }
+        let m = acc.finish();
+        assert!((m.itae - (1.0 - 3.0 * (-2.0f64).exp())).abs() < 1e-4);
+        let arrival = m.arrival_time.unwrap();
+        assert!((arrival - 2f64.ln()).abs() <= h, "{arrival}");
+    }
+
+    #[test]
+    fn window_excludes_samples_outside_it() {
+        let w = MetricWindow {
+            start: 1.0,
+            end: 2.0,
+            settle_time: 1.5,
+            arrival_band: 0.1,
+        };
+        let mut acc = Accumulator::new(w, 0.5);
+        for (t, e) in [
+            (0.0, 100.0),
+            (0.5, 100.0),
+            (1.0, 1.0),
+            (1.5, 2.0),
+            (2.0, 100.0),
+        ] {
+            acc.push(t, e);
+        }
+        let m = acc.finish();
+        assert_eq!(m.samples, 2);
+        assert_eq!(m.mse, 2.5);
+        assert_eq!(m.peak_after_settle, 2.0);
+    }
+}

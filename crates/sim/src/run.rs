@@ -1,0 +1,100 @@
+//! The one loop that owns time for the open-loop (differentiator) scenarios.
+
+use crate::differentiator::Differentiator;
+use crate::error::SimError;
+use crate::input::InputGrid;
+use crate::integrate::step;
+use crate::metrics::{Accumulator, MetricWindow, Metrics};
+
+/// A state beyond this magnitude is taken as diverged.
+pub const DIVERGENCE_LIMIT: f64 = 1e12;
+
+/// What the loop hands its observer at every sample time `t_k`, before step k.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Sample index k.
+    pub k: usize,
+    /// Sample time `t_k = k·h`.
+    pub t: f64,
+    /// The measured input (clean + noise).
+    pub measured: f64,
+    /// The clean input.
+    pub clean: f64,
+    /// The exact derivative of the clean input.
+    pub truth: f64,
+    /// The method's tracked signal.
+    pub tracked: f64,
+    /// The method's derivative estimate.
+    pub estimate: f64,
+}
+
+impl Sample {
+    /// The differentiation error `e = truth − estimate` (methods.md §1).
+    #[inline]
+    pub fn error(&self) -> f64 {
+        self.truth - self.estimate
+    }
+}
+
+/// Receives every sample of a run.
+pub trait Observer {
+    /// Called at every sample time, in order.
+    fn observe(&mut self, s: &Sample);
+}
+
+impl Observer for Accumulator {
+    #[inline]
+    fn observe(&mut self, s: &Sample) {
+        self.push(s.t, s.error());
+    }
+}
+
+/// Keeps every sample, for plots and time series (not for cost evaluations).
+impl Observer for Vec<Sample> {
+    fn observe(&mut self, s: &Sample) {
+        self.push(*s);
+    }
+}
+
+/// Run differentiator `d` over the whole grid, from its initial state.
+pub fn run<D: Differentiator, O: Observer>(
+    d: &D,
+    grid: &InputGrid,
+    obs: &mut O,
+) -> Result<(), SimError> {
+    let h = grid.step();
+    let mut x = d.initial_state();
+    for k in 0..grid.steps() {
+        let t = grid.time(k);
+        obs.observe(&Sample {
+            k,
+            t,
+            measured: grid.measured(k),
+            clean: grid.clean(k),
+            truth: grid.truth(k),
+            tracked: d.tracked_signal(&x),
+            estimate: d.derivative_estimate(&x),
+        });
+        x = step(grid.scheme(), d, t, &x, h, grid.stage_inputs(k));
+        // `!(a < L)` is also true for NaN.
+        if !(x[0].abs() < DIVERGENCE_LIMIT && x[1].abs() < DIVERGENCE_LIMIT) {
+            return Err(SimError::Diverged {
+                what: D::NAME,
+                t: grid.time(k + 1),
+                limit: DIVERGENCE_LIMIT,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The indices of `d` on `grid`: one cost evaluation, nothing allocated.
+pub fn evaluate<D: Differentiator>(
+    d: &D,
+    grid: &InputGrid,
+    window: MetricWindow,
+) -> Result<Metrics, SimError> {
+    let mut acc = Accumulator::new(window, grid.step());
+    run(d, grid, &mut acc)?;
+    Ok(acc.finish())
+}

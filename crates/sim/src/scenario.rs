@@ -1,0 +1,158 @@
+//! A validated differentiator scenario, and its evaluation with the convergence check.
+
+use serde::{Deserialize, Serialize};
+
+use crate::differentiator::{Differentiator, Sond};
+use crate::error::SimError;
+use crate::input::InputGrid;
+use crate::integrate::Scheme;
+use crate::linearised::SecondOrder;
+use crate::metrics::{MetricWindow, Metrics};
+use crate::noise::{AliasReport, Noise};
+use crate::refine::{refine, Refinement, RefinementSettings};
+use crate::run::{self, Observer};
+use crate::signal::Signal;
+
+/// A validated differentiator, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Method {
+    /// The paper's SOND.
+    Sond(Sond),
+}
+
+/// Call `$body` with `$d` bound to the concrete differentiator inside `$method`.
+macro_rules! with_method {
+    ($method:expr, $d:ident => $body:expr) => {
+        match $method {
+            Method::Sond($d) => $body,
+        }
+    };
+}
+
+impl Method {
+    /// Display name, as in the paper's tables.
+    pub fn name(&self) -> &'static str {
+        fn name_of<D: Differentiator>(_: &D) -> &'static str {
+            D::NAME
+        }
+        with_method!(self, d => name_of(d))
+    }
+
+    /// The indices on `grid` (one cost evaluation).
+    pub fn evaluate(&self, grid: &InputGrid, window: MetricWindow) -> Result<Metrics, SimError> {
+        with_method!(self, d => run::evaluate(d, grid, window))
+    }
+
+    /// Run on `grid`, handing every sample to `obs`.
+    pub fn run<O: Observer>(&self, grid: &InputGrid, obs: &mut O) -> Result<(), SimError> {
+        with_method!(self, d => run::run(d, grid, obs))
+    }
+
+    /// The linear second-order system the method reduces to near zero error, if any.
+    pub fn linearisation(&self) -> Option<SecondOrder> {
+        with_method!(self, d => d.linearisation())
+    }
+}
+
+/// The figures a paper published for one method in one scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperFigures {
+    /// Published MSE.
+    pub mse: f64,
+    /// Published IAE.
+    pub iae: f64,
+    /// Published ITAE.
+    pub itae: f64,
+    /// Published ITSE.
+    pub itse: f64,
+}
+
+/// One method of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodEntry {
+    /// Label in tables (the method's name unless the config gives one).
+    pub label: String,
+    /// The method.
+    pub method: Method,
+    /// The published figures to compare with, if the config carries them.
+    pub paper: Option<PaperFigures>,
+}
+
+/// A validated scenario: input, numerics, indices, methods.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The clean signal.
+    pub signal: Signal,
+    /// Noise added to it.
+    pub noise: Vec<Noise>,
+    /// Integration scheme.
+    pub scheme: Scheme,
+    /// Base step h in s.
+    pub step: f64,
+    /// Number of steps of length `step` (horizon / step).
+    pub steps: usize,
+    /// Samples the indices cover.
+    pub window: MetricWindow,
+    /// Step-halving settings.
+    pub refinement: RefinementSettings,
+    /// Whether unresolved noise components were allowed.
+    pub allow_aliasing: bool,
+    /// The methods compared.
+    pub methods: Vec<MethodEntry>,
+}
+
+impl Scenario {
+    /// Horizon in s.
+    pub fn horizon(&self) -> f64 {
+        self.steps as f64 * self.step
+    }
+
+    /// Step after `halvings` halvings of the base step.
+    pub fn step_at(&self, halvings: u32) -> f64 {
+        self.step / f64::powi(2.0, halvings as i32)
+    }
+
+    /// The input sampled for the base step halved `halvings` times.
+    pub fn grid(&self, halvings: u32) -> InputGrid {
+        InputGrid::sample(
+            &self.signal,
+            &self.noise,
+            self.scheme,
+            self.step_at(halvings),
+            self.steps << halvings,
+        )
+    }
+
+    /// The noise components a step cannot resolve, and what it sees of them.
+    pub fn aliasing(&self, step: f64) -> Vec<AliasReport> {
+        self.noise
+            .iter()
+            .enumerate()
+            .filter_map(|(i, n)| n.aliasing(i, self.scheme, step))
+            .collect()
+    }
+
+    /// Evaluate every method at the base step and its halvings.
+    ///
+    /// The input of each level is sampled once and shared by all methods.
+    pub fn assess(&self) -> Vec<Result<Refinement<Metrics>, SimError>> {
+        let mut grids: Vec<InputGrid> = Vec::new();
+        self.methods
+            .iter()
+            .map(|entry| {
+                refine(self.refinement, self.step, |halvings, _| {
+                    let level = halvings as usize;
+                    while grids.len() <= level {
+                        grids.push(self.grid(grids.len() as u32));
+                    }
+                    entry.method.evaluate(&grids[level], self.window)
+                })
+            })
+            .collect()
+    }
+}

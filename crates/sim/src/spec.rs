@@ -1,0 +1,397 @@
+//! Scenario configs as written in JSON, and their validation into a [`Scenario`].
+//!
+//! The types here only describe and check; reading files and parsing JSON is the
+//! caller's business. Every field is documented in `docs/configs.md`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::differentiator::{Sond, SondParams};
+use crate::error::ParamError;
+use crate::integrate::Scheme;
+use crate::metrics::MetricWindow;
+use crate::noise::Noise;
+use crate::refine::RefinementSettings;
+use crate::scenario::{Method, MethodEntry, PaperFigures, Scenario};
+use crate::signal::{Signal, Tone};
+
+/// The config schema version this build reads.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Most steps the finest refinement level may take.
+pub const MAX_FINEST_STEPS: usize = 20_000_000;
+
+/// A differentiator scenario as written in a config file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Config schema version (default and only value: 1).
+    #[serde(default = "default_schema_version")]
+    pub schema_version: u32,
+    /// Short name, used in tables and file names.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The clean signal.
+    pub signal: Signal,
+    /// Noise components added to the clean signal (default none).
+    #[serde(default)]
+    pub noise: Vec<Noise>,
+    /// Integration step h in s.
+    pub step: f64,
+    /// Simulated time in s; an integer multiple of `step`.
+    pub horizon: f64,
+    /// Integration scheme (default `rk4`).
+    #[serde(default)]
+    pub integrator: Scheme,
+    /// Which samples the indices cover.
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+    /// Step-halving convergence check.
+    #[serde(default)]
+    pub refinement: RefinementSpec,
+    /// Run even if a noise component is at or above the step's Nyquist frequency.
+    #[serde(default)]
+    pub allow_aliasing: bool,
+    /// The methods to run.
+    pub methods: Vec<MethodSpec>,
+}
+
+fn default_schema_version() -> u32 {
+    SCHEMA_VERSION
+}
+
+/// The metric window (all times in s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MetricsSpec {
+    /// First sample time included (default 0).
+    pub start: f64,
+    /// Samples with t < end are included (default: the horizon).
+    pub end: Option<f64>,
+    /// Peak |e| is taken from this time on (default 0.5).
+    pub settle_time: f64,
+    /// Band for the arrival time, in units of the derivative (default 0.05).
+    pub arrival_band: f64,
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        Self {
+            start: 0.0,
+            end: None,
+            settle_time: 0.5,
+            arrival_band: 0.05,
+        }
+    }
+}
+
+/// The step-halving check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RefinementSpec {
+    /// Most halvings of the step (default 6, range 1–16).
+    pub max_halvings: u32,
+    /// Relative change of every index that counts as converged (default 0.01).
+    pub tolerance: f64,
+}
+
+impl Default for RefinementSpec {
+    fn default() -> Self {
+        Self {
+            max_halvings: 6,
+            tolerance: 0.01,
+        }
+    }
+}
+
+/// One method of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodSpec {
+    /// Label in tables (default: the method's name).
+    #[serde(default)]
+    pub label: Option<String>,
+    /// The method and its parameters.
+    pub method: MethodParams,
+    /// The paper's published figures for this method and scenario.
+    #[serde(default)]
+    pub paper: Option<PaperFigures>,
+}
+
+/// A method and its parameters, tagged by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MethodParams {
+    /// The SOND (eq. 1).
+    Sond(SondParams),
+}
+
+/// One broken rule, with the JSON path of the field that breaks it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Problem {
+    /// Path of the field, e.g. `methods[0].method.a`.
+    pub path: String,
+    /// What is wrong, naming the rule.
+    pub message: String,
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.path, self.message)
+    }
+}
+
+/// Every problem found in a spec.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}", self.0.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("; "))]
+pub struct Problems(pub Vec<Problem>);
+
+/// Collects problems while a spec is checked.
+#[derive(Default)]
+struct Checker(Vec<Problem>);
+
+impl Checker {
+    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.0.push(Problem {
+            path: path.into(),
+            message: message.into(),
+        });
+    }
+
+    /// `value` must be finite and satisfy `ok`.
+    fn number(&mut self, path: impl Into<String>, value: f64, ok: bool, rule: &str) {
+        if !value.is_finite() {
+            self.fail(path, format!("{value} is not a finite number"));
+        } else if !ok {
+            self.fail(path, format!("{value}: {rule}"));
+        }
+    }
+
+    fn param(&mut self, prefix: &str, e: ParamError) {
+        self.fail(
+            format!("{prefix}.{}", e.name),
+            format!("{}: {}", e.value, e.rule),
+        );
+    }
+
+    fn tone(&mut self, path: &str, amplitude: f64, frequency: f64, phase: f64) {
+        self.number(format!("{path}.amplitude"), amplitude, true, "");
+        self.number(
+            format!("{path}.frequency"),
+            frequency,
+            frequency > 0.0,
+            "must be > 0 Hz",
+        );
+        self.number(format!("{path}.phase"), phase, true, "");
+    }
+}
+
+impl ScenarioSpec {
+    /// Check every rule and build the scenario, or list every problem found.
+    pub fn validate(&self) -> Result<Scenario, Problems> {
+        let mut c = Checker::default();
+        if self.schema_version != SCHEMA_VERSION {
+            c.fail(
+                "schema_version",
+                format!(
+                    "{} is not supported: this build reads version {SCHEMA_VERSION}",
+                    self.schema_version
+                ),
+            );
+        }
+        if self.name.trim().is_empty() {
+            c.fail("name", "must not be empty");
+        }
+        match &self.signal {
+            Signal::Sine {
+                amplitude,
+                frequency,
+                phase,
+            } => c.tone("signal", *amplitude, *frequency, *phase),
+            Signal::Tones { tones } => {
+                if tones.is_empty() {
+                    c.fail("signal.tones", "must list at least one tone");
+                }
+                for (
+                    i,
+                    Tone {
+                        amplitude,
+                        frequency,
+                        phase,
+                    },
+                ) in tones.iter().enumerate()
+                {
+                    c.tone(
+                        &format!("signal.tones[{i}]"),
+                        *amplitude,
+                        *frequency,
+                        *phase,
+                    );
+                }
+            }
+            Signal::Step { amplitude, time } => {
+                c.number("signal.amplitude", *amplitude, true, "");
+                c.number("signal.time", *time, *time >= 0.0, "must be ≥ 0 s");
+            }
+        }
+        for (i, n) in self.noise.iter().enumerate() {
+            match n {
+                Noise::Tone {
+                    amplitude,
+                    frequency,
+                    phase,
+                } => c.tone(&format!("noise[{i}]"), *amplitude, *frequency, *phase),
+            }
+        }
+
+        let h = self.step;
+        c.number("step", h, h > 0.0, "must be > 0 s");
+        c.number("horizon", self.horizon, self.horizon > 0.0, "must be > 0 s");
+        let mut steps = 0;
+        if h > 0.0 && self.horizon > 0.0 && h.is_finite() && self.horizon.is_finite() {
+            let n = (self.horizon / h).round();
+            if n < 1.0 || (n * h - self.horizon).abs() > 1e-9 * self.horizon {
+                c.fail(
+                    "horizon",
+                    format!(
+                        "{} s is not an integer multiple of step = {h} s",
+                        self.horizon
+                    ),
+                );
+            } else {
+                steps = n as usize;
+            }
+        }
+
+        let r = self.refinement;
+        if !(1..=16).contains(&r.max_halvings) {
+            c.fail(
+                "refinement.max_halvings",
+                format!("{}: must be from 1 to 16", r.max_halvings),
+            );
+        } else if steps
+            .checked_shl(r.max_halvings)
+            .map_or(true, |s| s > MAX_FINEST_STEPS)
+        {
+            c.fail(
+                "refinement.max_halvings",
+                format!(
+                    "{}: the finest level would take {steps}·2^{} steps, more than the limit \
+                     of {MAX_FINEST_STEPS}; lower it or the horizon/step ratio",
+                    r.max_halvings, r.max_halvings
+                ),
+            );
+        }
+        c.number(
+            "refinement.tolerance",
+            r.tolerance,
+            r.tolerance > 0.0 && r.tolerance < 1.0,
+            "must satisfy 0 < tolerance < 1",
+        );
+
+        let m = self.metrics;
+        let end = m.end.unwrap_or(self.horizon);
+        c.number("metrics.start", m.start, m.start >= 0.0, "must be ≥ 0 s");
+        c.number(
+            "metrics.end",
+            end,
+            end > m.start && end <= self.horizon * (1.0 + 1e-12),
+            "must satisfy metrics.start < end ≤ horizon",
+        );
+        c.number(
+            "metrics.settle_time",
+            m.settle_time,
+            m.settle_time >= 0.0,
+            "must be ≥ 0 s",
+        );
+        c.number(
+            "metrics.arrival_band",
+            m.arrival_band,
+            m.arrival_band > 0.0,
+            "must be > 0",
+        );
+
+        if !self.allow_aliasing && h > 0.0 && h.is_finite() {
+            for (i, n) in self.noise.iter().enumerate() {
+                if let Some(a) = n.aliasing(i, self.integrator, h) {
+                    c.fail(
+                        format!("noise[{i}].frequency"),
+                        format!(
+                            "{} Hz ({}) is at or above the Nyquist frequency 1/(2h) = {} Hz of \
+                             step = {h} s, so the integrator cannot resolve it (it would see {}); \
+                             use a step below {:e} s, or set allow_aliasing: true to run it anyway",
+                            a.frequency,
+                            a.description,
+                            a.nyquist,
+                            a.seen,
+                            0.5 / a.frequency
+                        ),
+                    );
+                }
+            }
+        }
+
+        if self.methods.is_empty() {
+            c.fail("methods", "must list at least one method");
+        }
+        let mut methods = Vec::new();
+        for (i, spec) in self.methods.iter().enumerate() {
+            let prefix = format!("methods[{i}].method");
+            let method = match &spec.method {
+                MethodParams::Sond(p) => Sond::new(*p).map(Method::Sond),
+            };
+            if let Some(p) = &spec.paper {
+                for (name, v) in [
+                    ("mse", p.mse),
+                    ("iae", p.iae),
+                    ("itae", p.itae),
+                    ("itse", p.itse),
+                ] {
+                    c.number(
+                        format!("methods[{i}].paper.{name}"),
+                        v,
+                        v >= 0.0,
+                        "must be ≥ 0",
+                    );
+                }
+            }
+            match method {
+                Ok(method) => methods.push(MethodEntry {
+                    label: spec
+                        .label
+                        .clone()
+                        .unwrap_or_else(|| method.name().to_string()),
+                    method,
+                    paper: spec.paper,
+                }),
+                Err(e) => c.param(&prefix, e),
+            }
+        }
+
+        if !c.0.is_empty() {
+            return Err(Problems(c.0));
+        }
+        Ok(Scenario {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            signal: self.signal.clone(),
+            noise: self.noise.clone(),
+            scheme: self.integrator,
+            step: h,
+            steps,
+            window: MetricWindow {
+                start: m.start,
+                end,
+                settle_time: m.settle_time,
+                arrival_band: m.arrival_band,
+            },
+            refinement: RefinementSettings {
+                max_halvings: r.max_halvings,
+                tolerance: r.tolerance,
+            },
+            allow_aliasing: self.allow_aliasing,
+            methods,
+        })
+    }
+}

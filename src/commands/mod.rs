@@ -1,0 +1,16 @@
+//! One module per subcommand; this file only dispatches.
+
+mod compare;
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+
+use crate::cli::{Cli, Command};
+
+/// Run the chosen subcommand.
+pub fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Compare(args) => compare::run(&args),
+    }
+}

@@ -1,0 +1,137 @@
+//! Reading configs: file → JSON → `--set` overrides → typed spec → validated scenario.
+//! Every error names the file, the field and the rule.
+
+use std::fmt;
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Context, Result};
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+use sim::spec::ScenarioSpec;
+use sim::Scenario;
+
+/// One `--set path.to.field=value` override.
+#[derive(Debug, Clone)]
+pub struct Override {
+    path: Vec<String>,
+    value: Value,
+}
+
+impl Override {
+    /// Parse `path.to.field=value`; the value is JSON, or a string if it is not JSON.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (path, raw) = s
+            .split_once('=')
+            .ok_or_else(|| format!("`{s}` is not of the form path.to.field=value"))?;
+        let path: Vec<String> = path.split('.').map(str::to_string).collect();
+        if path.iter().any(|p| p.is_empty()) {
+            return Err(format!("`{s}`: the field path has an empty segment"));
+        }
+        let lower = raw.trim().to_ascii_lowercase();
+        if [
+            "nan",
+            "+nan",
+            "-nan",
+            "inf",
+            "+inf",
+            "-inf",
+            "infinity",
+            "-infinity",
+        ]
+        .contains(&lower.as_str())
+        {
+            return Err(format!(
+                "`{s}`: {} is not a finite number (field {})",
+                raw.trim(),
+                path.join(".")
+            ));
+        }
+        let value = serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
+        Ok(Self { path, value })
+    }
+
+    /// Apply to a JSON document: objects gain missing keys (so that a misspelt field
+    /// is caught as unknown by validation), arrays are indexed by number.
+    fn apply(&self, root: &mut Value) -> Result<()> {
+        let mut node = root;
+        for (i, seg) in self.path.iter().enumerate() {
+            let here = self.path[..i].join(".");
+            node = match node {
+                Value::Object(map) => map.entry(seg.clone()).or_insert(Value::Null),
+                Value::Array(items) => {
+                    let len = items.len();
+                    let idx: usize = seg.parse().map_err(|_| {
+                        anyhow!("--set {self}: `{here}` is a list, so `{seg}` must be an index")
+                    })?;
+                    items.get_mut(idx).ok_or_else(|| {
+                        anyhow!("--set {self}: `{here}` has {len} entries, no index {idx}")
+                    })?
+                }
+                Value::Null => {
+                    // A missing intermediate object: create it.
+                    *node = Value::Object(Default::default());
+                    match node {
+                        Value::Object(map) => map.entry(seg.clone()).or_insert(Value::Null),
+                        _ => unreachable!("just made an object"),
+                    }
+                }
+                _ => bail!("--set {self}: `{here}` is a value, not an object or a list"),
+            };
+        }
+        *node = self.value.clone();
+        Ok(())
+    }
+}
+
+impl fmt::Display for Override {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}={}", self.path.join("."), self.value)
+    }
+}
+
+/// Read `file` as JSON, apply the overrides and deserialise it as `T`.
+pub fn load_json<T: DeserializeOwned>(file: &Path, overrides: &[Override]) -> Result<T> {
+    let name = file.display();
+    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let mut doc: Value = serde_json::from_str(&text).map_err(|e| {
+        anyhow!(
+            "{name}: malformed JSON at line {}, column {}: {}",
+            e.line(),
+            e.column(),
+            strip_position(&e.to_string())
+        )
+    })?;
+    for o in overrides {
+        o.apply(&mut doc).with_context(|| format!("{name}"))?;
+    }
+    serde_path_to_error::deserialize(doc).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." {
+            "(top level)".to_string()
+        } else {
+            path
+        };
+        anyhow!("{name}: {field}: {}", e.into_inner())
+    })
+}
+
+/// serde_json appends " at line L column C", which is meaningless for a document
+/// rebuilt from `--set` overrides; the caller adds its own position where it has one.
+fn strip_position(msg: &str) -> &str {
+    msg.rfind(" at line ").map_or(msg, |i| &msg[..i])
+}
+
+/// Load and validate a scenario config.
+pub fn load_scenario(file: &Path, overrides: &[Override]) -> Result<Scenario> {
+    let spec: ScenarioSpec = load_json(file, overrides)?;
+    spec.validate().map_err(|problems| {
+        let list: Vec<String> = problems.0.iter().map(|p| format!("  - {p}")).collect();
+        anyhow!(
+            "{}: invalid config ({} problem{}):\n{}",
+            file.display(),
+            list.len(),
+            if list.len() == 1 { "" } else { "s" },
+            list.join("\n")
+        )
+    })
+}
