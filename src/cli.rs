@@ -43,4 +43,8 @@ pub struct CompareArgs {
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also draw each method's input, estimate and error at the base step, and an
+    /// overlay of all estimates, as SVG and PNG files in this directory.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 }

@@ -3,6 +3,8 @@
 mod cli;
 mod commands;
 mod config;
+mod fsutil;
+mod plot;
 
 use clap::Parser;
 

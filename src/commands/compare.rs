@@ -11,6 +11,7 @@ use sim::noise::AliasReport;
 use sim::refine::{Level, Refinement};
 use sim::{Metrics, PaperFigures, Scenario};
 
+use super::figures;
 use crate::cli::CompareArgs;
 use crate::config::load_scenario;
 
@@ -95,6 +96,15 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     let mut rows = Vec::new();
     for (path, scenario) in &scenarios {
         rows.extend(assess(path, scenario));
+    }
+    if let Some(dir) = &args.plot {
+        for (_, scenario) in &scenarios {
+            // A method that diverged has its row marked already; draw the others.
+            let traces: Vec<_> = figures::traces(scenario).into_iter().flatten().collect();
+            for file in figures::write(scenario, &traces, dir)? {
+                eprintln!("wrote {}", file.display());
+            }
+        }
     }
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
     if args.json {

@@ -1,6 +1,7 @@
 //! One module per subcommand; this file only dispatches.
 
 mod compare;
+mod figures;
 
 use std::process::ExitCode;
 

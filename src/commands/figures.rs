@@ -1,0 +1,116 @@
+//! The figures of `sond compare --plot`: one per method in the manner of the
+//! paper's Figs 2–8, and one overlay of every estimate.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use sim::run::Sample;
+use sim::Scenario;
+
+use crate::plot::{self, Figure, Panel, Series};
+
+/// A method's trace at the base step, as the figures need it.
+pub struct Trace<'a> {
+    /// The method's label.
+    pub label: &'a str,
+    /// Every sample of the run.
+    pub samples: Vec<Sample>,
+}
+
+fn series(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    samples.iter().map(|s| (s.t, f(s))).collect()
+}
+
+/// Run every method of `s` at the base step, keeping the whole trace.
+pub fn traces(s: &Scenario) -> Vec<Result<Trace<'_>, sim::SimError>> {
+    let grid = s.grid(0);
+    s.methods
+        .iter()
+        .map(|m| {
+            let mut samples = Vec::with_capacity(grid.steps());
+            m.method.run(&grid, &mut samples)?;
+            Ok(Trace {
+                label: &m.label,
+                samples,
+            })
+        })
+        .collect()
+}
+
+/// File-name-safe form of a label.
+fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Write the per-method figures and the overlay for scenario `s` into `dir`.
+pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    let step = format!("{} h = {} s", s.scheme.name().to_uppercase(), s.step);
+    for t in traces {
+        let fig = Figure {
+            title: format!("{}: {} ({})", t.label, s.name, step),
+            columns: 1,
+            panels: vec![
+                Panel::new(
+                    "input and tracked signal",
+                    "t [s]",
+                    "signal",
+                    vec![
+                        Series::dashed("measured r(t)", series(&t.samples, |q| q.measured)),
+                        Series::line("tracked", series(&t.samples, |q| q.tracked)),
+                    ],
+                ),
+                Panel::new(
+                    "derivative",
+                    "t [s]",
+                    "dr/dt",
+                    vec![
+                        Series::dashed("true derivative", series(&t.samples, |q| q.truth)),
+                        Series::line("estimate", series(&t.samples, |q| q.estimate)),
+                    ],
+                ),
+                Panel::new(
+                    "error e = true − estimate",
+                    "t [s]",
+                    "e",
+                    vec![Series::line("e", series(&t.samples, Sample::error))],
+                ),
+            ],
+        };
+        written.extend(plot::save(
+            &fig,
+            dir,
+            &format!("{}_{}", slug(&s.name), slug(t.label)),
+        )?);
+    }
+    if let Some(first) = traces.first() {
+        let mut lines = vec![Series::dashed(
+            "true derivative",
+            series(&first.samples, |q| q.truth),
+        )];
+        lines.extend(
+            traces
+                .iter()
+                .map(|t| Series::line(t.label, series(&t.samples, |q| q.estimate))),
+        );
+        let fig = Figure {
+            title: format!("all estimates: {} ({})", s.name, step),
+            columns: 1,
+            panels: vec![Panel::new("derivative estimates", "t [s]", "dr/dt", lines)],
+        };
+        written.extend(plot::save(
+            &fig,
+            dir,
+            &format!("{}_overlay", slug(&s.name)),
+        )?);
+    }
+    Ok(written)
+}

@@ -1,0 +1,325 @@
+//! Figures of stacked panels of line series, written as SVG and PNG.
+//!
+//! Every command that draws builds a [`Figure`] and calls [`save`]; nothing else
+//! in the project talks to plotters.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::fsutil::{ensure_dir, temp_path, write_atomic};
+
+/// One line on a panel.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// (x, y) points in order.
+    pub points: Vec<(f64, f64)>,
+    /// Draw dashed (for references such as the true derivative).
+    pub dashed: bool,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            name: name.into(),
+            points,
+            dashed: false,
+        }
+    }
+
+    /// A dashed line.
+    pub fn dashed(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            dashed: true,
+            ..Self::line(name, points)
+        }
+    }
+}
+
+/// One set of axes.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    /// Caption above the axes.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// Logarithmic x axis (Bode plots).
+    pub log_x: bool,
+    /// Fixed y range; `None` fits the data.
+    pub y_range: Option<(f64, f64)>,
+    /// The lines.
+    pub series: Vec<Series>,
+}
+
+impl Panel {
+    /// A linear panel fitted to its data.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: &str,
+        y_label: &str,
+        series: Vec<Series>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.to_string(),
+            y_label: y_label.to_string(),
+            log_x: false,
+            y_range: None,
+            series,
+        }
+    }
+}
+
+/// A figure: a title and panels laid out in rows of `columns`.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// Title over all panels.
+    pub title: String,
+    /// The panels, row by row.
+    pub panels: Vec<Panel>,
+    /// Panels per row.
+    pub columns: usize,
+}
+
+const PANEL_W: u32 = 900;
+const PANEL_H: u32 = 380;
+const TITLE_H: u32 = 50;
+const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+/// Pixel size of a figure's PNG (and of its SVG canvas).
+pub fn size(fig: &Figure) -> (u32, u32) {
+    let cols = fig.columns.max(1) as u32;
+    let rows = (fig.panels.len() as u32).div_ceil(cols).max(1);
+    (PANEL_W * cols, TITLE_H + PANEL_H * rows)
+}
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in; a failure here is a build defect, caught by the plot tests.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// Write `dir/stem.svg` and `dir/stem.png` (atomically); returns both paths.
+pub fn save(fig: &Figure, dir: &Path, stem: &str) -> Result<[PathBuf; 2]> {
+    register_font();
+    ensure_dir(dir)?;
+    let dims = size(fig);
+    let svg_path = dir.join(format!("{stem}.svg"));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, dims).into_drawing_area();
+        draw(fig, &root)?;
+        root.present()
+            .map_err(|e| anyhow!("drawing {}: {e}", svg_path.display()))?;
+    }
+    write_atomic(&svg_path, svg.as_bytes())?;
+
+    let png_path = dir.join(format!("{stem}.png"));
+    let tmp = temp_path(&png_path, "tmp");
+    {
+        let root = BitMapBackend::new(&tmp, dims).into_drawing_area();
+        draw(fig, &root)?;
+        root.present()
+            .map_err(|e| anyhow!("drawing {}: {e}", png_path.display()))?;
+    }
+    std::fs::rename(&tmp, &png_path).map_err(|e| {
+        anyhow!(
+            "cannot move {} to {}: {e}",
+            tmp.display(),
+            png_path.display()
+        )
+    })?;
+    Ok([svg_path, png_path])
+}
+
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(0, 90, 181),
+    RGBColor(220, 50, 32),
+    RGBColor(0, 150, 80),
+    RGBColor(230, 140, 0),
+    RGBColor(120, 60, 170),
+    RGBColor(0, 160, 180),
+    RGBColor(150, 100, 50),
+    RGBColor(90, 90, 90),
+];
+
+fn draw<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let (body, _) = {
+        let (title, body) = root.split_vertically(TITLE_H);
+        title.titled(&fig.title, ("sans-serif", 26)).map_err(err)?;
+        (body, ())
+    };
+    let cols = fig.columns.max(1);
+    let rows = fig.panels.len().div_ceil(cols).max(1);
+    let areas = body.split_evenly((rows, cols));
+    for (panel, area) in fig.panels.iter().zip(areas.iter()) {
+        draw_panel(panel, area).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Finite data bounds, padded by 5 %, never empty.
+fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        lo.abs().max(1.0) * 0.05
+    };
+    (lo - pad, hi + pad)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    p: &Panel,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let pts = || p.series.iter().flat_map(|s| s.points.iter());
+    let (x0, x1) = if p.log_x {
+        let (a, b) = bounds(pts().map(|q| q.0).filter(|x| *x > 0.0));
+        (a.max(1e-12), b)
+    } else {
+        let (a, b) = bounds(pts().map(|q| q.0));
+        // no padding on a time axis
+        let (lo, hi) = pts()
+            .map(|q| q.0)
+            .filter(|x| x.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(x), h.max(x))
+            });
+        if lo < hi {
+            (lo, hi)
+        } else {
+            (a, b)
+        }
+    };
+    let (y0, y1) = p.y_range.unwrap_or_else(|| bounds(pts().map(|q| q.1)));
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .caption(&p.title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70);
+    if p.log_x {
+        let (x0, x1) = (x0.max(1e-12), x1.max(x0 * 10.0));
+        let mut chart = builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?;
+        chart
+            .configure_mesh()
+            .x_desc(&p.x_label)
+            .y_desc(&p.y_label)
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        for (i, s) in p.series.iter().enumerate() {
+            let style = COLOURS[i % COLOURS.len()].stroke_width(2);
+            let data = s
+                .points
+                .iter()
+                .copied()
+                .filter(|q| q.0 > 0.0 && q.1.is_finite());
+            chart
+                .draw_series(LineSeries::new(data, style))?
+                .label(&s.name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        legend(&mut chart)?;
+    } else {
+        let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .x_desc(&p.x_label)
+            .y_desc(&p.y_label)
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        for (i, s) in p.series.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let style = colour.stroke_width(if s.dashed { 1 } else { 2 });
+            let data: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|q| q.1.is_finite())
+                .collect();
+            if s.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(data, 6, 4, style))?
+                    .label(&s.name)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            } else {
+                chart
+                    .draw_series(LineSeries::new(data, style))?
+                    .label(&s.name)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            }
+        }
+        legend(&mut chart)?;
+    }
+    Ok(())
+}
+
+fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_svg_and_png_of_the_stated_size() {
+        let dir = tempfile::tempdir().unwrap();
+        let sine: Vec<(f64, f64)> = (0..200)
+            .map(|i| (i as f64 * 0.01, (i as f64 * 0.1).sin()))
+            .collect();
+        let fig = Figure {
+            title: "test".into(),
+            columns: 1,
+            panels: vec![
+                Panel::new("a", "t [s]", "y", vec![Series::line("sin", sine.clone())]),
+                Panel {
+                    log_x: true,
+                    ..Panel::new("b", "f [Hz]", "|G|", vec![Series::dashed("ref", sine)])
+                },
+            ],
+        };
+        let [svg, png] = save(&fig, dir.path(), "fig").unwrap();
+        let svg_text = std::fs::read_to_string(&svg).unwrap();
+        assert!(svg_text.contains("<svg") && svg_text.contains("sin"));
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        // IHDR: width and height, big-endian, at bytes 16..24
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert_eq!((w, h), size(&fig));
+        assert_eq!((w, h), (900, 50 + 2 * 380));
+        // no temporary file is left behind
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+}
