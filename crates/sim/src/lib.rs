@@ -11,6 +11,7 @@ pub mod integrate;
 pub mod linearised;
 pub mod metrics;
 pub mod noise;
+pub mod nonlinear;
 pub mod refine;
 pub mod run;
 pub mod scenario;

@@ -1,0 +1,110 @@
+//! The nonlinear functions the methods share: `sign`, `sig`, Han's `fal` and `fhan`.
+//!
+//! Notation of methods.md: `sig(z, p) = |z|^p·sign(z)` with `sign(0) = 0`.
+
+/// `sign(z)` with `sign(0) = 0` (unlike `f64::signum`, which gives ±1 at ±0).
+#[inline]
+pub fn sign(z: f64) -> f64 {
+    if z > 0.0 {
+        1.0
+    } else if z < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// `sig(z, p) = |z|^p·sign(z)`.
+///
+/// ```
+/// use sim::nonlinear::sig;
+/// assert_eq!(sig(-4.0, 0.5), -2.0);
+/// assert_eq!(sig(0.0, 0.5), 0.0);
+/// ```
+#[inline]
+pub fn sig(z: f64, p: f64) -> f64 {
+    sign(z) * z.abs().powf(p)
+}
+
+/// Han's `fal(e, α, δ)`: linear `e/δ^(1−α)` inside `|e| ≤ δ`, `sig(e, α)` outside
+/// (J. Han, IEEE TIE 56(3), 2009).
+#[inline]
+pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
+    if e.abs() <= delta {
+        e / delta.powf(1.0 - alpha)
+    } else {
+        sig(e, alpha)
+    }
+}
+
+/// Han's time-optimal synthesis function `fhan(x1, x2, r, h0)` (J. Han, IEEE TIE
+/// 56(3), 2009, eq. 17; methods.md §8): the bounded "acceleration" that brings
+/// `(x1, x2)` to the origin fastest under the limit `r`, discretised with step `h0`.
+///
+/// ```
+/// use sim::nonlinear::fhan;
+/// assert_eq!(fhan(1.0, 0.0, 1.0, 0.1), -1.0);               // far away: full effort
+/// assert!((fhan(0.001, 0.0, 1.0, 0.1) + 0.1).abs() < 1e-12); // near: linear region
+/// ```
+#[inline]
+pub fn fhan(x1: f64, x2: f64, r: f64, h0: f64) -> f64 {
+    let d = r * h0;
+    let d0 = h0 * d;
+    let y = x1 + h0 * x2;
+    let a0 = (d * d + 8.0 * r * y.abs()).sqrt();
+    let a = if y.abs() > d0 {
+        x2 + 0.5 * (a0 - d) * sign(y)
+    } else {
+        x2 + y / h0
+    };
+    if a.abs() > d {
+        -r * sign(a)
+    } else {
+        -r * a / d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sign_of_zero_is_zero() {
+        assert_eq!(sign(0.0), 0.0);
+        assert_eq!(sign(-0.0), 0.0);
+        assert_eq!(sign(-3.0), -1.0);
+    }
+
+    #[test]
+    fn fal_is_continuous_at_delta() {
+        for alpha in [0.25, 0.5, 0.75] {
+            let d = 0.01;
+            let inside = fal(d, alpha, d);
+            let outside = fal(d * (1.0 + 1e-12), alpha, d);
+            assert!(
+                (inside - outside).abs() < 1e-9,
+                "{alpha}: {inside} {outside}"
+            );
+            assert_eq!(fal(-0.5, alpha, d), -fal(0.5, alpha, d));
+        }
+    }
+
+    /// Values worked out by hand from the formula, r = 1, h0 = 0.1 (d = 0.1, d0 = 0.01).
+    #[test]
+    fn fhan_by_hand() {
+        // y = 1 > d0: a0 = √(0.01 + 8) = 2.8302; a = 1.3651 > d → −r
+        assert_eq!(fhan(1.0, 0.0, 1.0, 0.1), -1.0);
+        // y = 0.001 ≤ d0: a = 0.001/0.1 = 0.01 ≤ d → −r·a/d = −0.1
+        assert!((fhan(0.001, 0.0, 1.0, 0.1) + 0.1).abs() < 1e-12);
+        // y = 0.012 − 0.01 = 0.002 ≤ d0: a = −0.1 + 0.02 = −0.08 → +0.8
+        assert!((fhan(0.012, -0.1, 1.0, 0.1) - 0.8).abs() < 1e-12);
+        // y = 0.02 > d0: a0 = √(0.01 + 0.16) = 0.41231; a = (0.41231 − 0.1)/2 = 0.15616 > d → −1
+        assert_eq!(fhan(0.02, 0.0, 1.0, 0.1), -1.0);
+        // y = 0.015 > d0, x2 = −0.15: a0 = √(0.01 + 0.12) = 0.360555;
+        // a = −0.15 + 0.130278 = −0.019722, |a| ≤ d → −a/d = 0.197224
+        let v = fhan(0.03, -0.15, 1.0, 0.1);
+        assert!((v - 0.197224).abs() < 1e-6, "{v}");
+        // odd symmetry
+        assert_eq!(fhan(-0.03, 0.15, 1.0, 0.1), -v);
+    }
+}
