@@ -11,6 +11,7 @@ pub mod integrate;
 pub mod linearised;
 pub mod metrics;
 pub mod noise;
+mod params;
 pub mod nonlinear;
 pub mod refine;
 pub mod run;

@@ -5,13 +5,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::differentiator::{Sond, SondParams};
+use crate::differentiator::SondParams;
 use crate::error::ParamError;
 use crate::integrate::Scheme;
 use crate::metrics::MetricWindow;
 use crate::noise::Noise;
 use crate::refine::RefinementSettings;
-use crate::scenario::{Method, MethodEntry, PaperFigures, Scenario};
+use crate::scenario::{MethodEntry, PaperFigures, Scenario};
 use crate::signal::{Signal, Tone};
 
 /// The config schema version this build reads.
@@ -338,9 +338,7 @@ impl ScenarioSpec {
         let mut methods = Vec::new();
         for (i, spec) in self.methods.iter().enumerate() {
             let prefix = format!("methods[{i}].method");
-            let method = match &spec.method {
-                MethodParams::Sond(p) => Sond::new(*p).map(Method::Sond),
-            };
+            let method = spec.method.build();
             if let Some(p) = &spec.paper {
                 for (name, v) in [
                     ("mse", p.mse),
