@@ -53,7 +53,13 @@ impl MethodParams {
     pub fn values(&self) -> Vec<(&'static str, f64)> {
         self.names()
             .iter()
-            .map(|n| (*n, self.get(n).expect("names() lists only parameters get() knows")))
+            .map(|n| {
+                (
+                    *n,
+                    self.get(n)
+                        .expect("names() lists only parameters get() knows"),
+                )
+            })
             .collect()
     }
 

@@ -1,0 +1,92 @@
+//! The argmin `CostFunction` bridge: immutable, `Sync`, finite on every input.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use argmin::core::{CostFunction, Error, SyncAlias};
+use rayon::prelude::*;
+
+use crate::objective::Objective;
+use crate::space::{fold, Space};
+
+/// The cost given to a candidate whose evaluation failed (diverged, NaN, invalid
+/// parameters). Finite on purpose: argmin's Nelder–Mead hangs on infinite costs
+/// (argmin#600). Finite costs above it are clipped to it, so a failure is never
+/// better than a success.
+pub const PENALTY: f64 = 1e10;
+
+/// How the solver's coordinates map into the unit box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Coordinates {
+    /// The solver keeps its candidates inside [0, 1]^d itself (PSO clamps).
+    Unit,
+    /// The solver moves freely; candidates are reflected into the box (Nelder–Mead).
+    Reflected,
+}
+
+/// Adapts an [`Objective`] over a [`Space`] to argmin.
+pub struct Bridge<'a> {
+    objective: &'a dyn Objective,
+    space: &'a Space,
+    coords: Coordinates,
+    evaluations: &'a AtomicU64,
+}
+
+impl<'a> Bridge<'a> {
+    /// A bridge counting its evaluations into `evaluations`.
+    pub fn new(
+        objective: &'a dyn Objective,
+        space: &'a Space,
+        coords: Coordinates,
+        evaluations: &'a AtomicU64,
+    ) -> Self {
+        Self {
+            objective,
+            space,
+            coords,
+            evaluations,
+        }
+    }
+
+    /// Solver coordinates to unit coordinates.
+    pub fn unit(&self, z: &[f64]) -> Vec<f64> {
+        match self.coords {
+            Coordinates::Unit => z.iter().map(|v| v.clamp(0.0, 1.0)).collect(),
+            Coordinates::Reflected => z.iter().map(|v| fold(*v)).collect(),
+        }
+    }
+
+    /// The finite cost of solver coordinates `z`.
+    pub fn finite_cost(&self, z: &[f64]) -> f64 {
+        self.evaluations.fetch_add(1, Ordering::Relaxed);
+        let x = self.space.to_physical(&self.unit(z));
+        let c = self.objective.cost(&x);
+        if c.is_finite() {
+            c.min(PENALTY)
+        } else {
+            PENALTY
+        }
+    }
+}
+
+impl CostFunction for Bridge<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, z: &Vec<f64>) -> Result<f64, Error> {
+        Ok(self.finite_cost(z))
+    }
+
+    /// Candidates spread over the current rayon pool; results come back in order, so
+    /// they do not depend on the number of threads.
+    fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
+    where
+        P: std::borrow::Borrow<Vec<f64>> + SyncAlias,
+        f64: argmin::core::SendAlias,
+        Self: SyncAlias,
+    {
+        Ok(params
+            .par_iter()
+            .map(|p| self.finite_cost(p.borrow()))
+            .collect())
+    }
+}

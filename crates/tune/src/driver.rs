@@ -1,0 +1,362 @@
+//! The one loop that owns a tuning run: stages, stopping rules, logs, checkpoints.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::TuneError;
+use crate::objective::Objective;
+use crate::settings::{SolverSettings, StopRules};
+use crate::space::Space;
+use crate::stage::{random_starts, Ctx, Stage};
+
+/// Checkpoint format version.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+/// Everything a run needs.
+pub struct Run<'a> {
+    /// The cost.
+    pub objective: &'a dyn Objective,
+    /// The free parameters.
+    pub space: &'a Space,
+    /// The solver.
+    pub solver: SolverSettings,
+    /// Stopping rules.
+    pub stop: StopRules,
+    /// Seed of every random number in the run.
+    pub seed: u64,
+    /// Reference parameters (physical), where Nelder–Mead starts; `None` = the box centre.
+    pub reference: Option<Vec<f64>>,
+    /// Write a checkpoint every this many iterations (0 = never).
+    pub checkpoint_every: u64,
+}
+
+/// One line of the convergence log.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LogRecord {
+    /// Iteration, counted over all stages from 1.
+    pub iteration: u64,
+    /// The stage that made it (`pso`, `nelder_mead`).
+    pub stage: String,
+    /// Cost evaluations so far.
+    pub evaluations: u64,
+    /// Best cost so far.
+    pub best_cost: f64,
+    /// Best parameters so far (physical values, in the space's order).
+    pub best_parameters: Vec<f64>,
+    /// Swarm spread or simplex size, in unit coordinates.
+    pub spread: f64,
+    /// Wall time since the run started, in s (the only field that differs between runs).
+    pub elapsed_s: f64,
+}
+
+/// What the monitor tells the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    /// Go on.
+    Continue,
+    /// Stop now and keep the best so far (Ctrl-C).
+    Interrupt,
+}
+
+/// Receives the log and the checkpoints; does the I/O the loop does not.
+pub trait Monitor {
+    /// After every iteration.
+    fn iteration(&mut self, rec: &LogRecord) -> Flow;
+    /// Every `checkpoint_every` iterations, and when interrupted.
+    fn checkpoint(&mut self, ck: &Checkpoint) -> Result<(), String>;
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// The last stage used its iteration budget.
+    Iterations,
+    /// The last stage stalled.
+    Stall,
+    /// Every simplex met its tolerance.
+    Converged,
+    /// The target cost was reached.
+    TargetCost,
+    /// The evaluation budget was used.
+    Evaluations,
+    /// The wall-time budget was used.
+    WallTime,
+    /// Stopped from outside (Ctrl-C); the best so far is kept.
+    Interrupted,
+}
+
+/// Improvement tracking for the stall rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stall {
+    reference: f64,
+    since: u64,
+}
+
+/// A run between iterations, exactly: resuming from it gives the same run.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Format version.
+    pub version: u32,
+    /// The run's seed.
+    pub seed: u64,
+    /// The run's solver settings (a resume with other settings is refused).
+    pub solver: SolverSettings,
+    /// Index of the current stage in the solver's sequence.
+    pub stage_index: usize,
+    /// Iterations done in the current stage.
+    pub stage_iteration: u64,
+    /// Iterations done in all.
+    pub iteration: u64,
+    /// Evaluations done.
+    pub evaluations: u64,
+    /// Wall time spent before this checkpoint, in s.
+    pub elapsed_s: f64,
+    /// Stall tracking of the current stage.
+    pub stall: Stall,
+    /// Best so far, unit coordinates.
+    pub best_unit: Vec<f64>,
+    /// Best cost so far.
+    pub best_cost: f64,
+    /// The current stage.
+    pub stage: Stage,
+}
+
+/// The result of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Best parameters (physical values, in the space's order).
+    pub best: Vec<f64>,
+    /// Their cost (finite: failures are penalised).
+    pub best_cost: f64,
+    /// Iterations done.
+    pub iterations: u64,
+    /// Evaluations done.
+    pub evaluations: u64,
+    /// Why it ended.
+    pub termination: Termination,
+    /// Wall time, in s (including time before a resume).
+    pub elapsed_s: f64,
+}
+
+impl Run<'_> {
+    fn stages(&self) -> usize {
+        match self.solver {
+            SolverSettings::PsoNm { .. } => 2,
+            _ => 1,
+        }
+    }
+
+    fn stage_budget(&self, index: usize) -> u64 {
+        match (self.solver, index) {
+            (SolverSettings::Pso { pso }, _) | (SolverSettings::PsoNm { pso, .. }, 0) => {
+                pso.iterations
+            }
+            (SolverSettings::PsoNm { polish, .. }, _) => polish.iterations,
+            (SolverSettings::NelderMead { nm }, _)
+            | (SolverSettings::MultistartNm { nm, .. }, _) => nm.iterations,
+        }
+    }
+
+    fn reference_unit(&self) -> Vec<f64> {
+        match &self.reference {
+            Some(x) if self.space.contains(x) => self.space.to_unit(x),
+            _ => vec![0.5; self.space.dim()],
+        }
+    }
+
+    fn init_stage(
+        &self,
+        ctx: &Ctx<'_>,
+        index: usize,
+        best_unit: &[f64],
+    ) -> Result<Stage, TuneError> {
+        let dim = self.space.dim();
+        match (self.solver, index) {
+            (SolverSettings::Pso { pso }, _) | (SolverSettings::PsoNm { pso, .. }, 0) => {
+                Stage::pso(ctx, dim, &pso, self.seed)
+            }
+            (SolverSettings::PsoNm { polish, .. }, _) => {
+                Stage::nm(ctx, &[best_unit.to_vec()], &polish)
+            }
+            (SolverSettings::NelderMead { nm }, _) => Stage::nm(ctx, &[self.reference_unit()], &nm),
+            (SolverSettings::MultistartNm { starts, nm }, _) => {
+                let mut points = vec![self.reference_unit()];
+                points.extend(random_starts(dim, starts.saturating_sub(1), self.seed));
+                Stage::nm(ctx, &points, &nm)
+            }
+        }
+    }
+
+    /// Run from the start.
+    pub fn start(
+        &self,
+        pool: &rayon::ThreadPool,
+        monitor: &mut dyn Monitor,
+    ) -> Result<Outcome, TuneError> {
+        self.go(pool, monitor, None)
+    }
+
+    /// Continue from a checkpoint written by a run of the same job.
+    pub fn resume(
+        &self,
+        ck: Checkpoint,
+        pool: &rayon::ThreadPool,
+        monitor: &mut dyn Monitor,
+    ) -> Result<Outcome, TuneError> {
+        if ck.version != CHECKPOINT_VERSION {
+            return Err(TuneError::Checkpoint(format!(
+                "version {} is not {CHECKPOINT_VERSION}",
+                ck.version
+            )));
+        }
+        if ck.seed != self.seed || ck.solver != self.solver {
+            return Err(TuneError::Checkpoint(
+                "it was written by a run with another seed or other solver settings".into(),
+            ));
+        }
+        if ck.best_unit.len() != self.space.dim() {
+            return Err(TuneError::Checkpoint(format!(
+                "it has {} free parameters, the config {}",
+                ck.best_unit.len(),
+                self.space.dim()
+            )));
+        }
+        self.go(pool, monitor, Some(ck))
+    }
+
+    fn go(
+        &self,
+        pool: &rayon::ThreadPool,
+        monitor: &mut dyn Monitor,
+        resume: Option<Checkpoint>,
+    ) -> Result<Outcome, TuneError> {
+        // Only the evaluations run on the pool; the loop and the monitor stay here.
+        let clock = Instant::now();
+        let evaluations = AtomicU64::new(0);
+        let ctx = Ctx {
+            objective: self.objective,
+            space: self.space,
+            evaluations: &evaluations,
+        };
+        let fresh_stall = |cost: f64| Stall {
+            reference: cost,
+            since: 0,
+        };
+        let (mut ck, before) = match resume {
+            Some(ck) => {
+                evaluations.store(ck.evaluations, Ordering::Relaxed);
+                let before = ck.elapsed_s;
+                (ck, before)
+            }
+            None => {
+                let stage = pool.install(|| self.init_stage(&ctx, 0, &self.reference_unit()))?;
+                let (best_unit, best_cost) = stage.best();
+                (
+                    Checkpoint {
+                        version: CHECKPOINT_VERSION,
+                        seed: self.seed,
+                        solver: self.solver,
+                        stage_index: 0,
+                        stage_iteration: 0,
+                        iteration: 0,
+                        evaluations: 0,
+                        elapsed_s: 0.0,
+                        stall: fresh_stall(best_cost),
+                        best_unit,
+                        best_cost,
+                        stage,
+                    },
+                    0.0,
+                )
+            }
+        };
+        let elapsed = |clock: &Instant| before + clock.elapsed().as_secs_f64();
+        let stop = self.stop;
+        loop {
+            let converged = pool.install(|| ck.stage.step(&ctx))?;
+            ck.iteration += 1;
+            ck.stage_iteration += 1;
+            let (unit, cost) = ck.stage.best();
+            if cost < ck.best_cost {
+                ck.best_cost = cost;
+                ck.best_unit = unit;
+            }
+            if ck.best_cost < ck.stall.reference - stop.stall_tolerance * ck.stall.reference.abs() {
+                ck.stall = Stall {
+                    reference: ck.best_cost,
+                    since: ck.stage_iteration,
+                };
+            }
+            ck.evaluations = evaluations.load(Ordering::Relaxed);
+            ck.elapsed_s = elapsed(&clock);
+            let rec = LogRecord {
+                iteration: ck.iteration,
+                stage: ck.stage.name().to_string(),
+                evaluations: ck.evaluations,
+                best_cost: ck.best_cost,
+                best_parameters: self.space.to_physical(&ck.best_unit),
+                spread: ck.stage.spread(),
+                elapsed_s: ck.elapsed_s,
+            };
+            let flow = monitor.iteration(&rec);
+
+            let global = if flow == Flow::Interrupt {
+                Some(Termination::Interrupted)
+            } else if stop.target_cost.is_some_and(|t| ck.best_cost <= t) {
+                Some(Termination::TargetCost)
+            } else if stop.max_evaluations.is_some_and(|m| ck.evaluations >= m) {
+                Some(Termination::Evaluations)
+            } else if stop.wall_time_s.is_some_and(|w| ck.elapsed_s >= w) {
+                Some(Termination::WallTime)
+            } else {
+                None
+            };
+            let stage_end = if converged {
+                Some(Termination::Converged)
+            } else if ck.stage_iteration >= self.stage_budget(ck.stage_index) {
+                Some(Termination::Iterations)
+            } else if stop.stall_iterations > 0
+                && ck.stage_iteration - ck.stall.since >= stop.stall_iterations
+            {
+                Some(Termination::Stall)
+            } else {
+                None
+            };
+            let finished = global.or(stage_end.filter(|_| ck.stage_index + 1 >= self.stages()));
+            if let Some(termination) = finished {
+                if termination == Termination::Interrupted
+                    || (self.checkpoint_every > 0 && ck.iteration % self.checkpoint_every == 0)
+                {
+                    monitor.checkpoint(&ck).map_err(TuneError::Monitor)?;
+                }
+                return Ok(Outcome {
+                    best: self.space.to_physical(&ck.best_unit),
+                    best_cost: ck.best_cost,
+                    iterations: ck.iteration,
+                    evaluations: ck.evaluations,
+                    termination,
+                    elapsed_s: ck.elapsed_s,
+                });
+            }
+            if stage_end.is_some() {
+                ck.stage_index += 1;
+                ck.stage_iteration = 0;
+                let (index, best) = (ck.stage_index, ck.best_unit.clone());
+                ck.stage = pool.install(|| self.init_stage(&ctx, index, &best))?;
+                let (unit, cost) = ck.stage.best();
+                if cost < ck.best_cost {
+                    ck.best_cost = cost;
+                    ck.best_unit = unit;
+                }
+                ck.stall = fresh_stall(ck.best_cost);
+                ck.evaluations = evaluations.load(Ordering::Relaxed);
+            }
+            if self.checkpoint_every > 0 && ck.iteration % self.checkpoint_every == 0 {
+                monitor.checkpoint(&ck).map_err(TuneError::Monitor)?;
+            }
+        }
+    }
+}

@@ -1,0 +1,20 @@
+//! Tuning of differentiator and controller parameters: particle swarm and
+//! Nelder–Mead through argmin, candidates evaluated in parallel with rayon.
+//!
+//! Every random number comes from the run's seed, and results do not depend on
+//! the number of threads. See `ARCHITECTURE.md`.
+#![warn(missing_docs)]
+
+pub mod bridge;
+pub mod driver;
+pub mod error;
+pub mod objective;
+pub mod settings;
+pub mod space;
+pub mod stage;
+
+pub use driver::{Checkpoint, Flow, LogRecord, Monitor, Outcome, Run, Termination};
+pub use error::TuneError;
+pub use objective::{Evaluation, Objective};
+pub use settings::{NmSettings, PsoSettings, SolverSettings, StopRules};
+pub use space::{FreeParam, Space};
