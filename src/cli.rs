@@ -21,6 +21,13 @@ pub enum Command {
     /// Run every method of each scenario config, with the step-halving convergence
     /// check, and print a Table-II-style table beside the paper's figures.
     Compare(CompareArgs),
+    /// Tune a method's parameters (PSO, Nelder–Mead, PSO→NM, multi-start NM); with no
+    /// config, the SOND on the paper's case 1. Writes <out>/<name>.json and a log.
+    Tune(TuneArgs),
+    /// Re-simulate tuned parameter sets beside the reference (paper's) parameters.
+    Eval(EvalArgs),
+    /// Draw the convergence curve of a tuning log (SVG and PNG).
+    PlotLog(PlotLogArgs),
 }
 
 /// Options shared by every command that reads configs.
@@ -47,4 +54,48 @@ pub struct CompareArgs {
     /// overlay of all estimates, as SVG and PNG files in this directory.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+}
+
+/// `sond tune`.
+#[derive(Debug, Args)]
+pub struct TuneArgs {
+    /// Tuning config (JSON); default: the built-in configs/tune/sond_paper_case1.json.
+    #[arg(value_name = "CONFIG")]
+    pub config: Option<PathBuf>,
+    #[command(flatten)]
+    pub overrides: ConfigArgs,
+    /// Directory for the tuned record, the log and the checkpoint.
+    #[arg(long, default_value = "tuned", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Worker threads for the candidates (default: all cores); results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Continue from <out>/<name>.checkpoint.json.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// `sond eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Tuned records (tuned/*.json).
+    #[arg(required = true, value_name = "TUNED")]
+    pub records: Vec<PathBuf>,
+    /// Print JSON.
+    #[arg(long, conflicts_with = "markdown")]
+    pub json: bool,
+    /// Print one Markdown table row per record (as in the README).
+    #[arg(long)]
+    pub markdown: bool,
+}
+
+/// `sond plot-log`.
+#[derive(Debug, Args)]
+pub struct PlotLogArgs {
+    /// A convergence log (tuned/<name>.log.ndjson).
+    #[arg(value_name = "LOG")]
+    pub log: PathBuf,
+    /// Output directory (default: beside the log).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::de::DeserializeOwned;
 use serde_json::Value;
-use sim::spec::ScenarioSpec;
+use sim::spec::{Problems, ScenarioSpec};
 use sim::Scenario;
 
 /// One `--set path.to.field=value` override.
@@ -91,9 +91,19 @@ impl fmt::Display for Override {
 
 /// Read `file` as JSON, apply the overrides and deserialise it as `T`.
 pub fn load_json<T: DeserializeOwned>(file: &Path, overrides: &[Override]) -> Result<T> {
-    let name = file.display();
-    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
-    let mut doc: Value = serde_json::from_str(&text).map_err(|e| {
+    let text =
+        std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
+    parse_json(&file.display().to_string(), &text, overrides)
+}
+
+/// Parse `text` (from the source called `name`) as JSON, apply the overrides and
+/// deserialise it as `T`.
+pub fn parse_json<T: DeserializeOwned>(
+    name: &str,
+    text: &str,
+    overrides: &[Override],
+) -> Result<T> {
+    let mut doc: Value = serde_json::from_str(text).map_err(|e| {
         anyhow!(
             "{name}: malformed JSON at line {}, column {}: {}",
             e.line(),
@@ -102,7 +112,7 @@ pub fn load_json<T: DeserializeOwned>(file: &Path, overrides: &[Override]) -> Re
         )
     })?;
     for o in overrides {
-        o.apply(&mut doc).with_context(|| format!("{name}"))?;
+        o.apply(&mut doc).with_context(|| name.to_string())?;
     }
     serde_path_to_error::deserialize(doc).map_err(|e| {
         let path = e.path().to_string();
@@ -124,14 +134,17 @@ fn strip_position(msg: &str) -> &str {
 /// Load and validate a scenario config.
 pub fn load_scenario(file: &Path, overrides: &[Override]) -> Result<Scenario> {
     let spec: ScenarioSpec = load_json(file, overrides)?;
-    spec.validate().map_err(|problems| {
-        let list: Vec<String> = problems.0.iter().map(|p| format!("  - {p}")).collect();
-        anyhow!(
-            "{}: invalid config ({} problem{}):\n{}",
-            file.display(),
-            list.len(),
-            if list.len() == 1 { "" } else { "s" },
-            list.join("\n")
-        )
-    })
+    spec.validate()
+        .map_err(|p| invalid(&file.display().to_string(), &p))
+}
+
+/// The error for a config that parsed but breaks rules: every problem, one a line.
+pub fn invalid(name: &str, problems: &Problems) -> anyhow::Error {
+    let list: Vec<String> = problems.0.iter().map(|p| format!("  - {p}")).collect();
+    anyhow!(
+        "{name}: invalid config ({} problem{}):\n{}",
+        list.len(),
+        if list.len() == 1 { "" } else { "s" },
+        list.join("\n")
+    )
 }

@@ -190,6 +190,20 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Tick labels with enough digits to tell ticks `range/5` apart.
+fn tick_formatter(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
+    let decimals = (-(span / 5.0).log10()).ceil().clamp(0.0, 12.0) as usize;
+    let sci = lo.abs().max(hi.abs()) >= 1e5 || (span < 1e-4 && lo.abs().max(hi.abs()) < 1e-3);
+    move |v: &f64| {
+        if sci {
+            format!("{v:.2e}")
+        } else {
+            format!("{v:.decimals$}")
+        }
+    }
+}
+
 fn draw_panel<DB: DrawingBackend>(
     p: &Panel,
     area: &DrawingArea<DB, Shift>,
@@ -219,12 +233,13 @@ fn draw_panel<DB: DrawingBackend>(
         .caption(&p.title, ("sans-serif", 18))
         .margin(10)
         .x_label_area_size(40)
-        .y_label_area_size(70);
+        .y_label_area_size(95);
     if p.log_x {
         let (x0, x1) = (x0.max(1e-12), x1.max(x0 * 10.0));
         let mut chart = builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?;
         chart
             .configure_mesh()
+            .y_label_formatter(&tick_formatter(y0, y1))
             .x_desc(&p.x_label)
             .y_desc(&p.y_label)
             .label_style(("sans-serif", 14))
@@ -246,6 +261,9 @@ fn draw_panel<DB: DrawingBackend>(
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
         chart
             .configure_mesh()
+            .x_label_formatter(&tick_formatter(x0, x1))
+            .y_label_formatter(&tick_formatter(y0, y1))
+            .light_line_style(WHITE.mix(0.0))
             .x_desc(&p.x_label)
             .y_desc(&p.y_label)
             .label_style(("sans-serif", 14))

@@ -1,7 +1,10 @@
 //! One module per subcommand; this file only dispatches.
 
 mod compare;
+mod eval;
 mod figures;
+mod plot_log;
+mod tune;
 
 use std::process::ExitCode;
 
@@ -13,5 +16,8 @@ use crate::cli::{Cli, Command};
 pub fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Compare(args) => compare::run(&args),
+        Command::Tune(args) => tune::run(&args),
+        Command::Eval(args) => eval::run(&args),
+        Command::PlotLog(args) => plot_log::run(&args),
     }
 }

@@ -120,3 +120,46 @@ fn lemma1_lyapunov_function_never_increases() {
         }
     }
 }
+
+/// The estimate y' with y = b/(1−a)·x1 obeys y'' = −(bρ²/(1−a))·tanh((1−a)(y − r)/c) − ρy',
+/// so it depends on a, b, c only through b/(1−a) and (1−a)/c: a is redundant, and a
+/// tuner cannot re-derive all of Table I. Two sets with the same combinations agree.
+#[test]
+fn sond_depends_on_a_b_c_only_through_two_combinations() {
+    let p = SondParams::PAPER;
+    let a2 = 0.5;
+    let q = SondParams {
+        a: a2,
+        b: p.b / (1.0 - p.a) * (1.0 - a2),
+        c: p.c / (1.0 - p.a) * (1.0 - a2),
+        rho: p.rho,
+    };
+    let signal = Signal::Sine {
+        amplitude: 1.0,
+        frequency: 1.0,
+        phase: 0.0,
+    };
+    let grid = InputGrid::sample(&signal, &[], Scheme::Rk4, 1e-4, 20_000);
+    let trace = |p: SondParams| {
+        let mut t: Vec<Sample> = Vec::new();
+        Method::Sond(Sond::new(p).unwrap())
+            .run(&grid, &mut t)
+            .unwrap();
+        t
+    };
+    let (x, y) = (trace(p), trace(q));
+    let worst = x
+        .iter()
+        .zip(&y)
+        .map(|(s, t)| (s.estimate - t.estimate).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-8, "{worst:e}");
+    // and a set that changes one combination differs
+    let z = trace(SondParams { c: p.c * 1.01, ..p });
+    let moved = x
+        .iter()
+        .zip(&z)
+        .map(|(s, t)| (s.estimate - t.estimate).abs())
+        .fold(0.0, f64::max);
+    assert!(moved > 1e-3, "{moved:e}");
+}

@@ -8,13 +8,18 @@
 pub mod bridge;
 pub mod driver;
 pub mod error;
+pub mod job;
 pub mod objective;
+pub mod objectives;
 pub mod settings;
 pub mod space;
+pub mod spec;
 pub mod stage;
 
 pub use driver::{Checkpoint, Flow, LogRecord, Monitor, Outcome, Run, Termination};
 pub use error::TuneError;
+pub use job::{Assessment, Job, TunedRecord};
 pub use objective::{Evaluation, Objective};
 pub use settings::{NmSettings, PsoSettings, SolverSettings, StopRules};
 pub use space::{FreeParam, Space};
+pub use spec::TuneSpec;

@@ -1,0 +1,3 @@
+//! The objectives a tuning config can name.
+
+pub mod differentiator;

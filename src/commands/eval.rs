@@ -1,0 +1,186 @@
+//! `sond eval`: re-simulate tuned parameter sets beside the reference (paper's)
+//! parameters under the same objective and scenario.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{anyhow, Context, Result};
+use tune::spec::ObjectiveSpec;
+use tune::{Assessment, TunedRecord};
+
+use crate::cli::EvalArgs;
+use crate::config::invalid;
+
+/// The objective of a record, in words: `1·itae` and the scenario's step.
+fn objective_text(r: &TunedRecord) -> (String, f64, String) {
+    let ObjectiveSpec::Differentiator {
+        scenario, weights, ..
+    } = &r.config.objective;
+    let terms: Vec<String> = weights
+        .pairs()
+        .iter()
+        .filter(|(_, w)| *w != 0.0)
+        .map(|(n, w)| format!("{w}·{}", n.to_uppercase()))
+        .collect();
+    (terms.join(" + "), scenario.step, scenario.name.clone())
+}
+
+fn cost_text(c: Option<f64>) -> String {
+    c.map_or("failed".to_string(), |c| format!("{c:.6e}"))
+}
+
+/// Whether `tuned` beats `reference`, in words.
+fn verdict(tuned: Option<f64>, reference: Option<f64>) -> String {
+    match (tuned, reference) {
+        (Some(t), Some(r)) if t < r => format!("better ({:.3}× the reference cost)", t / r),
+        (Some(t), Some(r)) if t > r => format!("WORSE ({:.3}× the reference cost)", t / r),
+        (Some(_), Some(_)) => "equal".to_string(),
+        _ => "not comparable (an evaluation failed)".to_string(),
+    }
+}
+
+/// A record (as written, or as re-simulated) as a table.
+pub fn print_record(path: &Path, r: &TunedRecord) -> String {
+    render(path, r, &r.tuned, &r.reference)
+}
+
+fn render(path: &Path, r: &TunedRecord, tuned: &Assessment, reference: &Assessment) -> String {
+    let (objective, step, scenario) = objective_text(r);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} ({}): {} on {scenario}, cost = {objective}, h = {step} s; {} after {} iterations, {} evaluations",
+        r.name,
+        path.display(),
+        r.method.to_uppercase(),
+        if r.interrupted { "INTERRUPTED" } else { "finished" },
+        r.iterations,
+        r.evaluations
+    );
+    let _ = writeln!(out, "  {:<12} {:>16} {:>16}", "", "tuned", "reference");
+    for (name, v) in &tuned.parameters {
+        let free = r.config.free.iter().any(|p| &p.name == name);
+        let rv = reference.parameters.get(name).copied().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            out,
+            "  {:<12} {v:>16.8} {rv:>16.8}{}",
+            name,
+            if free { "" } else { "   (fixed)" }
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  {:<12} {:>16} {:>16}   {}",
+        "cost",
+        cost_text(tuned.cost),
+        cost_text(reference.cost),
+        verdict(tuned.cost, reference.cost)
+    );
+    for (name, v) in &tuned.breakdown {
+        let rv = reference.breakdown.get(name).copied().unwrap_or(f64::NAN);
+        let _ = writeln!(out, "  {:<12} {v:>16.6e} {rv:>16.6e}", name);
+    }
+    let _ = writeln!(out, "  step halving, tuned:     {}", tuned.convergence);
+    let _ = writeln!(out, "  step halving, reference: {}", reference.convergence);
+    if let (Some(t), Some(rc)) = (tuned.converged_cost, reference.converged_cost) {
+        let _ = writeln!(
+            out,
+            "  at their converged steps: tuned {t:.6e}, reference {rc:.6e}: {}",
+            verdict(Some(t), Some(rc))
+        );
+    }
+    out
+}
+
+/// One Markdown row per record, for the README.
+fn markdown(rows: &[(PathBuf, TunedRecord, Assessment, Assessment)]) -> String {
+    let mut out = String::from(
+        "| tuning config | cost | h [s] | tuned cost | reference cost | tuned / reference | converged at h? (tuned; reference) | cost at the converged step (tuned; reference) |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for (path, r, t, re) in rows {
+        let (objective, step, _) = objective_text(r);
+        let ratio = match (t.cost, re.cost) {
+            (Some(a), Some(b)) => verdict(Some(a), Some(b)),
+            _ => "–".into(),
+        };
+        let yes = |a: &Assessment| match a.converged {
+            Some(true) => "yes".to_string(),
+            Some(false) => a
+                .converged_step
+                .map_or("no".into(), |h| format!("no (at {h})")),
+            None => "–".into(),
+        };
+        let _ = writeln!(
+            out,
+            "| `{}` | {objective} | {step} | {} | {} | {ratio} | {}; {} | {}; {} |",
+            path.display(),
+            cost_text(t.cost),
+            cost_text(re.cost),
+            yes(t),
+            yes(re),
+            cost_text(t.converged_cost),
+            cost_text(re.converged_cost),
+        );
+    }
+    out
+}
+
+/// Read a tuned record.
+pub fn load_record(path: &Path) -> Result<TunedRecord> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text)).map_err(|e| {
+        let at = e.path().to_string();
+        anyhow!("{}: {at}: {}", path.display(), e.into_inner())
+    })
+}
+
+pub fn run(args: &EvalArgs) -> Result<ExitCode> {
+    let mut rows = Vec::new();
+    for path in &args.records {
+        let r = load_record(path)?;
+        let name = path.display().to_string();
+        let job = r.config.validate().map_err(|p| invalid(&name, &p))?;
+        let x: Vec<f64> = job
+            .space
+            .free()
+            .iter()
+            .map(|p| {
+                r.tuned
+                    .parameters
+                    .get(&p.name)
+                    .copied()
+                    .ok_or_else(|| anyhow!("{name}: tuned.parameters has no `{}`", p.name))
+            })
+            .collect::<Result<_>>()?;
+        let tuned = job.assess(&x);
+        let reference = job.assess(&job.reference);
+        if let (Some(now), Some(then)) = (tuned.cost, r.tuned.cost) {
+            if (now - then).abs() > 1e-9 * then.abs() {
+                eprintln!(
+                    "warning: {name}: the tuned cost re-simulates to {now:.9e}, the record says {then:.9e} \
+                     (written by sond {})",
+                    r.tool_version
+                );
+            }
+        }
+        rows.push((path.clone(), r, tuned, reference));
+    }
+    if args.markdown {
+        print!("{}", markdown(&rows));
+    } else if args.json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|(p, r, t, re)| {
+                serde_json::json!({"record": p, "name": r.name, "tuned": t, "reference": re})
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        for (p, r, t, re) in &rows {
+            println!("{}", render(p, r, t, re));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,281 @@
+//! `sond tune`, `sond eval` and `sond plot-log` end to end.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn sond(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("sond runs")
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The record without the fields that depend on the machine.
+fn timeless(mut v: serde_json::Value) -> serde_json::Value {
+    v["wall_time_s"] = 0.into();
+    v["threads"] = 0.into();
+    v
+}
+
+fn log_lines(path: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v["elapsed_s"] = 0.into();
+            v
+        })
+        .collect()
+}
+
+/// A short run of the built-in default (the README's main job), for speed in debug builds.
+const SHORT: [&str; 4] = [
+    "--set",
+    "solver.pso.iterations=15",
+    "--set",
+    "solver.polish.iterations=15",
+];
+
+#[test]
+fn default_tune_writes_a_self_describing_record_and_a_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let mut args = vec!["tune", "--out", out];
+    args.extend(SHORT);
+    let o = sond(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rec = json(&dir.path().join("sond_paper_case1.json"));
+    for key in [
+        "schema_version",
+        "tool_version",
+        "method",
+        "tuned",
+        "reference",
+        "cost_ratio",
+        "config",
+        "iterations",
+        "evaluations",
+        "termination",
+        "interrupted",
+        "wall_time_s",
+    ] {
+        assert!(rec.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(rec["method"], "sond");
+    assert_eq!(rec["interrupted"], false);
+    for p in ["a", "b", "c", "rho"] {
+        assert!(rec["tuned"]["parameters"][p].is_f64(), "{p}");
+    }
+    // the reference is Table I, and its ITAE is the paper's
+    assert_eq!(rec["reference"]["parameters"]["rho"], 19.159814);
+    assert!((rec["reference"]["cost"].as_f64().unwrap() - 0.081136).abs() < 1e-6);
+    // the tuned cost is never above the reference's here (NM starts... PSO finds better)
+    assert!(rec["tuned"]["cost"].as_f64().unwrap() <= rec["reference"]["cost"].as_f64().unwrap());
+    assert!(rec["config"]["free"].as_array().unwrap().len() == 3);
+    let log = log_lines(&dir.path().join("sond_paper_case1.log.ndjson"));
+    assert_eq!(log.len() as u64, rec["iterations"].as_u64().unwrap());
+    assert_eq!(log.last().unwrap()["evaluations"], rec["evaluations"]);
+    let costs: Vec<f64> = log
+        .iter()
+        .map(|r| r["best_cost"].as_f64().unwrap())
+        .collect();
+    assert!(
+        costs.windows(2).all(|w| w[1] <= w[0]),
+        "best cost never rises"
+    );
+    // no checkpoint is left behind by a finished run, and no temporary file
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn one_and_two_threads_write_the_same_record_and_log() {
+    let runs: Vec<_> = ["1", "2"]
+        .iter()
+        .map(|t| {
+            let dir = tempfile::tempdir().unwrap();
+            let mut args = vec![
+                "tune",
+                "--threads",
+                t,
+                "--out",
+                dir.path().to_str().unwrap(),
+            ];
+            args.extend(SHORT);
+            let o = sond(&args);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let rec = timeless(json(&dir.path().join("sond_paper_case1.json")));
+            let log = log_lines(&dir.path().join("sond_paper_case1.log.ndjson"));
+            (rec, log, dir)
+        })
+        .collect();
+    assert_eq!(runs[0].0, runs[1].0);
+    assert_eq!(runs[0].1, runs[1].1);
+}
+
+#[test]
+fn ctrl_c_keeps_the_best_and_resume_ends_where_an_uninterrupted_run_does() {
+    let long = [
+        "--set",
+        "solver.pso.iterations=150",
+        "--set",
+        "solver.polish.iterations=40",
+        "--set",
+        "stop.stall_iterations=0",
+    ];
+    let whole = tempfile::tempdir().unwrap();
+    let mut args = vec!["tune", "--out", whole.path().to_str().unwrap()];
+    args.extend(long);
+    assert!(sond(&args).status.success());
+
+    let cut = tempfile::tempdir().unwrap();
+    let mut args = vec!["tune", "--out", cut.path().to_str().unwrap()];
+    args.extend(long);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(&args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = cut.path().join("sond_paper_case1.log.ndjson");
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 12 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run never logged"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    assert!(
+        child.wait().unwrap().success(),
+        "an interrupted run exits cleanly"
+    );
+    let rec = json(&cut.path().join("sond_paper_case1.json"));
+    assert_eq!(
+        rec["interrupted"], true,
+        "the run finished before the signal arrived"
+    );
+    assert_eq!(rec["termination"], "interrupted");
+    assert!(rec["tuned"]["cost"].is_f64());
+    assert!(cut.path().join("sond_paper_case1.checkpoint.json").exists());
+
+    let mut args = vec!["tune", "--resume", "--out", cut.path().to_str().unwrap()];
+    args.extend(long);
+    let o = sond(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let resumed = timeless(json(&cut.path().join("sond_paper_case1.json")));
+    let full = timeless(json(&whole.path().join("sond_paper_case1.json")));
+    assert_eq!(resumed, full);
+    assert_eq!(
+        log_lines(&cut.path().join("sond_paper_case1.log.ndjson")),
+        log_lines(&whole.path().join("sond_paper_case1.log.ndjson"))
+    );
+}
+
+#[test]
+fn eval_and_plot_log_read_what_tune_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec!["tune", "--out", dir.path().to_str().unwrap()];
+    args.extend(SHORT);
+    assert!(sond(&args).status.success());
+    let rec = dir.path().join("sond_paper_case1.json");
+    let o = sond(&["eval", "--json", rec.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let written = json(&rec);
+    assert_eq!(
+        v[0]["tuned"]["cost"], written["tuned"]["cost"],
+        "eval re-simulates the same cost"
+    );
+    assert_eq!(v[0]["reference"]["cost"], written["reference"]["cost"]);
+    let o = sond(&[
+        "plot-log",
+        dir.path()
+            .join("sond_paper_case1.log.ndjson")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for ext in ["svg", "png"] {
+        let f = dir
+            .path()
+            .join(format!("sond_paper_case1.convergence.{ext}"));
+        assert!(
+            std::fs::metadata(&f).unwrap().len() > 10_000,
+            "{}",
+            f.display()
+        );
+    }
+}
+
+#[test]
+fn tune_config_errors_name_the_field() {
+    let cases = [
+        (
+            "free.0.name=gamma",
+            "free[0].name",
+            "not a parameter of sond",
+        ),
+        (
+            "free.0.lower=-1",
+            "free[0].lower",
+            "must be > 0 on a log scale",
+        ),
+        ("free.1.upper=0.0001", "free[1].upper", "must be > lower"),
+        (
+            "objective.weights.itae=0",
+            "objective.weights",
+            "at least one weight",
+        ),
+        (
+            "solver.pso.particles=1",
+            "solver.pso.particles",
+            "must be ≥ 2",
+        ),
+        (
+            "objective.scenario.methods.0.method.a=1.5",
+            "objective.scenario.methods[0].method.a",
+            "0 < a < 1",
+        ),
+        (
+            "solver.kind=annealing",
+            "solver",
+            "unknown variant `annealing`",
+        ),
+    ];
+    for (set, field, rule) in cases {
+        let o = sond(&["tune", "--set", set, "--out", "/nonexistent/never-written"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{set} accepted");
+        assert!(err.contains("sond_paper_case1.json"), "{set}: {err}");
+        assert!(err.contains(field) && err.contains(rule), "{set}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let o = sond(&[
+        "tune",
+        "--resume",
+        "--out",
+        "/tmp/sond-no-such-dir-for-resume",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("cannot read the checkpoint"),
+        "{err}"
+    );
+}
