@@ -1,0 +1,43 @@
+//! The README's tables are the commands' output, never typed by hand.
+
+use std::process::Command;
+
+fn readme() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
+}
+
+/// The text between `<!-- {tag}:start -->` and `<!-- {tag}:end -->`.
+fn section(text: &str, tag: &str) -> String {
+    let start = format!("<!-- {tag}:start -->\n");
+    let end = format!("<!-- {tag}:end -->");
+    let a = text
+        .find(&start)
+        .unwrap_or_else(|| panic!("README lacks {start}"))
+        + start.len();
+    let b = text[a..]
+        .find(&end)
+        .unwrap_or_else(|| panic!("README lacks {end}"))
+        + a;
+    text[a..b].to_string()
+}
+
+#[test]
+fn tuning_table_is_the_output_of_sond_eval() {
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args([
+            "eval",
+            "tuned/sond_paper_case1.json",
+            "tuned/sond_converged_case1.json",
+            "--markdown",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(
+        section(&readme(), "eval-table"),
+        table,
+        "README.md is stale: paste the output of the command above it"
+    );
+}
