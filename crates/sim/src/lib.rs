@@ -19,7 +19,11 @@ pub mod signal;
 pub mod spec;
 mod system;
 
-pub use differentiator::{Differentiator, Sond, SondParams};
+pub use differentiator::{
+    Differentiator, HanTd, HanTdParams, Hcnd, HcndParams, Hgtd, HgtdParams, LinearTd,
+    LinearTdParams, Provenance, Rcnd, RcndParams, Red, RedParams, Reucaod, ReucaodParams, Sond,
+    SondParams,
+};
 pub use error::{ParamError, SimError};
 pub use input::InputGrid;
 pub use integrate::Scheme;

@@ -3,7 +3,6 @@
 use crate::differentiator::Differentiator;
 use crate::error::SimError;
 use crate::input::InputGrid;
-use crate::integrate::step;
 use crate::metrics::{Accumulator, MetricWindow, Metrics};
 
 /// A state beyond this magnitude is taken as diverged.
@@ -75,7 +74,7 @@ pub fn run<D: Differentiator, O: Observer>(
             tracked: d.tracked_signal(&x),
             estimate: d.derivative_estimate(&x),
         });
-        x = step(grid.scheme(), d, t, &x, h, grid.stage_inputs(k));
+        x = d.advance(grid.scheme(), t, &x, h, grid.stage_inputs(k));
         // `!(a < L)` is also true for NaN.
         if !(x[0].abs() < DIVERGENCE_LIMIT && x[1].abs() < DIVERGENCE_LIMIT) {
             return Err(SimError::Diverged {

@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::differentiator::{Differentiator, Sond};
+use crate::differentiator::{
+    Differentiator, HanTd, Hcnd, Hgtd, LinearTd, Provenance, Rcnd, Red, Reucaod, Sond,
+};
 use crate::error::SimError;
 use crate::input::InputGrid;
 use crate::integrate::Scheme;
@@ -18,6 +20,20 @@ use crate::signal::Signal;
 pub enum Method {
     /// The paper's SOND.
     Sond(Sond),
+    /// Linear high-gain differentiator.
+    Hgtd(Hgtd),
+    /// Levant's robust exact differentiator.
+    Red(Red),
+    /// Hybrid continuous nonlinear differentiator (approximation).
+    Hcnd(Hcnd),
+    /// Rapid-convergent nonlinear differentiator (approximation).
+    Rcnd(Rcnd),
+    /// Robust exact uniformly convergent differentiator (approximation).
+    Reucaod(Reucaod),
+    /// Han's discrete tracking differentiator.
+    HanTd(HanTd),
+    /// Linear second-order tracking differentiator.
+    LinearTd(LinearTd),
 }
 
 /// Call `$body` with `$d` bound to the concrete differentiator inside `$method`.
@@ -25,6 +41,13 @@ macro_rules! with_method {
     ($method:expr, $d:ident => $body:expr) => {
         match $method {
             Method::Sond($d) => $body,
+            Method::Hgtd($d) => $body,
+            Method::Red($d) => $body,
+            Method::Hcnd($d) => $body,
+            Method::Rcnd($d) => $body,
+            Method::Reucaod($d) => $body,
+            Method::HanTd($d) => $body,
+            Method::LinearTd($d) => $body,
         }
     };
 }
@@ -36,6 +59,23 @@ impl Method {
             D::NAME
         }
         with_method!(self, d => name_of(d))
+    }
+
+    /// Where the method's equations come from, and whether they are an approximation.
+    pub fn provenance(&self) -> Provenance {
+        fn of<D: Differentiator>(_: &D) -> Provenance {
+            D::PROVENANCE
+        }
+        with_method!(self, d => of(d))
+    }
+
+    /// The default table label: the name, with a `*` if the equations are an
+    /// approximation of the original.
+    pub fn label(&self) -> String {
+        match self.provenance().approximation {
+            Some(_) => format!("{}*", self.name()),
+            None => self.name().to_string(),
+        }
     }
 
     /// The indices on `grid` (one cost evaluation).

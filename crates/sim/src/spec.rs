@@ -5,7 +5,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::differentiator::{Sond, SondParams};
+use crate::differentiator::{
+    HanTd, HanTdParams, Hcnd, HcndParams, Hgtd, HgtdParams, LinearTd, LinearTdParams, Rcnd,
+    RcndParams, Red, RedParams, Reucaod, ReucaodParams, Sond, SondParams,
+};
 use crate::error::ParamError;
 use crate::integrate::Scheme;
 use crate::metrics::MetricWindow;
@@ -125,6 +128,20 @@ pub struct MethodSpec {
 pub enum MethodParams {
     /// The SOND (eq. 1).
     Sond(SondParams),
+    /// Linear high-gain differentiator.
+    Hgtd(HgtdParams),
+    /// Levant's robust exact differentiator.
+    Red(RedParams),
+    /// Hybrid continuous nonlinear differentiator (approximation).
+    Hcnd(HcndParams),
+    /// Rapid-convergent nonlinear differentiator (approximation).
+    Rcnd(RcndParams),
+    /// Robust exact uniformly convergent differentiator (approximation).
+    Reucaod(ReucaodParams),
+    /// Han's discrete tracking differentiator.
+    HanTd(HanTdParams),
+    /// Linear second-order tracking differentiator.
+    LinearTd(LinearTdParams),
 }
 
 /// One broken rule, with the JSON path of the field that breaks it.
@@ -340,6 +357,13 @@ impl ScenarioSpec {
             let prefix = format!("methods[{i}].method");
             let method = match &spec.method {
                 MethodParams::Sond(p) => Sond::new(*p).map(Method::Sond),
+                MethodParams::Hgtd(p) => Hgtd::new(*p).map(Method::Hgtd),
+                MethodParams::Red(p) => Red::new(*p).map(Method::Red),
+                MethodParams::Hcnd(p) => Hcnd::new(*p).map(Method::Hcnd),
+                MethodParams::Rcnd(p) => Rcnd::new(*p).map(Method::Rcnd),
+                MethodParams::Reucaod(p) => Reucaod::new(*p).map(Method::Reucaod),
+                MethodParams::HanTd(p) => HanTd::new(*p).map(Method::HanTd),
+                MethodParams::LinearTd(p) => LinearTd::new(*p).map(Method::LinearTd),
             };
             if let Some(p) = &spec.paper {
                 for (name, v) in [
@@ -357,14 +381,18 @@ impl ScenarioSpec {
                 }
             }
             match method {
-                Ok(method) => methods.push(MethodEntry {
-                    label: spec
-                        .label
-                        .clone()
-                        .unwrap_or_else(|| method.name().to_string()),
-                    method,
-                    paper: spec.paper,
-                }),
+                Ok(method) => {
+                    // An approximation carries its `*` whatever label the config gives.
+                    let mut label = spec.label.clone().unwrap_or_else(|| method.label());
+                    if method.provenance().approximation.is_some() && !label.ends_with('*') {
+                        label.push('*');
+                    }
+                    methods.push(MethodEntry {
+                        label,
+                        method,
+                        paper: spec.paper,
+                    })
+                }
                 Err(e) => c.param(&prefix, e),
             }
         }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Differentiator;
+use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, ParamError};
 use crate::linearised::SecondOrder;
 use crate::System;
@@ -103,6 +103,14 @@ impl System<2> for Sond {
 
 impl Differentiator for Sond {
     const NAME: &'static str = "SOND";
+    const PROVENANCE: Provenance = Provenance {
+        source:
+            "I. K. Ibraheem, W. R. Abdul-Adheem, \"A novel second-order nonlinear \
+                 differentiator with application to active disturbance rejection control\", eq. (1)",
+        approximation: None,
+    };
+
+    continuous_advance!();
 
     #[inline]
     fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {

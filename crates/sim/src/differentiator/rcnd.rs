@@ -1,0 +1,166 @@
+//! RCND: rapid-convergent nonlinear differentiator (the paper's ref. [7]) — an
+//! APPROXIMATION: the original's equations could not be read (methods.md §6).
+
+use serde::{Deserialize, Serialize};
+
+use super::{continuous_advance, Differentiator, Provenance};
+use crate::error::{check, ParamError};
+use crate::nonlinear::sig;
+use crate::System;
+
+/// RCND parameters. Table I: ε = 0.10857, α = 0.85077, a10 = 122.1329,
+/// a11 = 3.44665, a20 = 0.073733, a21 = 0.653865.
+///
+/// | field | unit | default (Table I) | valid range |
+/// |---|---|---|---|
+/// | `epsilon` | s | 0.10857 | ε > 0 |
+/// | `alpha` | – | 0.85077 | 0 < α < 1 |
+/// | `a10` | – | 122.1329 | a10 > 0 |
+/// | `a11` | – | 3.44665 | a11 ≥ 0 |
+/// | `a20` | – | 0.073733 | a20 > 0 |
+/// | `a21` | – | 0.653865 | a21 ≥ 0 |
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RcndParams {
+    /// Perturbation parameter ε (time scale).
+    pub epsilon: f64,
+    /// Exponent α of the power terms.
+    pub alpha: f64,
+    /// Linear position gain.
+    pub a10: f64,
+    /// Power position gain.
+    pub a11: f64,
+    /// Linear velocity gain.
+    pub a20: f64,
+    /// Power velocity gain.
+    pub a21: f64,
+}
+
+impl RcndParams {
+    /// Table I of the paper.
+    pub const PAPER: RcndParams = RcndParams {
+        epsilon: 0.10857,
+        alpha: 0.85077,
+        a10: 122.1329,
+        a11: 3.44665,
+        a20: 0.073733,
+        a21: 0.653865,
+    };
+}
+
+/// A validated RCND in the stand-in form of methods.md §6 (singular perturbation,
+/// linear plus power terms on the position error and on the scaled velocity),
+/// `e = x1 − r`, p = α/(2 − α), q = α:
+///
+/// ```text
+/// x1' = x2
+/// x2' = −(1/ε²)·[a10·e + a11·sig(e, p) + a20·ε·x2 + a21·sig(ε·x2, q)]
+/// tracked signal = x1,  derivative estimate = x2
+/// ```
+///
+/// Where ε enters in the authors' own code is not known; this form rings far longer
+/// than the paper's Fig. 5, so it is labelled an approximation everywhere ("RCND*").
+///
+/// ```
+/// use sim::{Rcnd, RcndParams};
+/// assert!(Rcnd::new(RcndParams::PAPER).is_ok());
+/// assert!(Rcnd::new(RcndParams { alpha: 1.0, ..RcndParams::PAPER }).is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rcnd {
+    params: RcndParams,
+    inv_eps2: f64,
+    p: f64,
+}
+
+impl Rcnd {
+    /// Validate: ε > 0, 0 < α < 1, a10 > 0, a20 > 0, a11 ≥ 0, a21 ≥ 0, all finite.
+    pub fn new(p: RcndParams) -> Result<Self, ParamError> {
+        check("epsilon", p.epsilon, p.epsilon > 0.0, "must be > 0 s")?;
+        check(
+            "alpha",
+            p.alpha,
+            p.alpha > 0.0 && p.alpha < 1.0,
+            "must satisfy 0 < alpha < 1",
+        )?;
+        check("a10", p.a10, p.a10 > 0.0, "must be > 0")?;
+        check("a11", p.a11, p.a11 >= 0.0, "must be ≥ 0")?;
+        check("a20", p.a20, p.a20 > 0.0, "must be > 0")?;
+        check("a21", p.a21, p.a21 >= 0.0, "must be ≥ 0")?;
+        Ok(Self {
+            params: p,
+            inv_eps2: 1.0 / (p.epsilon * p.epsilon),
+            p: p.alpha / (2.0 - p.alpha),
+        })
+    }
+
+    /// The parameters it was built from.
+    pub fn params(&self) -> RcndParams {
+        self.params
+    }
+}
+
+impl System<2> for Rcnd {
+    type Input = f64;
+
+    #[inline]
+    fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
+        let q = &self.params;
+        let e = x[0] - r;
+        let v = q.epsilon * x[1];
+        let f = q.a10 * e + q.a11 * sig(e, self.p) + q.a20 * v + q.a21 * sig(v, q.alpha);
+        [x[1], -self.inv_eps2 * f]
+    }
+}
+
+impl Differentiator for Rcnd {
+    const NAME: &'static str = "RCND";
+    const PROVENANCE: Provenance = Provenance {
+        source: "X. Wang, B. Shirinzadeh, \"Rapid-convergent nonlinear differentiator\", \
+                 Mech. Syst. Signal Process. 28, 414–431, 2012, arXiv:1102.2599 (the paper's ref. [7])",
+        approximation: Some(
+            "the original's equations could not be read; implemented: the singular-perturbation \
+             form of methods.md §6 with Table I's gains; not the paper's row",
+        ),
+    };
+
+    continuous_advance!();
+
+    #[inline]
+    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
+        x[1]
+    }
+
+    #[inline]
+    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
+        x[0]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::differentiator::testing::max_error_after;
+
+    #[test]
+    fn every_rule_is_enforced() {
+        let p = RcndParams::PAPER;
+        for (name, q) in [
+            ("epsilon", RcndParams { epsilon: 0.0, ..p }),
+            ("alpha", RcndParams { alpha: 0.0, ..p }),
+            ("a10", RcndParams { a10: 0.0, ..p }),
+            ("a11", RcndParams { a11: -1.0, ..p }),
+            ("a20", RcndParams { a20: 0.0, ..p }),
+            ("a21", RcndParams { a21: f64::NAN, ..p }),
+        ] {
+            assert_eq!(Rcnd::new(q).unwrap_err().name, name);
+        }
+    }
+
+    #[test]
+    fn converges_to_the_true_derivative_after_its_transient() {
+        let d = Rcnd::new(RcndParams::PAPER).unwrap();
+        let err = max_error_after(&d, 1e-4, 4.0, 3.0);
+        assert!(err < 0.1 * 2.0 * std::f64::consts::PI, "{err}");
+    }
+}

@@ -1,0 +1,156 @@
+//! RED: Levant's robust exact differentiator (the paper's ref. [2]; methods.md §4).
+
+use serde::{Deserialize, Serialize};
+
+use super::{continuous_advance, Differentiator, Provenance};
+use crate::error::{check, ParamError};
+use crate::nonlinear::{sig, sign};
+use crate::System;
+
+/// RED parameters. Table I: C2 = 39.4784 (= 4π²), λ1 = 9.4248 (= 1.5√C2),
+/// λ2 = 43.4263 (= 1.1·C2).
+///
+/// | field | unit | default (Table I) | valid range |
+/// |---|---|---|---|
+/// | `c2` | 1/s² (signal units) | 39.4784 | C2 > 0 |
+/// | `lambda1` | √(signal units)/s | 9.4248 | λ1 > 0 |
+/// | `lambda2` | signal units/s² | 43.4263 | λ2 > C2 |
+///
+/// `c2` is the Lipschitz constant of ṙ (|r̈| ≤ C2; 4π² for sin(2πt)). It does not
+/// enter the equations: λ1 and λ2 are used as given. It is kept to check
+/// Levant's condition λ2 > C2, without which z1 cannot hold the sliding mode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RedParams {
+    /// Lipschitz constant C2 of the input's derivative.
+    pub c2: f64,
+    /// Gain λ1 on sig(e, ½).
+    pub lambda1: f64,
+    /// Gain λ2 on sign(e).
+    pub lambda2: f64,
+}
+
+impl RedParams {
+    /// Table I of the paper.
+    pub const PAPER: RedParams = RedParams {
+        c2: 39.4784,
+        lambda1: 9.4248,
+        lambda2: 43.4263,
+    };
+}
+
+/// A validated RED (A. Levant, "Robust exact differentiation via sliding mode
+/// technique", Automatica 34(3), 1998), with `e = x0 − r`:
+///
+/// ```text
+/// x0' = z1 − λ1·sig(e, ½)
+/// z1' = −λ2·sign(e)
+/// tracked signal = x0,  derivative estimate = z1 (not x0')
+/// ```
+///
+/// The right-hand side is discontinuous at e = 0. Under RK4 each of the four stages
+/// evaluates sign(e) where that stage stands (no event location, no smoothing): a
+/// step in which e changes sign mixes stages of both signs, so z1 moves by a fraction
+/// of λ2·h. The estimate therefore chatters with an amplitude of order λ2·h; the
+/// convergence report measures how the indices change as h is halved instead of
+/// assuming RK4's order.
+///
+/// ```
+/// use sim::{Red, RedParams};
+/// assert!(Red::new(RedParams::PAPER).is_ok());
+/// assert!(Red::new(RedParams { lambda2: 30.0, ..RedParams::PAPER }).is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Red {
+    params: RedParams,
+}
+
+impl Red {
+    /// Validate: C2 > 0, λ1 > 0, λ2 > C2, all finite.
+    pub fn new(p: RedParams) -> Result<Self, ParamError> {
+        check("c2", p.c2, p.c2 > 0.0, "must be > 0")?;
+        check("lambda1", p.lambda1, p.lambda1 > 0.0, "must be > 0")?;
+        check(
+            "lambda2",
+            p.lambda2,
+            p.lambda2 > p.c2,
+            "must be > c2 (Levant's condition λ2 > C)",
+        )?;
+        Ok(Self { params: p })
+    }
+
+    /// The parameters it was built from.
+    pub fn params(&self) -> RedParams {
+        self.params
+    }
+}
+
+impl System<2> for Red {
+    type Input = f64;
+
+    #[inline]
+    fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
+        let e = x[0] - r;
+        [
+            x[1] - self.params.lambda1 * sig(e, 0.5),
+            -self.params.lambda2 * sign(e),
+        ]
+    }
+}
+
+impl Differentiator for Red {
+    const NAME: &'static str = "RED";
+    const PROVENANCE: Provenance = Provenance {
+        source: "A. Levant, \"Robust exact differentiation via sliding mode technique\", \
+                 Automatica 34(3), 379–384, 1998 (the paper's ref. [2])",
+        approximation: None,
+    };
+
+    continuous_advance!();
+
+    #[inline]
+    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
+        x[1]
+    }
+
+    #[inline]
+    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
+        x[0]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::differentiator::testing::max_error_after;
+
+    #[test]
+    fn every_rule_is_enforced() {
+        let p = RedParams::PAPER;
+        for (name, q) in [
+            ("c2", RedParams { c2: 0.0, ..p }),
+            ("lambda1", RedParams { lambda1: 0.0, ..p }),
+            ("lambda2", RedParams { lambda2: p.c2, ..p }),
+            (
+                "lambda2",
+                RedParams {
+                    lambda2: f64::INFINITY,
+                    ..p
+                },
+            ),
+        ] {
+            assert_eq!(Red::new(q).unwrap_err().name, name);
+        }
+    }
+
+    /// Exact in finite time: after the transient the error is the chattering only,
+    /// which shrinks with h (of order λ2·h).
+    #[test]
+    fn converges_to_the_true_derivative_and_chatter_shrinks_with_h() {
+        let d = Red::new(RedParams::PAPER).unwrap();
+        let coarse = max_error_after(&d, 1e-3, 2.0, 1.0);
+        let fine = max_error_after(&d, 1e-4, 2.0, 1.0);
+        assert!(fine < 0.05, "{fine}");
+        assert!(fine < 0.5 * coarse, "{fine} vs {coarse}");
+    }
+}
