@@ -41,8 +41,12 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
     /// Print JSON instead of the table.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "markdown")]
     pub json: bool,
+    /// Print the tables as Markdown (paper mode and converged, beside the paper's
+    /// figures), as pasted into README.md.
+    #[arg(long)]
+    pub markdown: bool,
     /// Also draw each method's input, estimate and error at the base step, and an
     /// overlay of all estimates, as SVG and PNG files in this directory.
     #[arg(long, value_name = "DIR")]

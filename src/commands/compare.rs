@@ -8,10 +8,10 @@ use std::process::ExitCode;
 use anyhow::Result;
 use serde::Serialize;
 use sim::noise::AliasReport;
-use sim::refine::{Level, Refinement};
+use sim::refine::{self, IndexTrend, Level, Refinement, TrendKind};
 use sim::{Metrics, PaperFigures, Scenario};
 
-use super::figures;
+use super::{figures, markdown};
 use crate::cli::CompareArgs;
 use crate::config::load_scenario;
 
@@ -23,10 +23,16 @@ struct Report {
 
 /// One method in one scenario.
 #[derive(Debug, Serialize)]
-struct Row {
-    config: String,
+pub(super) struct Row {
+    pub(super) config: String,
     scenario: String,
-    method: String,
+    pub(super) method: String,
+    /// The equations are not the original's (the label carries a `*`).
+    pub(super) approximation: bool,
+    /// What was implemented instead, if an approximation.
+    pub(super) approximation_note: Option<&'static str>,
+    /// Where the method's equations come from.
+    source: &'static str,
     integrator: &'static str,
     step: f64,
     mse: Option<f64>,
@@ -35,29 +41,35 @@ struct Row {
     itse: Option<f64>,
     peak_after_settle: Option<f64>,
     arrival_time: Option<f64>,
-    paper: Option<PaperFigures>,
-    converged: Option<bool>,
-    refinement: Option<RefinementReport>,
+    pub(super) paper: Option<PaperFigures>,
+    pub(super) converged: Option<bool>,
+    pub(super) refinement: Option<RefinementReport>,
     warnings: Vec<String>,
-    error: Option<String>,
+    pub(super) error: Option<String>,
 }
 
 #[derive(Debug, Serialize)]
-struct RefinementReport {
-    tolerance: f64,
+pub(super) struct RefinementReport {
+    pub(super) tolerance: f64,
     max_halvings: u32,
-    verdict: String,
-    converged_step: Option<f64>,
-    converged_figures: Option<Figures>,
-    levels: Vec<LevelReport>,
+    pub(super) verdict: String,
+    /// What the sequence of changes shows (see `sim::refine::TrendKind`).
+    pub(super) trend_kind: TrendKind,
+    /// Largest relative change of any index on each halving, coarsest first.
+    max_change_per_halving: Vec<f64>,
+    /// Per index: relative change on each halving and the observed order.
+    trend: Vec<IndexTrend>,
+    pub(super) converged_step: Option<f64>,
+    pub(super) converged_figures: Option<Figures>,
+    pub(super) levels: Vec<LevelReport>,
 }
 
 #[derive(Debug, Clone, Copy, Serialize)]
-struct Figures {
-    mse: f64,
-    iae: f64,
-    itae: f64,
-    itse: f64,
+pub(super) struct Figures {
+    pub(super) mse: f64,
+    pub(super) iae: f64,
+    pub(super) itae: f64,
+    pub(super) itse: f64,
     peak_after_settle: f64,
     arrival_time: Option<f64>,
 }
@@ -75,12 +87,19 @@ impl From<&Metrics> for Figures {
     }
 }
 
+impl LevelReport {
+    /// Step length in s.
+    pub(super) fn step(&self) -> f64 {
+        self.step
+    }
+}
+
 #[derive(Debug, Serialize)]
-struct LevelReport {
+pub(super) struct LevelReport {
     halvings: u32,
     step: f64,
     #[serde(flatten)]
-    figures: Figures,
+    pub(super) figures: Figures,
     change_to_finer: Option<BTreeMap<&'static str, f64>>,
     aliased_noise: Vec<AliasReport>,
 }
@@ -109,6 +128,8 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
     if args.json {
         println!("{}", serde_json::to_string_pretty(&Report { rows })?);
+    } else if args.markdown {
+        print!("{}", markdown::render(&scenarios, &rows));
     } else {
         print!("{}", render(&scenarios, &rows));
     }
@@ -125,10 +146,14 @@ fn assess(path: &Path, s: &Scenario) -> Vec<Row> {
         .iter()
         .zip(s.assess())
         .map(|(entry, outcome)| {
+            let provenance = entry.method.provenance();
             let mut row = Row {
                 config: path.display().to_string(),
                 scenario: s.name.clone(),
                 method: entry.label.clone(),
+                approximation: provenance.approximation.is_some(),
+                approximation_note: provenance.approximation,
+                source: provenance.source,
                 integrator: s.scheme.name(),
                 step: s.step,
                 mse: None,
@@ -179,13 +204,25 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
     let tol = r.settings.tolerance;
     let base = r.base();
     let pct = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.3} %", 100.0 * v));
-    let mut verdict = match r.converged() {
-        Some(l) if l.halvings == 0 => format!(
+    let changes = refine::max_changes(r);
+    let kind = refine::trend_kind(r);
+    let sequence = changes
+        .iter()
+        .map(|c| format!("{:.3} %", 100.0 * c))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let last_order = match changes.as_slice() {
+        [.., a, b] if *a > 0.0 && *b > 0.0 => Some((a / b).log2()),
+        _ => None,
+    };
+    let order = last_order.map_or("–".to_string(), |p| format!("{p:.2}"));
+    let mut verdict = match (kind, r.converged()) {
+        (TrendKind::ConvergedAtBase, Some(l)) => format!(
             "converged at h = {} s: every index changes by {} at most on halving",
             l.step,
             pct(l.max_change())
         ),
-        Some(l) => format!(
+        (_, Some(l)) => format!(
             "not converged at h = {} s (indices change by up to {} on halving); converged at \
              h = {} s (change {} on halving)",
             base.step,
@@ -193,17 +230,23 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
             l.step,
             pct(l.max_change())
         ),
-        None => {
-            let last = r.levels.iter().rev().find_map(|l| l.max_change());
-            format!(
-                "not converged within {} halvings (h down to {} s; last change {}, tolerance {})",
-                r.settings.max_halvings,
-                r.levels.last().map_or(base.step, |l| l.step),
-                pct(last),
-                pct(Some(tol))
-            )
-        }
+        (TrendKind::ShrinkingNotYetConverged, None) => format!(
+            "not converged within {} halvings (h down to {} s, tolerance {}); the changes still \
+             shrink with h (observed order {order} on the last halving), so more halvings may \
+             converge",
+            r.settings.max_halvings,
+            r.levels.last().map_or(base.step, |l| l.step),
+            pct(Some(tol))
+        ),
+        (_, None) => format!(
+            "no classical convergence: the changes do not shrink with h on the last halving \
+             (observed order {order}; h down to {} s, tolerance {}) — chattering, or input that \
+             the finer steps begin to resolve",
+            r.levels.last().map_or(base.step, |l| l.step),
+            pct(Some(tol))
+        ),
     };
+    verdict.push_str(&format!("; largest change per halving: {sequence}"));
     let checked_to = r.converged_level.map_or(r.levels.len() - 1, |i| i + 1);
     if !s.aliasing(r.levels[checked_to].step).is_empty() {
         verdict.push_str(
@@ -215,6 +258,9 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
         tolerance: tol,
         max_halvings: r.settings.max_halvings,
         verdict,
+        trend_kind: kind,
+        max_change_per_halving: changes,
+        trend: refine::trends(r),
         converged_step: r.converged().map(|l| l.step),
         converged_figures: r.converged().map(|l| Figures::from(&l.result)),
         levels: r.levels.iter().map(|l| level_report(s, l)).collect(),
@@ -222,7 +268,7 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
 }
 
 /// The four indices in the order of the paper's tables.
-fn indices(f: &Figures) -> [f64; 4] {
+pub(super) fn indices(f: &Figures) -> [f64; 4] {
     [f.mse, f.iae, f.itae, f.itse]
 }
 
@@ -287,6 +333,14 @@ fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 (None, None) => unreachable!("a row has figures or an error"),
             }
         }
+        for r in mine.iter().filter(|r| r.approximation) {
+            let _ = writeln!(
+                out,
+                "  * {}: APPROXIMATION — {}",
+                r.method,
+                r.approximation_note.unwrap_or("")
+            );
+        }
         for r in &mine {
             let Some(rf) = &r.refinement else { continue };
             let _ = writeln!(
@@ -298,10 +352,16 @@ fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
             );
             let _ = writeln!(
                 out,
-                "    {:>12} {:>10} {:>10} {:>10} {:>10}  {:>9}  {:>10}",
-                "h [s]", "MSE", "IAE", "ITAE", "ITSE", "max Δ→h/2", "noise seen"
+                "    {:>12} {:>10} {:>10} {:>10} {:>10}  {:>9}  {:>6}  {:>10}",
+                "h [s]", "MSE", "IAE", "ITAE", "ITSE", "max Δ→h/2", "order", "noise seen"
             );
-            for l in &rf.levels {
+            let m = &rf.max_change_per_halving;
+            for (k, l) in rf.levels.iter().enumerate() {
+                // Observed order of the largest change: log2(Δ_{k−1}/Δ_k).
+                let order = match (k.checked_sub(1).and_then(|j| m.get(j)), m.get(k)) {
+                    (Some(a), Some(b)) if *a > 0.0 && *b > 0.0 => format!("{:.2}", (a / b).log2()),
+                    _ => "–".to_string(),
+                };
                 let f = indices(&l.figures);
                 let change = l
                     .change_to_finer
@@ -320,13 +380,14 @@ fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 };
                 let _ = writeln!(
                     out,
-                    "    {:>12} {:>10.6} {:>10.6} {:>10.6} {:>10.6}  {:>9}  {:>10}{mark}",
+                    "    {:>12} {:>10.6} {:>10.6} {:>10.6} {:>10.6}  {:>9}  {:>6}  {:>10}{mark}",
                     format!("{}", l.step),
                     f[0],
                     f[1],
                     f[2],
                     f[3],
                     change,
+                    order,
                     seen
                 );
             }

@@ -2,6 +2,7 @@
 
 mod compare;
 mod figures;
+mod markdown;
 
 use std::process::ExitCode;
 

@@ -139,3 +139,145 @@ pub fn refine<M: Checked, E>(
         converged_level,
     })
 }
+
+/// How one figure changes as the step is halved, level by level.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IndexTrend {
+    /// The figure's name.
+    pub index: &'static str,
+    /// Relative change from each level to the next finer one, coarsest first.
+    pub changes: Vec<f64>,
+    /// Observed order `log2(Δ_k/Δ_{k+1})` of the absolute changes `Δ_k = |f_{k+1} − f_k|`
+    /// of consecutive halvings; `None` where a change is below [`ABS_FLOOR`]. About 4
+    /// for RK4 on a smooth problem; about 0 or negative when the changes do not shrink.
+    pub orders: Vec<Option<f64>>,
+}
+
+/// What the sequence of changes says, without forcing a verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrendKind {
+    /// The base step is converged.
+    ConvergedAtBase,
+    /// A finer step is converged.
+    ConvergedFiner,
+    /// Not converged, but the largest change still shrinks on the last halving.
+    ShrinkingNotYetConverged,
+    /// Not converged, and the largest change did not shrink on the last halving: no
+    /// classical convergence seen (chattering, or input that finer steps resolve).
+    NotShrinking,
+    /// Only one level was run.
+    Undetermined,
+}
+
+/// A change counts as shrinking if the next is at most this fraction of it.
+pub const SHRINK_RATIO: f64 = 0.75;
+
+/// The per-index trends of a refinement.
+///
+/// ```
+/// use sim::refine::{refine, trends, Checked, RefinementSettings};
+/// struct F(f64);
+/// impl Checked for F { fn checked(&self) -> Vec<(&'static str, f64)> { vec![("f", self.0)] } }
+/// let s = RefinementSettings { max_halvings: 4, tolerance: 1e-9 };
+/// // f(h) = 1 + h²: second order.
+/// let r = refine(s, 0.1, |_, h| Ok::<_, ()>(F(1.0 + h * h))).unwrap();
+/// let t = trends(&r);
+/// assert!(t[0].orders.iter().all(|p| (p.unwrap() - 2.0).abs() < 1e-6));
+/// ```
+pub fn trends<M: Checked>(r: &Refinement<M>) -> Vec<IndexTrend> {
+    let figures: Vec<Vec<(&'static str, f64)>> =
+        r.levels.iter().map(|l| l.result.checked()).collect();
+    let Some(first) = figures.first() else {
+        return Vec::new();
+    };
+    first
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| {
+            let values: Vec<f64> = figures.iter().map(|f| f[i].1).collect();
+            let deltas: Vec<f64> = values.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+            IndexTrend {
+                index: name,
+                changes: values
+                    .windows(2)
+                    .map(|w| (w[1] - w[0]).abs() / w[1].abs().max(ABS_FLOOR))
+                    .collect(),
+                orders: deltas
+                    .windows(2)
+                    .map(|d| (d[0] > ABS_FLOOR && d[1] > ABS_FLOOR).then(|| (d[0] / d[1]).log2()))
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// The largest relative change of any index from each level to the next finer one.
+pub fn max_changes<M>(r: &Refinement<M>) -> Vec<f64> {
+    r.levels.iter().filter_map(|l| l.max_change()).collect()
+}
+
+/// Classify the sequence of changes of a refinement.
+pub fn trend_kind<M>(r: &Refinement<M>) -> TrendKind {
+    match r.converged_level {
+        Some(0) => return TrendKind::ConvergedAtBase,
+        Some(_) => return TrendKind::ConvergedFiner,
+        None => {}
+    }
+    let m = max_changes(r);
+    match m.as_slice() {
+        [.., a, b] if *b <= SHRINK_RATIO * *a => TrendKind::ShrinkingNotYetConverged,
+        [.., _, _] => TrendKind::NotShrinking,
+        _ => TrendKind::Undetermined,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct F(f64);
+    impl Checked for F {
+        fn checked(&self) -> Vec<(&'static str, f64)> {
+            vec![("f", self.0)]
+        }
+    }
+
+    fn settings(max_halvings: u32) -> RefinementSettings {
+        RefinementSettings {
+            max_halvings,
+            tolerance: 0.01,
+        }
+    }
+
+    #[test]
+    fn a_chattering_figure_is_reported_as_not_shrinking() {
+        // Alternates by 10 % whatever the step: no classical convergence.
+        let r = refine(settings(5), 0.1, |k, _| {
+            Ok::<_, ()>(F(if k % 2 == 0 { 1.0 } else { 1.1 }))
+        })
+        .unwrap();
+        assert_eq!(r.converged_level, None);
+        assert_eq!(trend_kind(&r), TrendKind::NotShrinking);
+        let t = trends(&r);
+        assert!(t[0].orders.iter().all(|p| p.unwrap().abs() < 1e-9));
+    }
+
+    #[test]
+    fn a_slow_first_order_figure_is_shrinking_but_not_converged() {
+        let r = refine(settings(3), 1.0, |_, h| Ok::<_, ()>(F(1.0 + h))).unwrap();
+        assert_eq!(r.converged_level, None);
+        assert_eq!(trend_kind(&r), TrendKind::ShrinkingNotYetConverged);
+        for p in &trends(&r)[0].orders {
+            assert!((p.unwrap() - 1.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn converged_levels_are_classified() {
+        let r = refine(settings(3), 1e-4, |_, h| Ok::<_, ()>(F(1.0 + h))).unwrap();
+        assert_eq!(trend_kind(&r), TrendKind::ConvergedAtBase);
+        let r = refine(settings(9), 0.1, |_, h| Ok::<_, ()>(F(1.0 + h))).unwrap();
+        assert_eq!(trend_kind(&r), TrendKind::ConvergedFiner);
+    }
+}
