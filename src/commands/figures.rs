@@ -13,6 +13,8 @@ use crate::plot::{self, Figure, Panel, Series};
 pub struct Trace<'a> {
     /// The method's label.
     pub label: &'a str,
+    /// Whether the method's equations are an approximation of the original.
+    pub approximation: bool,
     /// Every sample of the run.
     pub samples: Vec<Sample>,
 }
@@ -31,6 +33,7 @@ pub fn traces(s: &Scenario) -> Vec<Result<Trace<'_>, sim::SimError>> {
             m.method.run(&grid, &mut samples)?;
             Ok(Trace {
                 label: &m.label,
+                approximation: m.method.provenance().approximation.is_some(),
                 samples,
             })
         })
@@ -47,7 +50,9 @@ fn slug(s: &str) -> String {
                 '_'
             }
         })
-        .collect()
+        .collect::<String>()
+        .trim_end_matches('_')
+        .to_string()
 }
 
 /// Write the per-method figures and the overlay for scenario `s` into `dir`.
@@ -56,7 +61,17 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
     let step = format!("{} h = {} s", s.scheme.name().to_uppercase(), s.step);
     for t in traces {
         let fig = Figure {
-            title: format!("{}: {} ({})", t.label, s.name, step),
+            title: format!(
+                "{}{}: {} ({})",
+                t.label,
+                if t.approximation {
+                    " (approximation of the original)"
+                } else {
+                    ""
+                },
+                s.name,
+                step
+            ),
             columns: 1,
             panels: vec![
                 Panel::new(

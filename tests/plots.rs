@@ -1,0 +1,62 @@
+//! `sond compare --plot DIR` writes one figure per method and one overlay per
+//! scenario, as SVG and PNG of the expected size.
+
+use std::process::Command;
+
+/// Width and height from a PNG's IHDR chunk (big-endian, bytes 16..24).
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "a PNG signature");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    (w, h)
+}
+
+#[test]
+fn figures_for_every_method_and_the_overlay() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args([
+            "compare",
+            "configs/paper/case1.json",
+            "--set",
+            "refinement.max_halvings=1",
+            "--plot",
+        ])
+        .arg(dir.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("sond runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let methods = ["hgtd", "red", "hcnd", "rcnd", "reucaod", "sond"];
+    for (stem, height) in methods
+        .iter()
+        .map(|m| (format!("paper_case1_{m}"), 50 + 3 * 380))
+        .chain([("paper_case1_overlay".to_string(), 50 + 380)])
+    {
+        let png = std::fs::read(dir.path().join(format!("{stem}.png"))).unwrap();
+        assert_eq!(png_size(&png), (900, height), "{stem}.png");
+        assert!(
+            png.len() > 20_000,
+            "{stem}.png has content: {} bytes",
+            png.len()
+        );
+        let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.starts_with(&format!("<svg width=\"900\" height=\"{height}\"")),
+            "{stem}.svg size"
+        );
+        assert!(
+            svg.matches("<polyline").count() >= 2,
+            "{stem}.svg has lines"
+        );
+    }
+    let svg = std::fs::read_to_string(dir.path().join("paper_case1_hcnd.svg")).unwrap();
+    assert!(
+        svg.contains("approximation"),
+        "an approximation says so in its title"
+    );
+}
