@@ -423,3 +423,74 @@ impl ScenarioSpec {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec_with(methods: &str) -> ScenarioSpec {
+        serde_json::from_str(&format!(
+            r#"{{ "name": "t", "signal": {{ "kind": "sine", "amplitude": 1, "frequency": 1 }},
+                "step": 0.002, "horizon": 0.1, "methods": [{methods}] }}"#
+        ))
+        .expect("the spec parses")
+    }
+
+    #[test]
+    fn every_method_kind_parses_validates_and_labels_approximations() {
+        let s = spec_with(
+            r#"{ "method": { "kind": "sond", "a": 0.958128, "b": 128.13044, "c": 0.03758384, "rho": 19.159814 } },
+               { "method": { "kind": "hgtd", "a1": 1.599, "a2": 280.8875, "tau": 0.0111 } },
+               { "method": { "kind": "red", "c2": 39.4784, "lambda1": 9.4248, "lambda2": 43.4263 } },
+               { "method": { "kind": "hcnd", "k1": 0.5, "k2": 150, "k3": 765, "k4": 150, "alpha": 0.55 } },
+               { "method": { "kind": "rcnd", "epsilon": 0.10857, "alpha": 0.85077, "a10": 122.1329, "a11": 3.44665, "a20": 0.073733, "a21": 0.653865 } },
+               { "method": { "kind": "reucaod", "c2": 39.4784, "k1": 3.1416, "k2": 3754.4, "kappa1": 120.05098, "kappa2": 119.31439, "alpha": 0.00604, "tu": 0.4 } },
+               { "method": { "kind": "han_td", "r": 1000, "h0": 0.002 } },
+               { "method": { "kind": "linear_td", "wn": 200, "zeta": 0.7 } },
+               { "label": "mine", "method": { "kind": "hcnd", "k1": 0.5, "k2": 150, "k3": 765, "k4": 150, "alpha": 0.55 } }"#,
+        );
+        let sc = s.validate().expect("valid");
+        let labels: Vec<&str> = sc.methods.iter().map(|m| m.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            [
+                "SOND",
+                "HGTD",
+                "RED",
+                "HCND*",
+                "RCND*",
+                "REUCAOD*",
+                "Han TD",
+                "linear TD",
+                "mine*"
+            ]
+        );
+        // Table I as the configs write it is each method's PAPER const.
+        assert_eq!(
+            s.methods[5].method,
+            MethodParams::Reucaod(crate::ReucaodParams::PAPER)
+        );
+        assert_eq!(
+            s.methods[1].method,
+            MethodParams::Hgtd(crate::HgtdParams::PAPER)
+        );
+        // Every method runs through the one loop.
+        let grid = sc.grid(0);
+        for m in &sc.methods {
+            m.method.evaluate(&grid, sc.window).expect("bounded");
+        }
+    }
+
+    #[test]
+    fn a_broken_rule_names_its_path_and_unknown_fields_are_refused() {
+        let s =
+            spec_with(r#"{ "method": { "kind": "hgtd", "a1": 1.599, "a2": 280.8875, "tau": 0 } }"#);
+        let e = s.validate().unwrap_err();
+        assert_eq!(e.0[0].path, "methods[0].method.tau");
+        assert!(e.0[0].message.contains("must be > 0"));
+        let bad = serde_json::from_str::<MethodParams>(
+            r#"{ "kind": "red", "c2": 1, "lambda1": 1, "lambda2": 2, "l3": 0 }"#,
+        );
+        assert!(bad.is_err());
+    }
+}

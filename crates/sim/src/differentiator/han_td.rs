@@ -196,10 +196,13 @@ mod tests {
         assert_eq!(d.advance(Scheme::Euler, 0.0, &x, 0.002, u), want);
     }
 
+    /// In fhan's linear zone the TD is critically damped with ωn = 1/h0 (500 rad/s), a
+    /// lag of 2π·2ω/ωn ≈ 0.16 on sin(2πt); the tracking error leaves that zone
+    /// (|y| > r·h0² = 0.004), where the square-root law lags a little more.
     #[test]
     fn converges_to_the_true_derivative_after_its_transient() {
         let d = HanTd::new(HanTdParams::DEFAULT).unwrap();
         let err = max_error_after(&d, 1e-4, 2.0, 0.5);
-        assert!(err < 0.05 * 2.0 * std::f64::consts::PI, "{err}");
+        assert!(err > 0.1 && err < 0.25, "{err}");
     }
 }

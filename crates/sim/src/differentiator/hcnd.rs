@@ -154,6 +154,6 @@ mod tests {
     fn converges_to_the_true_derivative_after_its_transient() {
         let d = Hcnd::new(HcndParams::PAPER).unwrap();
         let err = max_error_after(&d, 1e-4, 2.0, 1.0);
-        assert!(err < 0.1 * 2.0 * std::f64::consts::PI, "{err}");
+        assert!(err < 0.03, "{err}");
     }
 }

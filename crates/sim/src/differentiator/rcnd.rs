@@ -161,6 +161,6 @@ mod tests {
     fn converges_to_the_true_derivative_after_its_transient() {
         let d = Rcnd::new(RcndParams::PAPER).unwrap();
         let err = max_error_after(&d, 1e-4, 4.0, 3.0);
-        assert!(err < 0.1 * 2.0 * std::f64::consts::PI, "{err}");
+        assert!(err < 0.1, "{err}");
     }
 }

@@ -150,7 +150,7 @@ mod tests {
         let d = Red::new(RedParams::PAPER).unwrap();
         let coarse = max_error_after(&d, 1e-3, 2.0, 1.0);
         let fine = max_error_after(&d, 1e-4, 2.0, 1.0);
-        assert!(fine < 0.05, "{fine}");
+        assert!(fine < 0.01, "{fine}");
         assert!(fine < 0.5 * coarse, "{fine} vs {coarse}");
     }
 }

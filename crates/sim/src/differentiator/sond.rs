@@ -143,6 +143,16 @@ mod tests {
         assert!((l.roots[0].re + p.rho / 2.0).abs() < 1e-12);
     }
 
+    /// Noise-free sin(2πt) at a resolved step. The linearisation has ξ ≈ 0.0086, so the
+    /// peaking rings down as e^(−ρt/2) (≈ 7e-5 of its start by t = 1 s); after it the
+    /// estimate b/(1−a)·x2 is the derivative up to the linear lag 2π·ρω/ωn² ≈ 6e-4.
+    #[test]
+    fn converges_to_the_true_derivative_after_its_transient() {
+        let d = Sond::new(SondParams::PAPER).unwrap();
+        let err = crate::differentiator::testing::max_error_after(&d, 1e-4, 2.0, 1.0);
+        assert!(err < 0.01, "{err}");
+    }
+
     #[test]
     fn every_rule_is_enforced() {
         let p = SondParams::PAPER;
