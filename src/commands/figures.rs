@@ -117,7 +117,16 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                 .map(|t| Series::line(t.label, series(&t.samples, |q| q.estimate))),
         );
         let fig = Figure {
-            title: format!("all estimates: {} ({})", s.name, step),
+            title: format!(
+                "all estimates: {} ({}){}",
+                s.name,
+                step,
+                if traces.iter().any(|t| t.approximation) {
+                    "; * approximation"
+                } else {
+                    ""
+                }
+            ),
             columns: 1,
             panels: vec![Panel::new("derivative estimates", "t [s]", "dr/dt", lines)],
         };
