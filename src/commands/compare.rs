@@ -154,7 +154,7 @@ fn assess(path: &Path, s: &Scenario) -> Vec<Row> {
                 approximation: provenance.approximation.is_some(),
                 approximation_note: provenance.approximation,
                 source: provenance.source,
-                integrator: s.scheme.name(),
+                integrator: entry.method.stepping(s.scheme),
                 step: s.step,
                 mse: None,
                 iae: None,
@@ -211,10 +211,14 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
         .map(|c| format!("{:.3} %", 100.0 * c))
         .collect::<Vec<_>>()
         .join(", ");
-    let last_order = match changes.as_slice() {
-        [.., a, b] if *a > 0.0 && *b > 0.0 => Some((a / b).log2()),
-        _ => None,
-    };
+    let trend = refine::trends(r);
+    // The smallest observed order on the last halving among the indices that are
+    // still above the tolerance (those that decide the verdict).
+    let last_order = trend
+        .iter()
+        .filter(|t| t.changes.last().is_some_and(|c| *c > tol))
+        .filter_map(|t| t.orders.last().copied().flatten())
+        .reduce(f64::min);
     let order = last_order.map_or("–".to_string(), |p| format!("{p:.2}"));
     let mut verdict = match (kind, r.converged()) {
         (TrendKind::ConvergedAtBase, Some(l)) => format!(
@@ -232,21 +236,37 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
         ),
         (TrendKind::ShrinkingNotYetConverged, None) => format!(
             "not converged within {} halvings (h down to {} s, tolerance {}); the changes still \
-             shrink with h (observed order {order} on the last halving), so more halvings may \
-             converge",
+             shrink with h (smallest observed order of an index on the last halving: {order}), \
+             so more halvings may converge",
             r.settings.max_halvings,
             r.levels.last().map_or(base.step, |l| l.step),
             pct(Some(tol))
         ),
         (_, None) => format!(
             "no classical convergence: the changes do not shrink with h on the last halving \
-             (observed order {order}; h down to {} s, tolerance {}) — chattering, or input that \
-             the finer steps begin to resolve",
+             (smallest observed order of an index: {order}; h down to {} s, tolerance {}) — \
+             chattering, or input that the finer steps begin to resolve",
             r.levels.last().map_or(base.step, |l| l.step),
             pct(Some(tol))
         ),
     };
     verdict.push_str(&format!("; largest change per halving: {sequence}"));
+    // A finer step that samples the noise differently changes the input, not the method.
+    let seen = |step: f64| {
+        s.aliasing(step)
+            .iter()
+            .map(|a| a.seen.clone())
+            .collect::<Vec<_>>()
+    };
+    let base_seen = seen(base.step);
+    if let Some(l) = r.levels.iter().find(|l| seen(l.step) != base_seen) {
+        verdict.push_str(&format!(
+            "; NOTE: from h = {} s on the step samples the noise differently from the base \
+             step (the input changes, not only the step), so changes from there on are the \
+             input's as much as the method's",
+            l.step
+        ));
+    }
     let checked_to = r.converged_level.map_or(r.levels.len() - 1, |i| i + 1);
     if !s.aliasing(r.levels[checked_to].step).is_empty() {
         verdict.push_str(
@@ -260,7 +280,7 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
         verdict,
         trend_kind: kind,
         max_change_per_halving: changes,
-        trend: refine::trends(r),
+        trend,
         converged_step: r.converged().map(|l| l.step),
         converged_figures: r.converged().map(|l| Figures::from(&l.result)),
         levels: r.levels.iter().map(|l| level_report(s, l)).collect(),

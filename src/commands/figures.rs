@@ -15,6 +15,8 @@ pub struct Trace<'a> {
     pub label: &'a str,
     /// Whether the method's equations are an approximation of the original.
     pub approximation: bool,
+    /// How it is stepped: the scheme's name, or `discrete`.
+    pub stepping: &'static str,
     /// Every sample of the run.
     pub samples: Vec<Sample>,
 }
@@ -34,6 +36,7 @@ pub fn traces(s: &Scenario) -> Vec<Result<Trace<'_>, sim::SimError>> {
             Ok(Trace {
                 label: &m.label,
                 approximation: m.method.provenance().approximation.is_some(),
+                stepping: m.method.stepping(s.scheme),
                 samples,
             })
         })
@@ -60,6 +63,11 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
     let mut written = Vec::new();
     let step = format!("{} h = {} s", s.scheme.name().to_uppercase(), s.step);
     for t in traces {
+        let own_step = if t.stepping == "discrete" {
+            format!("discrete update, h = {} s", s.step)
+        } else {
+            step.clone()
+        };
         let fig = Figure {
             title: format!(
                 "{}{}: {} ({})",
@@ -70,7 +78,7 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                     ""
                 },
                 s.name,
-                step
+                own_step
             ),
             columns: 1,
             panels: vec![

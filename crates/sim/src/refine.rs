@@ -161,16 +161,18 @@ pub enum TrendKind {
     ConvergedAtBase,
     /// A finer step is converged.
     ConvergedFiner,
-    /// Not converged, but the largest change still shrinks on the last halving.
+    /// Not converged, but every index still above the tolerance has an absolute change
+    /// that shrinks on the last halving (observed order ≥ log2(1/[`SHRINK_RATIO`])).
     ShrinkingNotYetConverged,
-    /// Not converged, and the largest change did not shrink on the last halving: no
-    /// classical convergence seen (chattering, or input that finer steps resolve).
+    /// Not converged, and some index still above the tolerance did not change less on
+    /// the last halving: no classical convergence seen (chattering, or input that finer steps
+    /// resolve).
     NotShrinking,
     /// Only one level was run.
     Undetermined,
 }
 
-/// A change counts as shrinking if the next is at most this fraction of it.
+/// An absolute change counts as shrinking if the next is at most this fraction of it.
 pub const SHRINK_RATIO: f64 = 0.75;
 
 /// The per-index trends of a refinement.
@@ -218,17 +220,36 @@ pub fn max_changes<M>(r: &Refinement<M>) -> Vec<f64> {
 }
 
 /// Classify the sequence of changes of a refinement.
-pub fn trend_kind<M>(r: &Refinement<M>) -> TrendKind {
+pub fn trend_kind<M: Checked>(r: &Refinement<M>) -> TrendKind {
     match r.converged_level {
         Some(0) => return TrendKind::ConvergedAtBase,
         Some(_) => return TrendKind::ConvergedFiner,
         None => {}
     }
-    let m = max_changes(r);
-    match m.as_slice() {
-        [.., a, b] if *b <= SHRINK_RATIO * *a => TrendKind::ShrinkingNotYetConverged,
-        [.., _, _] => TrendKind::NotShrinking,
-        _ => TrendKind::Undetermined,
+    if r.levels.len() < 3 {
+        return TrendKind::Undetermined;
+    }
+    // Only the indices that block convergence (last relative change above the
+    // tolerance) are judged, and by their absolute changes, so that an index whose
+    // limit is near 0 (its relative change stays large while it converges) counts as
+    // shrinking while it still moves less on each halving.
+    let min_order = -SHRINK_RATIO.log2();
+    let tol = r.settings.tolerance;
+    let trends = trends(r);
+    let mut blocking = trends
+        .iter()
+        .filter(|t| t.changes.last().is_some_and(|c| *c > tol));
+    let shrinking = blocking.all(|t| {
+        t.orders
+            .last()
+            .copied()
+            .flatten()
+            .map_or(true, |p| p >= min_order)
+    });
+    if shrinking {
+        TrendKind::ShrinkingNotYetConverged
+    } else {
+        TrendKind::NotShrinking
     }
 }
 

@@ -69,6 +69,23 @@ impl Method {
         with_method!(self, d => of(d))
     }
 
+    /// Whether the method is a discrete algorithm (the scenario's scheme does not apply).
+    pub fn is_discrete(&self) -> bool {
+        fn of<D: Differentiator>(_: &D) -> bool {
+            D::DISCRETE
+        }
+        with_method!(self, d => of(d))
+    }
+
+    /// How the method is stepped under `scheme`: the scheme's name, or `discrete`.
+    pub fn stepping(&self, scheme: crate::Scheme) -> &'static str {
+        if self.is_discrete() {
+            "discrete"
+        } else {
+            scheme.name()
+        }
+    }
+
     /// The default table label: the name, with a `*` if the equations are an
     /// approximation of the original.
     pub fn label(&self) -> String {

@@ -88,6 +88,7 @@ impl Differentiator for HanTd {
                  Electron. 56(3), 900–906, 2009 (discrete TD with fhan; baseline, not in the paper)",
         approximation: None,
     };
+    const DISCRETE: bool = true;
 
     /// The discrete update with the input at `t` (the scheme does not apply).
     #[inline]

@@ -51,6 +51,10 @@ pub trait Differentiator {
     /// Where the equations come from.
     const PROVENANCE: Provenance;
 
+    /// Whether the method is a discrete algorithm whose `advance` ignores the
+    /// scenario's integration scheme.
+    const DISCRETE: bool = false;
+
     /// Initial state (the paper starts every state at 0).
     fn initial_state(&self) -> [f64; 2] {
         [0.0; 2]
