@@ -11,7 +11,7 @@ use sim::noise::AliasReport;
 use sim::refine::{self, IndexTrend, Level, Refinement, TrendKind};
 use sim::{Metrics, PaperFigures, Scenario};
 
-use super::{figures, markdown};
+use super::{figures, markdown, table};
 use crate::cli::CompareArgs;
 use crate::config::load_scenario;
 
@@ -44,7 +44,7 @@ pub(super) struct Row {
     pub(super) paper: Option<PaperFigures>,
     pub(super) converged: Option<bool>,
     pub(super) refinement: Option<RefinementReport>,
-    warnings: Vec<String>,
+    pub(super) warnings: Vec<String>,
     pub(super) error: Option<String>,
 }
 
@@ -56,7 +56,7 @@ pub(super) struct RefinementReport {
     /// What the sequence of changes shows (see `sim::refine::TrendKind`).
     pub(super) trend_kind: TrendKind,
     /// Largest relative change of any index on each halving, coarsest first.
-    max_change_per_halving: Vec<f64>,
+    pub(super) max_change_per_halving: Vec<f64>,
     /// Per index: relative change on each halving and the observed order.
     trend: Vec<IndexTrend>,
     pub(super) converged_step: Option<f64>,
@@ -87,21 +87,14 @@ impl From<&Metrics> for Figures {
     }
 }
 
-impl LevelReport {
-    /// Step length in s.
-    pub(super) fn step(&self) -> f64 {
-        self.step
-    }
-}
-
 #[derive(Debug, Serialize)]
 pub(super) struct LevelReport {
     halvings: u32,
-    step: f64,
+    pub(super) step: f64,
     #[serde(flatten)]
     pub(super) figures: Figures,
-    change_to_finer: Option<BTreeMap<&'static str, f64>>,
-    aliased_noise: Vec<AliasReport>,
+    pub(super) change_to_finer: Option<BTreeMap<&'static str, f64>>,
+    pub(super) aliased_noise: Vec<AliasReport>,
 }
 
 pub fn run(args: &CompareArgs) -> Result<ExitCode> {
@@ -131,7 +124,7 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     } else if args.markdown {
         print!("{}", markdown::render(&scenarios, &rows));
     } else {
-        print!("{}", render(&scenarios, &rows));
+        print!("{}", table::render(&scenarios, &rows));
     }
     if failed > 0 {
         eprintln!("Error: {failed} row(s) could not be computed (see the table)");
@@ -290,129 +283,4 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
 /// The four indices in the order of the paper's tables.
 pub(super) fn indices(f: &Figures) -> [f64; 4] {
     [f.mse, f.iae, f.itae, f.itse]
-}
-
-fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
-    use std::fmt::Write;
-    let mut out = String::new();
-    for (path, s) in scenarios {
-        let noise = if s.noise.is_empty() {
-            String::new()
-        } else {
-            let n: Vec<String> = s.noise.iter().map(|n| n.describe()).collect();
-            format!(" + noise {}", n.join(" + "))
-        };
-        let _ = writeln!(
-            out,
-            "{} ({}): r(t) = {}{}\n  {}, h = {} s, {} steps; indices on t ∈ [{}, {}) s",
-            s.name,
-            path.display(),
-            s.signal.describe(),
-            noise,
-            s.scheme.name(),
-            s.step,
-            s.steps,
-            s.window.start,
-            s.window.end,
-        );
-        let mine: Vec<&Row> = rows
-            .iter()
-            .filter(|r| r.config == path.display().to_string())
-            .collect();
-        for w in mine.first().map_or(&[][..], |r| &r.warnings[..]) {
-            let _ = writeln!(out, "  WARNING (allow_aliasing): {w}");
-        }
-        let _ = writeln!(
-            out,
-            "\n  {:<10} {:>10} {:>10}  {:>10} {:>10}  {:>10} {:>10}  {:>10} {:>10}  converged?",
-            "method", "MSE", "(paper)", "IAE", "(paper)", "ITAE", "(paper)", "ITSE", "(paper)"
-        );
-        for r in &mine {
-            let _ = write!(out, "  {:<10}", r.method);
-            match (&r.refinement, &r.error) {
-                (Some(rf), _) => {
-                    let ours = indices(&rf.levels[0].figures);
-                    let paper = r.paper.map(|p| [p.mse, p.iae, p.itae, p.itse]);
-                    for (i, v) in ours.iter().enumerate() {
-                        let p = paper.map_or("–".to_string(), |p| format!("{:.6}", p[i]));
-                        let _ = write!(out, " {v:>10.6} {p:>10} ");
-                    }
-                    let _ = writeln!(
-                        out,
-                        " {}",
-                        if r.converged == Some(true) {
-                            "yes"
-                        } else {
-                            "NO"
-                        }
-                    );
-                }
-                (None, Some(e)) => {
-                    let _ = writeln!(out, " FAILED: {e}");
-                }
-                (None, None) => unreachable!("a row has figures or an error"),
-            }
-        }
-        for r in mine.iter().filter(|r| r.approximation) {
-            let _ = writeln!(
-                out,
-                "  * {}: APPROXIMATION — {}",
-                r.method,
-                r.approximation_note.unwrap_or("")
-            );
-        }
-        for r in &mine {
-            let Some(rf) = &r.refinement else { continue };
-            let _ = writeln!(
-                out,
-                "\n  {} step halving (tolerance {} %): {}",
-                r.method,
-                100.0 * rf.tolerance,
-                rf.verdict
-            );
-            let _ = writeln!(
-                out,
-                "    {:>12} {:>10} {:>10} {:>10} {:>10}  {:>9}  {:>6}  {:>10}",
-                "h [s]", "MSE", "IAE", "ITAE", "ITSE", "max Δ→h/2", "order", "noise seen"
-            );
-            let m = &rf.max_change_per_halving;
-            for (k, l) in rf.levels.iter().enumerate() {
-                // Observed order of the largest change: log2(Δ_{k−1}/Δ_k).
-                let order = match (k.checked_sub(1).and_then(|j| m.get(j)), m.get(k)) {
-                    (Some(a), Some(b)) if *a > 0.0 && *b > 0.0 => format!("{:.2}", (a / b).log2()),
-                    _ => "–".to_string(),
-                };
-                let f = indices(&l.figures);
-                let change = l
-                    .change_to_finer
-                    .as_ref()
-                    .map(|c| c.values().copied().fold(0.0, f64::max))
-                    .map_or("–".to_string(), |v| format!("{:.3} %", 100.0 * v));
-                let seen = if l.aliased_noise.is_empty() {
-                    "resolved"
-                } else {
-                    "ALIASED"
-                };
-                let mark = if Some(l.step) == rf.converged_step {
-                    "  ← converged"
-                } else {
-                    ""
-                };
-                let _ = writeln!(
-                    out,
-                    "    {:>12} {:>10.6} {:>10.6} {:>10.6} {:>10.6}  {:>9}  {:>6}  {:>10}{mark}",
-                    format!("{}", l.step),
-                    f[0],
-                    f[1],
-                    f[2],
-                    f[3],
-                    change,
-                    order,
-                    seen
-                );
-            }
-        }
-        out.push('\n');
-    }
-    out
 }

@@ -88,7 +88,7 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 (Some(h), Some(f)) => (format!("{h}"), indices(f)),
                 _ => {
                     let last = rf.levels.last().expect("a refinement has levels");
-                    (format!("{} (finest)", last.step()), indices(&last.figures))
+                    (format!("{} (finest)", last.step), indices(&last.figures))
                 }
             };
             let verdict = match rf.trend_kind {

@@ -3,6 +3,7 @@
 mod compare;
 mod figures;
 mod markdown;
+mod table;
 
 use std::process::ExitCode;
 
