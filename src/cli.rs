@@ -34,7 +34,7 @@ pub enum Command {
 #[derive(Debug, Args)]
 pub struct ConfigArgs {
     /// Override a config field before validation, e.g. `--set step=0.001` or
-    /// `--set methods.0.method.rho=20`; the value is JSON (a bare word is a string).
+    /// `--set methods.5.method.rho=20`; the value is JSON (a bare word is a string).
     #[arg(long = "set", value_name = "PATH=VALUE", value_parser = Override::parse)]
     pub overrides: Vec<Override>,
 }
@@ -48,8 +48,12 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
     /// Print JSON instead of the table.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "markdown")]
     pub json: bool,
+    /// Print the tables as Markdown (paper mode and converged, beside the paper's
+    /// figures), as pasted into README.md.
+    #[arg(long)]
+    pub markdown: bool,
     /// Also draw each method's input, estimate and error at the base step, and an
     /// overlay of all estimates, as SVG and PNG files in this directory.
     #[arg(long, value_name = "DIR")]

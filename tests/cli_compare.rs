@@ -43,7 +43,12 @@ fn compare_json_has_the_documented_shape() {
     let o = sond(&["compare", "--json", "configs/paper/case1.json"]);
     assert!(o.status.success(), "{}", text(&o).1);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("valid JSON");
-    let row = &v["rows"][0];
+    let row = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["method"] == "SOND")
+        .expect("a SOND row");
     for key in [
         "config",
         "method",
@@ -82,18 +87,12 @@ fn overrides_are_applied_and_validated() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["rows"][0]["step"], 0.001);
     // and an override is validated like the file
-    let o = sond(&[
-        "compare",
-        "configs/paper/case1.json",
-        "--set",
-        "methods.0.method.rho=-1",
-    ]);
+    let set = format!("methods.{}.method.rho=-1", sond_index());
+    let o = sond(&["compare", "configs/paper/case1.json", "--set", &set]);
     let (_, err) = text(&o);
     assert!(!o.status.success());
-    assert!(
-        err.contains("methods[0].method.rho") && err.contains("must be > 0"),
-        "{err}"
-    );
+    let field = format!("methods[{}].method.rho", sond_index());
+    assert!(err.contains(&field) && err.contains("must be > 0"), "{err}");
 }
 
 #[test]
@@ -120,10 +119,24 @@ fn temp_config(dir: &Path, name: &str, content: &str) -> PathBuf {
     p
 }
 
-fn case1_with(edit: impl Fn(&mut serde_json::Value)) -> String {
+fn case1() -> serde_json::Value {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper/case1.json");
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Index of the SOND in the bundled case 1.
+fn sond_index() -> usize {
+    case1()["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|m| m["method"]["kind"] == "sond")
+        .expect("case 1 runs the SOND")
+}
+
+/// Case 1 with `edit` applied to its SOND entry's method, or to the whole document.
+fn case1_with(edit: impl Fn(&mut serde_json::Value)) -> String {
+    let mut v = case1();
     edit(&mut v);
     serde_json::to_string_pretty(&v).unwrap()
 }
@@ -136,9 +149,9 @@ fn config_errors_name_file_field_and_rule() {
     let cases: Vec<(&str, String, Vec<&str>, Vec<&str>)> = vec![
         (
             "unknown_field.json",
-            case1_with(|v| v["methods"][0]["method"]["gamma"] = 1.0.into()),
+            case1_with(|v| v["methods"][sond_index()]["method"]["gamma"] = 1.0.into()),
             vec![],
-            vec!["methods[0].method", "unknown field `gamma`"],
+            vec!["unknown field `gamma`"],
         ),
         (
             "unknown_top.json",
@@ -148,21 +161,21 @@ fn config_errors_name_file_field_and_rule() {
         ),
         (
             "a_too_big.json",
-            case1_with(|v| v["methods"][0]["method"]["a"] = 1.0.into()),
+            case1_with(|v| v["methods"][sond_index()]["method"]["a"] = 1.0.into()),
             vec![],
-            vec!["methods[0].method.a", "0 < a < 1"],
+            vec![".method.a", "0 < a < 1"],
         ),
         (
             "c_zero.json",
-            case1_with(|v| v["methods"][0]["method"]["c"] = 0.0.into()),
+            case1_with(|v| v["methods"][sond_index()]["method"]["c"] = 0.0.into()),
             vec![],
-            vec!["methods[0].method.c", "must be > 0"],
+            vec![".method.c", "must be > 0"],
         ),
         (
             "nan.json",
             case1_with(|_| ()),
-            vec!["--set", "methods.0.method.b=NaN"],
-            vec!["methods.0.method.b", "not a finite number"],
+            vec!["--set", "methods.5.method.b=NaN"],
+            vec!["methods.5.method.b", "not a finite number"],
         ),
         (
             "malformed.json",

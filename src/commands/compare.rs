@@ -8,10 +8,10 @@ use std::process::ExitCode;
 use anyhow::Result;
 use serde::Serialize;
 use sim::noise::AliasReport;
-use sim::refine::{Level, Refinement};
+use sim::refine::{self, IndexTrend, Level, Refinement, TrendKind};
 use sim::{Metrics, PaperFigures, Scenario};
 
-use super::figures;
+use super::{figures, markdown, table};
 use crate::cli::CompareArgs;
 use crate::config::load_scenario;
 
@@ -23,10 +23,16 @@ struct Report {
 
 /// One method in one scenario.
 #[derive(Debug, Serialize)]
-struct Row {
-    config: String,
+pub(super) struct Row {
+    pub(super) config: String,
     scenario: String,
-    method: String,
+    pub(super) method: String,
+    /// The equations are not the original's (the label carries a `*`).
+    pub(super) approximation: bool,
+    /// What was implemented instead, if an approximation.
+    pub(super) approximation_note: Option<&'static str>,
+    /// Where the method's equations come from.
+    source: &'static str,
     integrator: &'static str,
     step: f64,
     mse: Option<f64>,
@@ -35,29 +41,35 @@ struct Row {
     itse: Option<f64>,
     peak_after_settle: Option<f64>,
     arrival_time: Option<f64>,
-    paper: Option<PaperFigures>,
-    converged: Option<bool>,
-    refinement: Option<RefinementReport>,
-    warnings: Vec<String>,
-    error: Option<String>,
+    pub(super) paper: Option<PaperFigures>,
+    pub(super) converged: Option<bool>,
+    pub(super) refinement: Option<RefinementReport>,
+    pub(super) warnings: Vec<String>,
+    pub(super) error: Option<String>,
 }
 
 #[derive(Debug, Serialize)]
-struct RefinementReport {
-    tolerance: f64,
+pub(super) struct RefinementReport {
+    pub(super) tolerance: f64,
     max_halvings: u32,
-    verdict: String,
-    converged_step: Option<f64>,
-    converged_figures: Option<Figures>,
-    levels: Vec<LevelReport>,
+    pub(super) verdict: String,
+    /// What the sequence of changes shows (see `sim::refine::TrendKind`).
+    pub(super) trend_kind: TrendKind,
+    /// Largest relative change of any index on each halving, coarsest first.
+    pub(super) max_change_per_halving: Vec<f64>,
+    /// Per index: relative change on each halving and the observed order.
+    trend: Vec<IndexTrend>,
+    pub(super) converged_step: Option<f64>,
+    pub(super) converged_figures: Option<Figures>,
+    pub(super) levels: Vec<LevelReport>,
 }
 
 #[derive(Debug, Clone, Copy, Serialize)]
-struct Figures {
-    mse: f64,
-    iae: f64,
-    itae: f64,
-    itse: f64,
+pub(super) struct Figures {
+    pub(super) mse: f64,
+    pub(super) iae: f64,
+    pub(super) itae: f64,
+    pub(super) itse: f64,
     peak_after_settle: f64,
     arrival_time: Option<f64>,
 }
@@ -76,13 +88,13 @@ impl From<&Metrics> for Figures {
 }
 
 #[derive(Debug, Serialize)]
-struct LevelReport {
+pub(super) struct LevelReport {
     halvings: u32,
-    step: f64,
+    pub(super) step: f64,
     #[serde(flatten)]
-    figures: Figures,
-    change_to_finer: Option<BTreeMap<&'static str, f64>>,
-    aliased_noise: Vec<AliasReport>,
+    pub(super) figures: Figures,
+    pub(super) change_to_finer: Option<BTreeMap<&'static str, f64>>,
+    pub(super) aliased_noise: Vec<AliasReport>,
 }
 
 pub fn run(args: &CompareArgs) -> Result<ExitCode> {
@@ -109,8 +121,10 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
     if args.json {
         println!("{}", serde_json::to_string_pretty(&Report { rows })?);
+    } else if args.markdown {
+        print!("{}", markdown::render(&scenarios, &rows));
     } else {
-        print!("{}", render(&scenarios, &rows));
+        print!("{}", table::render(&scenarios, &rows));
     }
     if failed > 0 {
         eprintln!("Error: {failed} row(s) could not be computed (see the table)");
@@ -125,11 +139,15 @@ fn assess(path: &Path, s: &Scenario) -> Vec<Row> {
         .iter()
         .zip(s.assess())
         .map(|(entry, outcome)| {
+            let provenance = entry.method.provenance();
             let mut row = Row {
                 config: path.display().to_string(),
                 scenario: s.name.clone(),
                 method: entry.label.clone(),
-                integrator: s.scheme.name(),
+                approximation: provenance.approximation.is_some(),
+                approximation_note: provenance.approximation,
+                source: provenance.source,
+                integrator: entry.method.stepping(s.scheme),
                 step: s.step,
                 mse: None,
                 iae: None,
@@ -179,13 +197,29 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
     let tol = r.settings.tolerance;
     let base = r.base();
     let pct = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.3} %", 100.0 * v));
-    let mut verdict = match r.converged() {
-        Some(l) if l.halvings == 0 => format!(
+    let changes = refine::max_changes(r);
+    let kind = refine::trend_kind(r);
+    let sequence = changes
+        .iter()
+        .map(|c| format!("{:.3} %", 100.0 * c))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let trend = refine::trends(r);
+    // The smallest observed order on the last halving among the indices that are
+    // still above the tolerance (those that decide the verdict).
+    let last_order = trend
+        .iter()
+        .filter(|t| t.changes.last().is_some_and(|c| *c > tol))
+        .filter_map(|t| t.orders.last().copied().flatten())
+        .reduce(f64::min);
+    let order = last_order.map_or("–".to_string(), |p| format!("{p:.2}"));
+    let mut verdict = match (kind, r.converged()) {
+        (TrendKind::ConvergedAtBase, Some(l)) => format!(
             "converged at h = {} s: every index changes by {} at most on halving",
             l.step,
             pct(l.max_change())
         ),
-        Some(l) => format!(
+        (_, Some(l)) => format!(
             "not converged at h = {} s (indices change by up to {} on halving); converged at \
              h = {} s (change {} on halving)",
             base.step,
@@ -193,17 +227,39 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
             l.step,
             pct(l.max_change())
         ),
-        None => {
-            let last = r.levels.iter().rev().find_map(|l| l.max_change());
-            format!(
-                "not converged within {} halvings (h down to {} s; last change {}, tolerance {})",
-                r.settings.max_halvings,
-                r.levels.last().map_or(base.step, |l| l.step),
-                pct(last),
-                pct(Some(tol))
-            )
-        }
+        (TrendKind::ShrinkingNotYetConverged, None) => format!(
+            "not converged within {} halvings (h down to {} s, tolerance {}); the changes still \
+             shrink with h (smallest observed order of an index on the last halving: {order}), \
+             so more halvings may converge",
+            r.settings.max_halvings,
+            r.levels.last().map_or(base.step, |l| l.step),
+            pct(Some(tol))
+        ),
+        (_, None) => format!(
+            "no classical convergence: the changes do not shrink with h on the last halving \
+             (smallest observed order of an index: {order}; h down to {} s, tolerance {}) — \
+             chattering, or input that the finer steps begin to resolve",
+            r.levels.last().map_or(base.step, |l| l.step),
+            pct(Some(tol))
+        ),
     };
+    verdict.push_str(&format!("; largest change per halving: {sequence}"));
+    // A finer step that samples the noise differently changes the input, not the method.
+    let seen = |step: f64| {
+        s.aliasing(step)
+            .iter()
+            .map(|a| a.seen.clone())
+            .collect::<Vec<_>>()
+    };
+    let base_seen = seen(base.step);
+    if let Some(l) = r.levels.iter().find(|l| seen(l.step) != base_seen) {
+        verdict.push_str(&format!(
+            "; NOTE: from h = {} s on the step samples the noise differently from the base \
+             step (the input changes, not only the step), so changes from there on are the \
+             input's as much as the method's",
+            l.step
+        ));
+    }
     let checked_to = r.converged_level.map_or(r.levels.len() - 1, |i| i + 1);
     if !s.aliasing(r.levels[checked_to].step).is_empty() {
         verdict.push_str(
@@ -215,6 +271,9 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
         tolerance: tol,
         max_halvings: r.settings.max_halvings,
         verdict,
+        trend_kind: kind,
+        max_change_per_halving: changes,
+        trend,
         converged_step: r.converged().map(|l| l.step),
         converged_figures: r.converged().map(|l| Figures::from(&l.result)),
         levels: r.levels.iter().map(|l| level_report(s, l)).collect(),
@@ -222,116 +281,6 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
 }
 
 /// The four indices in the order of the paper's tables.
-fn indices(f: &Figures) -> [f64; 4] {
+pub(super) fn indices(f: &Figures) -> [f64; 4] {
     [f.mse, f.iae, f.itae, f.itse]
-}
-
-fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
-    use std::fmt::Write;
-    let mut out = String::new();
-    for (path, s) in scenarios {
-        let noise = if s.noise.is_empty() {
-            String::new()
-        } else {
-            let n: Vec<String> = s.noise.iter().map(|n| n.describe()).collect();
-            format!(" + noise {}", n.join(" + "))
-        };
-        let _ = writeln!(
-            out,
-            "{} ({}): r(t) = {}{}\n  {}, h = {} s, {} steps; indices on t ∈ [{}, {}) s",
-            s.name,
-            path.display(),
-            s.signal.describe(),
-            noise,
-            s.scheme.name(),
-            s.step,
-            s.steps,
-            s.window.start,
-            s.window.end,
-        );
-        let mine: Vec<&Row> = rows
-            .iter()
-            .filter(|r| r.config == path.display().to_string())
-            .collect();
-        for w in mine.first().map_or(&[][..], |r| &r.warnings[..]) {
-            let _ = writeln!(out, "  WARNING (allow_aliasing): {w}");
-        }
-        let _ = writeln!(
-            out,
-            "\n  {:<10} {:>10} {:>10}  {:>10} {:>10}  {:>10} {:>10}  {:>10} {:>10}  converged?",
-            "method", "MSE", "(paper)", "IAE", "(paper)", "ITAE", "(paper)", "ITSE", "(paper)"
-        );
-        for r in &mine {
-            let _ = write!(out, "  {:<10}", r.method);
-            match (&r.refinement, &r.error) {
-                (Some(rf), _) => {
-                    let ours = indices(&rf.levels[0].figures);
-                    let paper = r.paper.map(|p| [p.mse, p.iae, p.itae, p.itse]);
-                    for (i, v) in ours.iter().enumerate() {
-                        let p = paper.map_or("–".to_string(), |p| format!("{:.6}", p[i]));
-                        let _ = write!(out, " {v:>10.6} {p:>10} ");
-                    }
-                    let _ = writeln!(
-                        out,
-                        " {}",
-                        if r.converged == Some(true) {
-                            "yes"
-                        } else {
-                            "NO"
-                        }
-                    );
-                }
-                (None, Some(e)) => {
-                    let _ = writeln!(out, " FAILED: {e}");
-                }
-                (None, None) => unreachable!("a row has figures or an error"),
-            }
-        }
-        for r in &mine {
-            let Some(rf) = &r.refinement else { continue };
-            let _ = writeln!(
-                out,
-                "\n  {} step halving (tolerance {} %): {}",
-                r.method,
-                100.0 * rf.tolerance,
-                rf.verdict
-            );
-            let _ = writeln!(
-                out,
-                "    {:>12} {:>10} {:>10} {:>10} {:>10}  {:>9}  {:>10}",
-                "h [s]", "MSE", "IAE", "ITAE", "ITSE", "max Δ→h/2", "noise seen"
-            );
-            for l in &rf.levels {
-                let f = indices(&l.figures);
-                let change = l
-                    .change_to_finer
-                    .as_ref()
-                    .map(|c| c.values().copied().fold(0.0, f64::max))
-                    .map_or("–".to_string(), |v| format!("{:.3} %", 100.0 * v));
-                let seen = if l.aliased_noise.is_empty() {
-                    "resolved"
-                } else {
-                    "ALIASED"
-                };
-                let mark = if Some(l.step) == rf.converged_step {
-                    "  ← converged"
-                } else {
-                    ""
-                };
-                let _ = writeln!(
-                    out,
-                    "    {:>12} {:>10.6} {:>10.6} {:>10.6} {:>10.6}  {:>9}  {:>10}{mark}",
-                    format!("{}", l.step),
-                    f[0],
-                    f[1],
-                    f[2],
-                    f[3],
-                    change,
-                    seen
-                );
-            }
-        }
-        out.push('\n');
-    }
-    out
 }

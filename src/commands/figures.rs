@@ -13,6 +13,10 @@ use crate::plot::{self, Figure, Panel, Series};
 pub struct Trace<'a> {
     /// The method's label.
     pub label: &'a str,
+    /// Whether the method's equations are an approximation of the original.
+    pub approximation: bool,
+    /// How it is stepped: the scheme's name, or `discrete`.
+    pub stepping: &'static str,
     /// Every sample of the run.
     pub samples: Vec<Sample>,
 }
@@ -31,6 +35,8 @@ pub fn traces(s: &Scenario) -> Vec<Result<Trace<'_>, sim::SimError>> {
             m.method.run(&grid, &mut samples)?;
             Ok(Trace {
                 label: &m.label,
+                approximation: m.method.provenance().approximation.is_some(),
+                stepping: m.method.stepping(s.scheme),
                 samples,
             })
         })
@@ -47,7 +53,9 @@ fn slug(s: &str) -> String {
                 '_'
             }
         })
-        .collect()
+        .collect::<String>()
+        .trim_end_matches('_')
+        .to_string()
 }
 
 /// Write the per-method figures and the overlay for scenario `s` into `dir`.
@@ -55,8 +63,23 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
     let mut written = Vec::new();
     let step = format!("{} h = {} s", s.scheme.name().to_uppercase(), s.step);
     for t in traces {
+        let own_step = if t.stepping == "discrete" {
+            format!("discrete update, h = {} s", s.step)
+        } else {
+            step.clone()
+        };
         let fig = Figure {
-            title: format!("{}: {} ({})", t.label, s.name, step),
+            title: format!(
+                "{}{}: {} ({})",
+                t.label,
+                if t.approximation {
+                    " (approximation of the original)"
+                } else {
+                    ""
+                },
+                s.name,
+                own_step
+            ),
             columns: 1,
             panels: vec![
                 Panel::new(
@@ -102,7 +125,16 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                 .map(|t| Series::line(t.label, series(&t.samples, |q| q.estimate))),
         );
         let fig = Figure {
-            title: format!("all estimates: {} ({})", s.name, step),
+            title: format!(
+                "all estimates: {} ({}){}",
+                s.name,
+                step,
+                if traces.iter().any(|t| t.approximation) {
+                    "; * approximation"
+                } else {
+                    ""
+                }
+            ),
             columns: 1,
             panels: vec![Panel::new("derivative estimates", "t [s]", "dr/dt", lines)],
         };

@@ -3,7 +3,9 @@
 mod compare;
 mod eval;
 mod figures;
+mod markdown;
 mod plot_log;
+mod table;
 mod tune;
 
 use std::process::ExitCode;

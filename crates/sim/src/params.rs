@@ -1,54 +1,65 @@
 //! Named access to a method's parameters, for tuning: which parameters a method has,
 //! read one by name, set one by name, and build the validated method.
 
-use crate::differentiator::{Sond, SondParams};
+use crate::differentiator::{HanTd, Hcnd, Hgtd, LinearTd, Rcnd, Red, Reucaod, Sond};
 use crate::error::ParamError;
 use crate::scenario::Method;
 use crate::spec::MethodParams;
 
+/// One table of every method: variant, config kind, model type, parameter fields.
+macro_rules! named_params {
+    ($( $variant:ident => $kind:literal, $model:ident, [$($field:ident),+] ;)+) => {
+        impl MethodParams {
+            /// The method's kind, as written in configs (`"sond"`).
+            pub fn kind(&self) -> &'static str {
+                match self { $( MethodParams::$variant(_) => $kind, )+ }
+            }
+
+            /// The names of the method's parameters, in config order.
+            pub fn names(&self) -> &'static [&'static str] {
+                match self { $( MethodParams::$variant(_) => &[$(stringify!($field)),+], )+ }
+            }
+
+            /// The value of parameter `name`, if the method has it.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match self {
+                    $( MethodParams::$variant(p) => match name {
+                        $( stringify!($field) => Some(p.$field), )+
+                        _ => None,
+                    }, )+
+                }
+            }
+
+            /// Set parameter `name`; `false` if the method has no such parameter.
+            pub fn set(&mut self, name: &str, value: f64) -> bool {
+                match self {
+                    $( MethodParams::$variant(p) => match name {
+                        $( stringify!($field) => { p.$field = value; true } )+
+                        _ => false,
+                    }, )+
+                }
+            }
+
+            /// Validate and build the method.
+            pub fn build(&self) -> Result<Method, ParamError> {
+                match self { $( MethodParams::$variant(p) => $model::new(*p).map(Method::$variant), )+ }
+            }
+        }
+    };
+}
+
+named_params! {
+    Sond => "sond", Sond, [a, b, c, rho];
+    Hgtd => "hgtd", Hgtd, [a1, a2, tau];
+    Red => "red", Red, [c2, lambda1, lambda2];
+    Hcnd => "hcnd", Hcnd, [k1, k2, k3, k4, alpha];
+    Rcnd => "rcnd", Rcnd, [epsilon, alpha, a10, a11, a20, a21];
+    Reucaod => "reucaod", Reucaod, [c2, k1, k2, kappa1, kappa2, alpha, tu];
+    HanTd => "han_td", HanTd, [r, h0];
+    LinearTd => "linear_td", LinearTd, [wn, zeta];
+}
+
 impl MethodParams {
-    /// The method's kind, as written in configs (`"sond"`).
-    pub fn kind(&self) -> &'static str {
-        match self {
-            MethodParams::Sond(_) => "sond",
-        }
-    }
-
-    /// The names of the method's parameters, in config order.
-    pub fn names(&self) -> &'static [&'static str] {
-        match self {
-            MethodParams::Sond(_) => &["a", "b", "c", "rho"],
-        }
-    }
-
-    /// The value of parameter `name`, if the method has it.
-    pub fn get(&self, name: &str) -> Option<f64> {
-        match self {
-            MethodParams::Sond(p) => match name {
-                "a" => Some(p.a),
-                "b" => Some(p.b),
-                "c" => Some(p.c),
-                "rho" => Some(p.rho),
-                _ => None,
-            },
-        }
-    }
-
-    /// Set parameter `name`; `false` if the method has no such parameter.
-    pub fn set(&mut self, name: &str, value: f64) -> bool {
-        let slot = match self {
-            MethodParams::Sond(SondParams { a, b, c, rho }) => match name {
-                "a" => a,
-                "b" => b,
-                "c" => c,
-                "rho" => rho,
-                _ => return false,
-            },
-        };
-        *slot = value;
-        true
-    }
-
     /// Every parameter with its value, in config order.
     pub fn values(&self) -> Vec<(&'static str, f64)> {
         self.names()
@@ -62,18 +73,12 @@ impl MethodParams {
             })
             .collect()
     }
-
-    /// Validate and build the method.
-    pub fn build(&self) -> Result<Method, ParamError> {
-        match self {
-            MethodParams::Sond(p) => Sond::new(*p).map(Method::Sond),
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::differentiator::SondParams;
 
     #[test]
     fn every_named_parameter_round_trips() {
@@ -88,5 +93,35 @@ mod tests {
         assert!(m.build().is_ok());
         m.set("a", 2.0);
         assert_eq!(m.build().unwrap_err().name, "a");
+    }
+
+    /// The names match the serde field names: a config written from `values()` parses.
+    #[test]
+    fn names_are_the_config_field_names() {
+        let cfg = |kind: &str, fields: &[(&str, f64)]| {
+            let body: Vec<String> = fields
+                .iter()
+                .map(|(n, v)| format!("\"{n}\": {v}"))
+                .collect();
+            format!("{{\"kind\": \"{kind}\", {}}}", body.join(", "))
+        };
+        let all: Vec<MethodParams> =
+            serde_json::from_str(include_str!("../../../configs/paper/case1.json"))
+                .map(|v: serde_json::Value| {
+                    v["methods"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|m| serde_json::from_value(m["method"].clone()).unwrap())
+                        .collect()
+                })
+                .unwrap();
+        assert!(all.len() >= 6);
+        for m in all {
+            let text = cfg(m.kind(), &m.values());
+            let back: MethodParams =
+                serde_json::from_str(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(back, m);
+        }
     }
 }

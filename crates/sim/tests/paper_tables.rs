@@ -62,7 +62,8 @@ fn paper_mse_and_iae_differ_by_the_first_sample() {
 #[test]
 fn paper_step_is_not_converged_and_the_converged_step_is_found() {
     let s = load("case1.json");
-    let r = s.assess().remove(0).unwrap();
+    let i = s.methods.iter().position(|m| m.label == "SOND").unwrap();
+    let r = s.assess().remove(i).unwrap();
     assert!(!r.base_converged());
     let c = r.converged().expect("converges within six halvings");
     assert!(c.step < 0.002 && c.max_change().unwrap() <= 0.01);

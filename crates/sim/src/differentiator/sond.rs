@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Differentiator;
+use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, ParamError};
 use crate::linearised::SecondOrder;
 use crate::System;
@@ -103,6 +103,14 @@ impl System<2> for Sond {
 
 impl Differentiator for Sond {
     const NAME: &'static str = "SOND";
+    const PROVENANCE: Provenance = Provenance {
+        source:
+            "I. K. Ibraheem, W. R. Abdul-Adheem, \"A novel second-order nonlinear \
+                 differentiator with application to active disturbance rejection control\", eq. (1)",
+        approximation: None,
+    };
+
+    continuous_advance!();
 
     #[inline]
     fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
@@ -133,6 +141,16 @@ mod tests {
         assert!((l.wn - p.rho * (p.b / p.c).sqrt()).abs() < 1e-9);
         assert!((l.zeta - 0.5 * (p.c / p.b).sqrt()).abs() < 1e-12);
         assert!((l.roots[0].re + p.rho / 2.0).abs() < 1e-12);
+    }
+
+    /// Noise-free sin(2πt) at a resolved step. The linearisation has ξ ≈ 0.0086, so the
+    /// peaking rings down as e^(−ρt/2) (≈ 7e-5 of its start by t = 1 s); after it the
+    /// estimate b/(1−a)·x2 is the derivative up to the linear lag 2π·ρω/ωn² ≈ 6e-4.
+    #[test]
+    fn converges_to_the_true_derivative_after_its_transient() {
+        let d = Sond::new(SondParams::PAPER).unwrap();
+        let err = crate::differentiator::testing::max_error_after(&d, 1e-4, 2.0, 1.0);
+        assert!(err < 0.01, "{err}");
     }
 
     #[test]
