@@ -4,6 +4,11 @@
 //! Pure library: no I/O, no threads, no command line. See `ARCHITECTURE.md`.
 #![warn(missing_docs)]
 
+pub mod adrc;
+pub mod closed_loop;
+pub mod control_metrics;
+pub mod control_scenario;
+pub mod control_spec;
 pub mod differentiator;
 pub mod error;
 pub mod input;
@@ -12,6 +17,7 @@ pub mod linearised;
 pub mod metrics;
 pub mod noise;
 pub mod nonlinear;
+pub mod plant;
 pub mod refine;
 pub mod run;
 pub mod scenario;

@@ -1,0 +1,90 @@
+//! An ADRC controller: tracking differentiator + nominal law + extended state observer
+//! + `u = (u0 − z3)/b0`, as one pure state-space block.
+
+use super::control_law::{control_law, Law};
+use super::leso::Leso;
+use super::smeso::Smeso;
+use super::tracking::Tracking;
+
+/// A validated extended state observer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Observer {
+    /// The paper's sliding-mode ESO.
+    Smeso(Smeso),
+    /// The linear ESO.
+    Leso(Leso),
+}
+
+impl Observer {
+    /// Display name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Observer::Smeso(_) => "SMESO",
+            Observer::Leso(_) => "LESO",
+        }
+    }
+
+    /// z' for measurement `y`, applied control `u` and input gain `b0`.
+    #[inline]
+    pub fn deriv(&self, z: &[f64; 3], y: f64, u: f64, b0: f64) -> [f64; 3] {
+        match self {
+            Observer::Smeso(o) => o.deriv(z, y, u, b0),
+            Observer::Leso(o) => o.deriv(z, y, u, b0),
+        }
+    }
+}
+
+/// Number of controller states: TD (2), observer z1 z2 z3 (3), integral of e0 (1).
+pub const CONTROLLER_STATES: usize = 6;
+
+/// The controller state `[td1, td2, z1, z2, z3, I]`.
+pub type ControllerState = [f64; CONTROLLER_STATES];
+
+/// A validated ADRC controller. Gains only; the running state is a [`ControllerState`]
+/// held by the loop (start: all zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller {
+    /// The tracking differentiator on the set-point.
+    pub tracking: Tracking,
+    /// The nominal control law.
+    pub law: Law,
+    /// The extended state observer.
+    pub observer: Observer,
+    /// The input gain b0 the observer and the control law assume, rad/(V·s³).
+    pub b0: f64,
+    /// Actuator limit |u| ≤ u_max in V, if any.
+    pub u_max: Option<f64>,
+}
+
+impl Controller {
+    /// The reference (v1, v2) for set-point `r`.
+    #[inline]
+    pub fn reference(&self, c: &ControllerState, r: f64) -> (f64, f64) {
+        self.tracking.reference(&[c[0], c[1]], r)
+    }
+
+    /// The errors e0 = v1 − z1 and e1 = v2 − z2.
+    #[inline]
+    pub fn errors(&self, c: &ControllerState, r: f64) -> (f64, f64) {
+        let (v1, v2) = self.reference(c, r);
+        (v1 - c[2], v2 - c[3])
+    }
+
+    /// The control u = (u0 − z3)/b0 (after the actuator limit) the state calls for.
+    #[inline]
+    pub fn control(&self, c: &ControllerState, r: f64) -> f64 {
+        let (e0, e1) = self.errors(c, r);
+        let u0 = self.law.u0(e0, e1, c[5]);
+        control_law(u0, c[4], self.b0, self.u_max)
+    }
+
+    /// The controller state's time derivative, for set-point `r`, measured output `y`
+    /// and the control `u` actually applied.
+    #[inline]
+    pub fn deriv(&self, t: f64, c: &ControllerState, r: f64, y: f64, u: f64) -> ControllerState {
+        let td = self.tracking.deriv(t, &[c[0], c[1]], r);
+        let z = self.observer.deriv(&[c[2], c[3], c[4]], y, u, self.b0);
+        let (e0, _) = self.errors(c, r);
+        [td[0], td[1], z[0], z[1], z[2], e0]
+    }
+}

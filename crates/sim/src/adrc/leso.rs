@@ -1,0 +1,113 @@
+//! The linear extended state observer with Gao's bandwidth parameterisation.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check, ParamError};
+
+/// LESO parameters: β1 = 3ωo, β2 = 3ωo², β3 = ωo³ (Gao 2003; methods.md §8).
+///
+/// | field | unit | valid range |
+/// |---|---|---|
+/// | `omega_o` | rad/s (observer bandwidth: all three poles at −ωo) | > 0 |
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LesoParams {
+    /// Observer bandwidth ωo.
+    pub omega_o: f64,
+}
+
+/// A validated LESO, innovation `ỹ = y − z1`:
+///
+/// ```text
+/// z1' = z2 + β1·ỹ,   z2' = z3 + b0·u + β2·ỹ,   z3' = β3·ỹ
+/// ```
+///
+/// ```
+/// use sim::adrc::{Leso, LesoParams};
+/// let o = Leso::new(LesoParams { omega_o: 10.0 }).unwrap();
+/// assert_eq!(o.gains(), [30.0, 300.0, 1000.0]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leso {
+    p: LesoParams,
+    beta: [f64; 3],
+}
+
+impl Leso {
+    /// Validate ωo > 0.
+    pub fn new(p: LesoParams) -> Result<Self, ParamError> {
+        Self::problems(&p).into_iter().next().map_or(Ok(()), Err)?;
+        let w = p.omega_o;
+        Ok(Self {
+            p,
+            beta: [3.0 * w, 3.0 * w * w, w * w * w],
+        })
+    }
+
+    /// Every rule `p` breaks.
+    pub fn problems(p: &LesoParams) -> Vec<ParamError> {
+        check("omega_o", p.omega_o, p.omega_o > 0.0, "must be > 0 rad/s")
+            .err()
+            .into_iter()
+            .collect()
+    }
+
+    /// The parameters it was built from.
+    pub fn params(&self) -> LesoParams {
+        self.p
+    }
+
+    /// [β1, β2, β3].
+    pub fn gains(&self) -> [f64; 3] {
+        self.beta
+    }
+
+    /// z' for measurement `y`, applied control `u` and input gain `b0`.
+    #[inline]
+    pub fn deriv(&self, z: &[f64; 3], y: f64, u: f64, b0: f64) -> [f64; 3] {
+        let e = y - z[0];
+        [
+            z[1] + self.beta[0] * e,
+            z[2] + b0 * u + self.beta[1] * e,
+            self.beta[2] * e,
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{rk4_step, StageInputs};
+    use crate::System;
+
+    struct Free(Leso);
+    impl System<3> for Free {
+        type Input = ();
+        fn deriv(&self, _t: f64, z: &[f64; 3], _: ()) -> [f64; 3] {
+            self.0.deriv(z, 0.0, 0.0, 1.0)
+        }
+    }
+
+    /// y ≡ 0, z(0) = [1, 0, 0]: the error dynamics have the triple pole −ωo, so
+    /// z1(t) = e^{−ωo t}·(1 − 2ωo t + ωo² t²/2).
+    #[test]
+    fn error_dynamics_have_a_triple_pole_at_minus_omega_o() {
+        let w = 20.0;
+        let sys = Free(Leso::new(LesoParams { omega_o: w }).unwrap());
+        let h = 1e-4;
+        let u = StageInputs {
+            start: (),
+            mid: (),
+            end: (),
+        };
+        let mut z = [1.0, 0.0, 0.0];
+        let mut worst: f64 = 0.0;
+        for k in 1..=5000 {
+            z = rk4_step(&sys, 0.0, &z, h, u);
+            let t = k as f64 * h;
+            let exact = (-w * t).exp() * (1.0 - 2.0 * w * t + 0.5 * w * w * t * t);
+            worst = worst.max((z[0] - exact).abs());
+        }
+        assert!(worst < 1e-9, "{worst}");
+    }
+}

@@ -1,0 +1,399 @@
+//! The one loop that advances time for the controller scenarios: an ADRC controller on
+//! the PMDC motor, run continuously (one ODE of plant and controller) or sampled (the
+//! controller stepped once per period Ts, its output held between samples).
+
+use serde::{Deserialize, Serialize};
+
+use crate::adrc::{Controller, ControllerState, CONTROLLER_STATES};
+use crate::error::SimError;
+use crate::integrate::{step, Scheme, StageInputs};
+use crate::noise::Noise;
+use crate::plant::{DtlHandling, Pmdc, PmdcInput, TorqueProfile};
+use crate::run::DIVERGENCE_LIMIT;
+use crate::System;
+
+/// Number of loop states in continuous mode: plant (2) + controller (6).
+pub const LOOP_STATES: usize = 2 + CONTROLLER_STATES;
+
+/// The set-point: 0 before `time`, `value` from `time` on.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Setpoint {
+    /// Set-point speed in rad/s (≠ 0).
+    pub value: f64,
+    /// Time of the step in s (default 0, ≥ 0).
+    #[serde(default)]
+    pub time: f64,
+}
+
+impl Setpoint {
+    /// r(t).
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        if t >= self.time {
+            self.value
+        } else {
+            0.0
+        }
+    }
+}
+
+/// How the controller runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mode {
+    /// Plant and controller form one ODE, integrated together; u is evaluated at every
+    /// stage from the current controller state (the paper's reading).
+    Continuous,
+    /// Every `period_steps` steps the controller samples y, computes u, holds it (ZOH)
+    /// and advances its own state by one step of `scheme` over the period Ts.
+    Sampled {
+        /// Ts in integration steps (Ts = period_steps·h at the base step).
+        period_steps: usize,
+        /// The controller's own discretisation.
+        scheme: Scheme,
+    },
+}
+
+/// Everything the loop reports at one sample time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlSample {
+    /// Step index k (t = k·h).
+    pub k: usize,
+    /// Time in s.
+    pub t: f64,
+    /// Set-point r in rad/s.
+    pub r: f64,
+    /// Reference v1 from the tracking differentiator, rad/s.
+    pub v1: f64,
+    /// Its derivative estimate v2, rad/s².
+    pub v2: f64,
+    /// Plant output y = x1 (shaft speed), rad/s.
+    pub y: f64,
+    /// What the controller measures: y + noise.
+    pub y_measured: f64,
+    /// ẏ = x2, rad/s².
+    pub ydot: f64,
+    /// Observer estimate of y.
+    pub z1: f64,
+    /// Observer estimate of ẏ.
+    pub z2: f64,
+    /// Observer estimate of the total disturbance.
+    pub z3: f64,
+    /// The actual total disturbance f = ÿ − b0·u from the plant model (impulses excluded).
+    pub total_disturbance: f64,
+    /// Applied control (armature voltage), V.
+    pub u: f64,
+    /// External torque, N·m.
+    pub text: f64,
+}
+
+impl ControlSample {
+    /// Set-point error r − y.
+    #[inline]
+    pub fn error(&self) -> f64 {
+        self.r - self.y
+    }
+
+    /// The law's first error e0 = v1 − z1.
+    #[inline]
+    pub fn e0(&self) -> f64 {
+        self.v1 - self.z1
+    }
+
+    /// The law's second error e1 = v2 − z2.
+    #[inline]
+    pub fn e1(&self) -> f64 {
+        self.v2 - self.z2
+    }
+}
+
+/// Receives every sample of a run.
+pub trait ControlObserver {
+    /// Called at every step time t_k, k = 0 … steps (the end included), in order.
+    fn observe(&mut self, s: &ControlSample);
+}
+
+/// Keeps every `every`-th sample, for time series and plots.
+#[derive(Debug, Clone)]
+pub struct Trace {
+    /// Keep samples whose step index is a multiple of this.
+    pub every: usize,
+    /// The kept samples.
+    pub samples: Vec<ControlSample>,
+}
+
+impl ControlObserver for Trace {
+    fn observe(&mut self, s: &ControlSample) {
+        if s.k % self.every.max(1) == 0 {
+            self.samples.push(*s);
+        }
+    }
+}
+
+/// A validated closed loop: plant, controller, inputs and mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoop {
+    /// The motor.
+    pub plant: Pmdc,
+    /// The controller.
+    pub controller: Controller,
+    /// The set-point.
+    pub setpoint: Setpoint,
+    /// The external torque.
+    pub torque: TorqueProfile,
+    /// How dTL/dt enters.
+    pub dtl: DtlHandling,
+    /// Measurement noise on y.
+    pub noise: Vec<Noise>,
+    /// Continuous or sampled controller.
+    pub mode: Mode,
+    /// The plant's (and in continuous mode the whole loop's) integration scheme.
+    pub scheme: Scheme,
+}
+
+/// The whole loop as one system (continuous mode): `[x1, x2, td1, td2, z1, z2, z3, I]`.
+struct Continuous<'a>(&'a ClosedLoop);
+
+impl System<LOOP_STATES> for Continuous<'_> {
+    type Input = ();
+
+    #[inline]
+    fn deriv(&self, t: f64, x: &[f64; LOOP_STATES], _: ()) -> [f64; LOOP_STATES] {
+        let l = self.0;
+        let c = controller_state(x);
+        let r = l.setpoint.at(t);
+        let u = l.controller.control(&c, r);
+        let p = l.plant.deriv(t, &[x[0], x[1]], l.plant_input(t, u));
+        let dc = l.controller.deriv(t, &c, r, l.measure(t, x[0]), u);
+        let mut d = [0.0; LOOP_STATES];
+        d[0] = p[0];
+        d[1] = p[1];
+        d[2..].copy_from_slice(&dc);
+        d
+    }
+}
+
+/// The plant alone under a held control (sampled mode).
+struct Held<'a>(&'a ClosedLoop, f64);
+
+impl System<2> for Held<'_> {
+    type Input = ();
+
+    #[inline]
+    fn deriv(&self, t: f64, x: &[f64; 2], _: ()) -> [f64; 2] {
+        self.0.plant.deriv(t, x, self.0.plant_input(t, self.1))
+    }
+}
+
+/// The controller alone with its inputs held over one period (sampled mode).
+struct Discrete<'a> {
+    c: &'a Controller,
+    r: f64,
+    y: f64,
+    u: f64,
+}
+
+impl System<CONTROLLER_STATES> for Discrete<'_> {
+    type Input = ();
+
+    #[inline]
+    fn deriv(&self, t: f64, c: &ControllerState, _: ()) -> ControllerState {
+        self.c.deriv(t, c, self.r, self.y, self.u)
+    }
+}
+
+#[inline]
+fn controller_state(x: &[f64; LOOP_STATES]) -> ControllerState {
+    std::array::from_fn(|i| x[i + 2])
+}
+
+const NO_INPUT: StageInputs<()> = StageInputs {
+    start: (),
+    mid: (),
+    end: (),
+};
+
+fn finite<const N: usize>(x: &[f64; N]) -> bool {
+    // `!(a < L)` is also true for NaN.
+    x.iter().all(|v| v.abs() < DIVERGENCE_LIMIT)
+}
+
+impl ClosedLoop {
+    #[inline]
+    fn plant_input(&self, t: f64, va: f64) -> PmdcInput {
+        PmdcInput {
+            va,
+            text: self.torque.value(t),
+            dtext: match self.dtl {
+                DtlHandling::Include => self.torque.slope(t),
+                DtlHandling::Ignore => 0.0,
+            },
+        }
+    }
+
+    /// y as measured: y + Σ noise(t).
+    #[inline]
+    fn measure(&self, t: f64, y: f64) -> f64 {
+        y + self.noise.iter().map(|n| n.value(t)).sum::<f64>()
+    }
+
+    /// The actual total disturbance f = ÿ − b0·u = −a1·y − a0·ẏ + b·d + (b − b0)·u.
+    #[inline]
+    pub fn total_disturbance(&self, t: f64, x: &[f64; 2], u: f64) -> f64 {
+        let input = self.plant_input(t, u);
+        let p = &self.plant;
+        -p.a1() * x[0] - p.a0() * x[1]
+            + p.b() * p.disturbance(x[0], input.text, input.dtext)
+            + (p.b() - self.controller.b0) * u
+    }
+
+    fn sample(&self, k: usize, t: f64, x: &[f64; 2], c: &ControllerState, u: f64) -> ControlSample {
+        let r = self.setpoint.at(t);
+        let (v1, v2) = self.controller.reference(c, r);
+        ControlSample {
+            k,
+            t,
+            r,
+            v1,
+            v2,
+            y: x[0],
+            y_measured: self.measure(t, x[0]),
+            ydot: x[1],
+            z1: c[2],
+            z2: c[3],
+            z3: c[4],
+            total_disturbance: self.total_disturbance(t, x, u),
+            u,
+            text: self.torque.value(t),
+        }
+    }
+
+    /// Apply the impulses of dTL/dt at torque jumps with time ≤ t (exact effect: a jump
+    /// of x2), starting from jump `next`; returns the next pending jump.
+    fn apply_jumps(&self, mut next: usize, t: f64, h: f64, x2: &mut f64) -> usize {
+        if self.dtl == DtlHandling::Ignore {
+            return next;
+        }
+        while let Some((tj, dt)) = self.torque.jumps().nth(next) {
+            if tj > t + 1e-9 * h {
+                break;
+            }
+            *x2 += self.plant.impulse_jump(dt);
+            next += 1;
+        }
+        next
+    }
+
+    /// Run `steps` steps of length `h` from rest, handing every sample to `obs`.
+    ///
+    /// In sampled mode `h` is the plant's step and Ts = `period_steps`·`h_base`, so
+    /// callers that halve `h` pass `period_steps` scaled accordingly (see
+    /// [`ClosedLoop::with_halvings`]).
+    pub fn run<O: ControlObserver>(
+        &self,
+        h: f64,
+        steps: usize,
+        obs: &mut O,
+    ) -> Result<(), SimError> {
+        match self.mode {
+            Mode::Continuous => self.run_continuous(h, steps, obs),
+            Mode::Sampled {
+                period_steps,
+                scheme,
+            } => self.run_sampled(h, steps, period_steps, scheme, obs),
+        }
+    }
+
+    /// The same loop for the base step halved `halvings` times (a sampled controller
+    /// keeps its period Ts: it spans twice as many plant steps per halving).
+    pub fn with_halvings(&self, halvings: u32) -> ClosedLoop {
+        let mut l = self.clone();
+        if let Mode::Sampled { period_steps, .. } = &mut l.mode {
+            *period_steps <<= halvings;
+        }
+        l
+    }
+
+    fn diverged(t: f64) -> SimError {
+        SimError::Diverged {
+            what: "closed loop",
+            t,
+            limit: DIVERGENCE_LIMIT,
+        }
+    }
+
+    fn run_continuous<O: ControlObserver>(
+        &self,
+        h: f64,
+        steps: usize,
+        obs: &mut O,
+    ) -> Result<(), SimError> {
+        let sys = Continuous(self);
+        let mut x = [0.0; LOOP_STATES];
+        let mut next_jump = 0;
+        for k in 0..=steps {
+            let t = k as f64 * h;
+            next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
+            let c = controller_state(&x);
+            let u = self.controller.control(&c, self.setpoint.at(t));
+            obs.observe(&self.sample(k, t, &[x[0], x[1]], &c, u));
+            if k == steps {
+                break;
+            }
+            x = step(self.scheme, &sys, t, &x, h, NO_INPUT);
+            if !finite(&x) {
+                return Err(Self::diverged((k + 1) as f64 * h));
+            }
+        }
+        Ok(())
+    }
+
+    fn run_sampled<O: ControlObserver>(
+        &self,
+        h: f64,
+        steps: usize,
+        period_steps: usize,
+        ctrl_scheme: Scheme,
+        obs: &mut O,
+    ) -> Result<(), SimError> {
+        let ts = period_steps as f64 * h;
+        let mut x = [0.0; 2];
+        let mut c: ControllerState = [0.0; CONTROLLER_STATES];
+        // What the controller acted on at the last sampling instant (shown between samples).
+        let mut held = c;
+        let mut u = 0.0;
+        let mut next_jump = 0;
+        for k in 0..=steps {
+            let t = k as f64 * h;
+            next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
+            if k % period_steps == 0 {
+                // Sample, compute and hold u, then advance the controller over Ts.
+                let r = self.setpoint.at(t);
+                let y = self.measure(t, x[0]);
+                u = self.controller.control(&c, r);
+                held = c;
+                obs.observe(&self.sample(k, t, &x, &held, u));
+                let d = Discrete {
+                    c: &self.controller,
+                    r,
+                    y,
+                    u,
+                };
+                c = step(ctrl_scheme, &d, t, &c, ts, NO_INPUT);
+                if !finite(&c) {
+                    return Err(Self::diverged(t + ts));
+                }
+            } else {
+                obs.observe(&self.sample(k, t, &x, &held, u));
+            }
+            if k == steps {
+                break;
+            }
+            x = step(self.scheme, &Held(self, u), t, &x, h, NO_INPUT);
+            if !finite(&x) {
+                return Err(Self::diverged((k + 1) as f64 * h));
+            }
+        }
+        Ok(())
+    }
+}

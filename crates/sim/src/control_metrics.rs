@@ -1,0 +1,210 @@
+//! Streaming figures of merit of a closed-loop run, allocation-free per sample.
+
+use serde::Serialize;
+
+use crate::closed_loop::{ControlObserver, ControlSample};
+
+/// The figures of one closed-loop run. Integrals by the trapezoidal rule over every
+/// step sample t_k = k·h, k = 0 … N, of the set-point error e = r − y.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ControlMetrics {
+    /// ∫ t·|e| dt.
+    pub itae: f64,
+    /// ∫ |e| dt.
+    pub iae: f64,
+    /// ∫ e² dt.
+    pub ise: f64,
+    /// ∫ u² dt, V²·s.
+    pub isu: f64,
+    /// max |u| over the samples, V.
+    pub max_abs_u: f64,
+    /// Overshoot of y past the set-point before the disturbance, in % of the set-point.
+    pub overshoot_percent: f64,
+    /// Time from the set-point step after which |e| stays within the band until the
+    /// disturbance (or the end); `None` if it is outside the band at that time.
+    pub settling_time: Option<f64>,
+    /// Time of the disturbance (the external torque's first change), s.
+    pub disturbance_time: Option<f64>,
+    /// max |e| from the disturbance on.
+    pub disturbance_peak: Option<f64>,
+    /// Time from the disturbance after which |e| stays within the band to the end;
+    /// `None` if there is no disturbance or it has not recovered by the end.
+    pub recovery_time: Option<f64>,
+    /// The band, rad/s (band fraction × |set-point|).
+    pub band: f64,
+}
+
+impl crate::refine::Checked for ControlMetrics {
+    /// The figures the step-halving verdict is taken on: the integrals, max |u| and the
+    /// disturbance peak. Settling/recovery times and overshoot are reported, not
+    /// checked: they are quantised by the sample grid or may be exactly 0.
+    fn checked(&self) -> Vec<(&'static str, f64)> {
+        let mut v = vec![
+            ("itae", self.itae),
+            ("iae", self.iae),
+            ("ise", self.ise),
+            ("isu", self.isu),
+            ("max_abs_u", self.max_abs_u),
+        ];
+        if let Some(p) = self.disturbance_peak {
+            v.push(("disturbance_peak", p));
+        }
+        v
+    }
+}
+
+/// Accumulates [`ControlMetrics`] sample by sample.
+///
+/// ```
+/// use sim::control_metrics::ControlAccumulator;
+/// let mut acc = ControlAccumulator::new(1.0, 0.0, None, 0.02);
+/// acc.push(0.0, 1.0, 0.0, 2.0); // t, r, y, u
+/// acc.push(1.0, 1.0, 1.0, 0.0);
+/// let m = acc.finish();
+/// assert_eq!((m.iae, m.ise, m.isu, m.max_abs_u), (0.5, 0.5, 2.0, 2.0));
+/// assert_eq!(m.settling_time, Some(1.0));
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct ControlAccumulator {
+    target: f64,
+    t_step: f64,
+    t_dist: Option<f64>,
+    band: f64,
+    prev: Option<(f64, f64, f64)>, // (t, e, u)
+    itae: f64,
+    iae: f64,
+    ise: f64,
+    isu: f64,
+    max_u: f64,
+    overshoot: f64,
+    inside_before: Option<f64>,
+    peak_after: f64,
+    inside_after: Option<f64>,
+}
+
+impl ControlAccumulator {
+    /// For a set-point step to `target` at `t_step`, a disturbance from `t_dist`, and a
+    /// settling band of `band_fraction`·|target|.
+    pub fn new(target: f64, t_step: f64, t_dist: Option<f64>, band_fraction: f64) -> Self {
+        Self {
+            target,
+            t_step,
+            t_dist,
+            band: band_fraction * target.abs(),
+            prev: None,
+            itae: 0.0,
+            iae: 0.0,
+            ise: 0.0,
+            isu: 0.0,
+            max_u: 0.0,
+            overshoot: 0.0,
+            inside_before: None,
+            peak_after: 0.0,
+            inside_after: None,
+        }
+    }
+
+    /// Add the sample at time `t` with set-point `r`, output `y` and control `u`.
+    #[inline]
+    pub fn push(&mut self, t: f64, r: f64, y: f64, u: f64) {
+        let e = r - y;
+        if let Some((t0, e0, u0)) = self.prev {
+            let w = 0.5 * (t - t0);
+            self.itae += w * (t0 * e0.abs() + t * e.abs());
+            self.iae += w * (e0.abs() + e.abs());
+            self.ise += w * (e0 * e0 + e * e);
+            self.isu += w * (u0 * u0 + u * u);
+        }
+        self.prev = Some((t, e, u));
+        self.max_u = self.max_u.max(u.abs());
+        let after = self.t_dist.is_some_and(|td| t >= td);
+        if after {
+            self.peak_after = self.peak_after.max(e.abs());
+            if e.abs() > self.band {
+                self.inside_after = None;
+            } else if self.inside_after.is_none() {
+                self.inside_after = Some(t);
+            }
+        } else if t >= self.t_step {
+            let past = (y - self.target) * self.target.signum();
+            self.overshoot = self.overshoot.max(past);
+            if e.abs() > self.band {
+                self.inside_before = None;
+            } else if self.inside_before.is_none() {
+                self.inside_before = Some(t);
+            }
+        }
+    }
+
+    /// The figures of the samples pushed so far.
+    pub fn finish(&self) -> ControlMetrics {
+        let recovery = self
+            .t_dist
+            .and_then(|td| self.inside_after.map(|t| (t - td).max(0.0)));
+        ControlMetrics {
+            itae: self.itae,
+            iae: self.iae,
+            ise: self.ise,
+            isu: self.isu,
+            max_abs_u: self.max_u,
+            overshoot_percent: 100.0 * self.overshoot / self.target.abs(),
+            settling_time: self.inside_before.map(|t| t - self.t_step),
+            disturbance_time: self.t_dist,
+            disturbance_peak: self.t_dist.map(|_| self.peak_after),
+            recovery_time: recovery,
+            band: self.band,
+        }
+    }
+}
+
+impl ControlObserver for ControlAccumulator {
+    #[inline]
+    fn observe(&mut self, s: &ControlSample) {
+        self.push(s.t, s.r, s.y, s.u);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y = 1 − e^{−t} toward r = 1: ∫e = 1 − e^{−T}, ∫e² = (1 − e^{−2T})/2, ∫t·e = 1 − (1+T)e^{−T};
+    /// settling into a 2 % band at ln 50.
+    #[test]
+    fn first_order_response_by_closed_form() {
+        let (h, n) = (1e-3, 10_000);
+        let mut acc = ControlAccumulator::new(1.0, 0.0, None, 0.02);
+        for k in 0..=n {
+            let t = k as f64 * h;
+            acc.push(t, 1.0, 1.0 - (-t).exp(), 0.0);
+        }
+        let m = acc.finish();
+        let big_t: f64 = 10.0;
+        assert!((m.iae - (1.0 - (-big_t).exp())).abs() < 1e-6);
+        assert!((m.ise - 0.5 * (1.0 - (-2.0 * big_t).exp())).abs() < 1e-6);
+        assert!((m.itae - (1.0 - (1.0 + big_t) * (-big_t).exp())).abs() < 1e-6);
+        assert!((m.settling_time.unwrap() - 50f64.ln()).abs() <= h);
+        assert_eq!(m.overshoot_percent, 0.0);
+        assert_eq!(m.disturbance_peak, None);
+    }
+
+    #[test]
+    fn overshoot_and_recovery() {
+        let mut acc = ControlAccumulator::new(2.0, 0.0, Some(5.0), 0.02);
+        for (t, y) in [
+            (0.0, 0.0),
+            (1.0, 2.5),
+            (2.0, 2.0),
+            (5.0, 1.0),
+            (6.0, 1.99),
+            (7.0, 2.0),
+        ] {
+            acc.push(t, 2.0, y, 0.0);
+        }
+        let m = acc.finish();
+        assert_eq!(m.overshoot_percent, 25.0);
+        assert_eq!(m.settling_time, Some(2.0));
+        assert_eq!(m.disturbance_peak, Some(1.0));
+        assert_eq!(m.recovery_time, Some(1.0));
+    }
+}

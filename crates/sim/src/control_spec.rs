@@ -1,0 +1,463 @@
+//! Controller scenario configs as written in JSON, and their validation into a
+//! [`ControlScenario`]. Every field is documented in `docs/configs.md` ("Controller configs").
+
+use serde::{Deserialize, Serialize};
+
+use crate::adrc::{
+    Controller, HanTdParams, Inlsef, InlsefParams, Law, Leso, LesoParams, Nlsef, NlsefParams,
+    Observer, PdParams, Smeso, SmesoParams, Tracking,
+};
+use crate::closed_loop::{ClosedLoop, Mode, Setpoint};
+use crate::control_scenario::ControlScenario;
+use crate::differentiator::{Sond, SondParams};
+use crate::error::ParamError;
+use crate::integrate::Scheme;
+use crate::noise::Noise;
+use crate::plant::{DtlHandling, Pmdc, PmdcParams, TorqueProfile, TorqueSpec};
+use crate::refine::RefinementSettings;
+use crate::spec::{Problem, Problems, MAX_FINEST_STEPS, SCHEMA_VERSION};
+
+/// A controller scenario as written in a config file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlScenarioSpec {
+    /// Config schema version (default and only value: 1).
+    #[serde(default = "default_schema_version")]
+    pub schema_version: u32,
+    /// Short name, used in tables and file names.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The PMDC motor (default: the paper's values, Fc = 0).
+    #[serde(default)]
+    pub plant: PmdcParams,
+    /// The speed set-point step.
+    pub setpoint: Setpoint,
+    /// The external load torque (default none).
+    #[serde(default)]
+    pub torque: TorqueSpec,
+    /// How the (La/Kt)·dTL/dt term enters (default `include`).
+    #[serde(default)]
+    pub dtl_dt: DtlHandling,
+    /// Measurement noise added to y (default none).
+    #[serde(default)]
+    pub noise: Vec<Noise>,
+    /// The controller.
+    pub controller: ControllerSpec,
+    /// Continuous (default) or sampled controller.
+    #[serde(default)]
+    pub mode: ModeSpec,
+    /// Integration step h in s.
+    pub step: f64,
+    /// Simulated time in s; an integer multiple of `step`.
+    pub horizon: f64,
+    /// Integration scheme of the plant (and of the whole loop in continuous mode).
+    #[serde(default)]
+    pub integrator: Scheme,
+    /// Spacing of the samples written to the time series, s (default 0.001); a multiple
+    /// of `step`.
+    #[serde(default = "default_output_interval")]
+    pub output_interval: f64,
+    /// Settling band as a fraction of the set-point (default 0.02).
+    #[serde(default = "default_band")]
+    pub band: f64,
+    /// Step-halving convergence check.
+    #[serde(default)]
+    pub refinement: crate::spec::RefinementSpec,
+}
+
+fn default_schema_version() -> u32 {
+    SCHEMA_VERSION
+}
+
+fn default_output_interval() -> f64 {
+    0.001
+}
+
+fn default_band() -> f64 {
+    0.02
+}
+
+/// The controller: tracking differentiator, nominal law, observer, b0, actuator limit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Label in tables (default: built from the parts, e.g. `SOND+INLSEF+SMESO`).
+    #[serde(default)]
+    pub label: Option<String>,
+    /// The tracking differentiator on the set-point.
+    pub tracking: TrackingSpec,
+    /// The nominal control law.
+    pub law: LawSpec,
+    /// The extended state observer.
+    pub observer: ObserverSpec,
+    /// Input gain b0 in rad/(V·s³) (default: the plant's Kt/(n·La·Jeq)); > 0.
+    #[serde(default)]
+    pub b0: Option<f64>,
+    /// Actuator limit |u| ≤ u_max in V (default: none); > 0.
+    #[serde(default)]
+    pub u_max: Option<f64>,
+}
+
+/// A tracking differentiator, tagged by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TrackingSpec {
+    /// The SOND.
+    Sond(SondParams),
+    /// Han's TD.
+    Han(HanTdParams),
+    /// None: v1 = r, v2 = 0.
+    None,
+}
+
+/// A nominal control law, tagged by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LawSpec {
+    /// The paper's INLSEF.
+    Inlsef(InlsefParams),
+    /// Han's NLSEF.
+    Nlsef(NlsefParams),
+    /// Linear PD by bandwidth.
+    Pd(PdParams),
+}
+
+/// An extended state observer, tagged by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObserverSpec {
+    /// The paper's SMESO.
+    Smeso(SmesoParams),
+    /// The linear ESO.
+    Leso(LesoParams),
+}
+
+/// How the controller runs, tagged by `kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ModeSpec {
+    /// One ODE of plant and controller.
+    #[default]
+    Continuous,
+    /// Sampled controller with zero-order hold.
+    Sampled {
+        /// Sampling period Ts in s; an integer multiple of `step`.
+        period: f64,
+        /// The controller's discretisation (default `euler`, as a drive runs it).
+        #[serde(default = "default_controller_scheme")]
+        scheme: Scheme,
+    },
+}
+
+fn default_controller_scheme() -> Scheme {
+    Scheme::Euler
+}
+
+/// Collects problems with their field paths.
+#[derive(Default)]
+struct Checker(Vec<Problem>);
+
+impl Checker {
+    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.0.push(Problem {
+            path: path.into(),
+            message: message.into(),
+        });
+    }
+
+    fn number(&mut self, path: &str, value: f64, ok: bool, rule: &str) {
+        if !value.is_finite() {
+            self.fail(path, format!("{value} is not a finite number"));
+        } else if !ok {
+            self.fail(path, format!("{value}: {rule}"));
+        }
+    }
+
+    fn params(&mut self, prefix: &str, errors: Vec<ParamError>) {
+        for e in errors {
+            self.fail(
+                format!("{prefix}.{}", e.name),
+                format!("{}: {}", e.value, e.rule),
+            );
+        }
+    }
+
+    /// `value / step` must be a whole number ≥ 1; returns it.
+    fn multiple(&mut self, path: &str, value: f64, step: f64) -> Option<usize> {
+        let n = (value / step).round();
+        if n < 1.0 || (n * step - value).abs() > 1e-9 * value.abs() {
+            self.fail(
+                path,
+                format!("{value} s is not an integer multiple of step = {step} s"),
+            );
+            None
+        } else {
+            Some(n as usize)
+        }
+    }
+}
+
+impl ControlScenarioSpec {
+    /// Check every rule and build the scenario, or list every problem found.
+    pub fn validate(&self) -> Result<ControlScenario, Problems> {
+        let mut c = Checker::default();
+        if self.schema_version != SCHEMA_VERSION {
+            c.fail(
+                "schema_version",
+                format!(
+                    "{} is not supported: this build reads version {SCHEMA_VERSION}",
+                    self.schema_version
+                ),
+            );
+        }
+        if self.name.trim().is_empty() {
+            c.fail("name", "must not be empty");
+        }
+        c.params("plant", Pmdc::problems(&self.plant));
+        let sp = self.setpoint;
+        c.number(
+            "setpoint.value",
+            sp.value,
+            sp.value != 0.0,
+            "must be ≠ 0 rad/s",
+        );
+        c.number("setpoint.time", sp.time, sp.time >= 0.0, "must be ≥ 0 s");
+        let torque = match TorqueProfile::new(&self.torque) {
+            Ok(p) => Some(p),
+            Err((field, msg)) => {
+                c.fail(format!("torque.{field}"), msg);
+                None
+            }
+        };
+        for (i, n) in self.noise.iter().enumerate() {
+            let Noise::Tone {
+                amplitude,
+                frequency,
+                phase,
+            } = n;
+            c.number(&format!("noise[{i}].amplitude"), *amplitude, true, "");
+            c.number(
+                &format!("noise[{i}].frequency"),
+                *frequency,
+                *frequency > 0.0,
+                "must be > 0 Hz",
+            );
+            c.number(&format!("noise[{i}].phase"), *phase, true, "");
+        }
+
+        let h = self.step;
+        c.number("step", h, h > 0.0, "must be > 0 s");
+        c.number("horizon", self.horizon, self.horizon > 0.0, "must be > 0 s");
+        c.number(
+            "output_interval",
+            self.output_interval,
+            self.output_interval > 0.0,
+            "must be > 0 s",
+        );
+        c.number(
+            "band",
+            self.band,
+            self.band > 0.0 && self.band < 1.0,
+            "must satisfy 0 < band < 1",
+        );
+        let step_ok = h > 0.0 && h.is_finite();
+        let mut steps = 0;
+        let mut every = 1;
+        let mut mode = Mode::Continuous;
+        if step_ok {
+            if self.horizon > 0.0 && self.horizon.is_finite() {
+                steps = c.multiple("horizon", self.horizon, h).unwrap_or(0);
+            }
+            if self.output_interval > 0.0 && self.output_interval.is_finite() {
+                every = c
+                    .multiple("output_interval", self.output_interval, h)
+                    .unwrap_or(1);
+            }
+            if let (Some(p), DtlHandling::Include) = (&torque, self.dtl_dt) {
+                for (tj, _) in p.jumps() {
+                    if (tj / h - (tj / h).round()).abs() > 1e-9 * (tj / h).max(1.0) {
+                        c.fail(
+                            "torque",
+                            format!(
+                                "the jump at t = {tj} s is not on the step grid (step = {h} s): \
+                                 its impulse in dTL/dt would be applied late; move it, give it a \
+                                 rise time, or set dtl_dt: ignore"
+                            ),
+                        );
+                    }
+                }
+            }
+            for (i, n) in self.noise.iter().enumerate() {
+                if let Some(a) = n.aliasing(i, self.integrator, h) {
+                    c.fail(
+                        format!("noise[{i}].frequency"),
+                        format!("{a}; use a step below {:e} s", 0.5 / a.frequency),
+                    );
+                }
+            }
+        }
+        match self.mode {
+            ModeSpec::Continuous => {}
+            ModeSpec::Sampled { period, scheme } => {
+                c.number("mode.period", period, period > 0.0, "must be > 0 s");
+                if step_ok && period > 0.0 && period.is_finite() {
+                    if let Some(m) = c.multiple("mode.period", period, h) {
+                        mode = Mode::Sampled {
+                            period_steps: m,
+                            scheme,
+                        };
+                    }
+                }
+            }
+        }
+        let r = self.refinement;
+        if !(1..=16).contains(&r.max_halvings) {
+            c.fail(
+                "refinement.max_halvings",
+                format!("{}: must be from 1 to 16", r.max_halvings),
+            );
+        } else if steps
+            .checked_shl(r.max_halvings)
+            .map_or(true, |s| s > MAX_FINEST_STEPS)
+        {
+            c.fail(
+                "refinement.max_halvings",
+                format!(
+                    "{}: the finest level would take {steps}·2^{} steps, more than the limit \
+                     of {MAX_FINEST_STEPS}",
+                    r.max_halvings, r.max_halvings
+                ),
+            );
+        }
+        c.number(
+            "refinement.tolerance",
+            r.tolerance,
+            r.tolerance > 0.0 && r.tolerance < 1.0,
+            "must satisfy 0 < tolerance < 1",
+        );
+
+        let ctrl = self.controller(&mut c);
+        let plant = Pmdc::new(self.plant).ok();
+        if !c.0.is_empty() {
+            return Err(Problems(c.0));
+        }
+        let (plant, (controller, label)) = (plant.expect("checked"), ctrl.expect("checked"));
+        let controller = Controller {
+            b0: controller.b0.unwrap_or(plant.b()),
+            ..controller.value
+        };
+        Ok(ControlScenario {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            label,
+            closed_loop: ClosedLoop {
+                plant,
+                controller,
+                setpoint: sp,
+                torque: torque.expect("checked"),
+                dtl: self.dtl_dt,
+                noise: self.noise.clone(),
+                mode,
+                scheme: self.integrator,
+            },
+            step: h,
+            steps,
+            output_every: every,
+            band: self.band,
+            refinement: RefinementSettings {
+                max_halvings: r.max_halvings,
+                tolerance: r.tolerance,
+            },
+        })
+    }
+
+    /// The controller's parts, or their problems recorded in `c`.
+    fn controller(&self, c: &mut Checker) -> Option<(Partial, String)> {
+        let s = &self.controller;
+        let tracking = match &s.tracking {
+            TrackingSpec::Sond(p) => Sond::new(*p).map(Tracking::Sond).map_err(|e| vec![e]),
+            TrackingSpec::Han(p) => {
+                let e = p.problems();
+                if e.is_empty() {
+                    Ok(Tracking::Han(*p))
+                } else {
+                    Err(e)
+                }
+            }
+            TrackingSpec::None => Ok(Tracking::None),
+        };
+        let law = match &s.law {
+            LawSpec::Inlsef(p) => Inlsef::new(*p)
+                .map(Law::Inlsef)
+                .map_err(|_| Inlsef::problems(p)),
+            LawSpec::Nlsef(p) => Nlsef::new(*p)
+                .map(Law::Nlsef)
+                .map_err(|_| Nlsef::problems(p)),
+            LawSpec::Pd(p) => {
+                let e = p.problems();
+                if e.is_empty() {
+                    Ok(Law::Pd(*p))
+                } else {
+                    Err(e)
+                }
+            }
+        };
+        let observer = match &s.observer {
+            ObserverSpec::Smeso(p) => Smeso::new(*p)
+                .map(Observer::Smeso)
+                .map_err(|_| Smeso::problems(p)),
+            ObserverSpec::Leso(p) => Leso::new(*p)
+                .map(Observer::Leso)
+                .map_err(|_| Leso::problems(p)),
+        };
+        if let Some(b0) = s.b0 {
+            c.number("controller.b0", b0, b0 > 0.0, "must be > 0");
+        }
+        if let Some(m) = s.u_max {
+            c.number("controller.u_max", m, m > 0.0, "must be > 0 V");
+        }
+        if let Some(l) = &s.label {
+            if l.trim().is_empty() {
+                c.fail("controller.label", "must not be empty");
+            }
+        }
+        let (tracking, law, observer) = match (tracking, law, observer) {
+            (Ok(t), Ok(l), Ok(o)) => (t, l, o),
+            (t, l, o) => {
+                for (prefix, r) in [
+                    ("controller.tracking", t.err()),
+                    ("controller.law", l.err()),
+                    ("controller.observer", o.err()),
+                ] {
+                    c.params(prefix, r.unwrap_or_default());
+                }
+                return None;
+            }
+        };
+        let label = s
+            .label
+            .clone()
+            .unwrap_or_else(|| format!("{}+{}+{}", tracking.name(), law.name(), observer.name()));
+        Some((
+            Partial {
+                value: Controller {
+                    tracking,
+                    law,
+                    observer,
+                    b0: f64::NAN,
+                    u_max: s.u_max,
+                },
+                b0: s.b0,
+            },
+            label,
+        ))
+    }
+}
+
+/// A controller whose default b0 waits for the plant.
+struct Partial {
+    value: Controller,
+    b0: Option<f64>,
+}
