@@ -160,7 +160,6 @@ fn a_diverging_loop_is_reported_with_its_time() {
     let s = sp.validate().unwrap();
     match s.trace() {
         Err(SimError::Diverged { t, .. }) => assert!(t > 0.0 && t < 10.0, "{t}"),
-        Err(e) => panic!("expected divergence, got {e}"),
         Ok((_, m)) => panic!("expected divergence, got a finished run: {m:?}"),
     }
     assert!(matches!(s.assess(), Err(SimError::Diverged { .. })));
