@@ -1,7 +1,9 @@
 //! One module per subcommand; this file only dispatches.
 
 mod compare;
+mod control_figures;
 mod figures;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -13,5 +15,6 @@ use crate::cli::{Cli, Command};
 pub fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Compare(args) => compare::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
     }
 }

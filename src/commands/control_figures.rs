@@ -1,0 +1,115 @@
+//! The figures of `sond simulate --plot`: the panels of the paper's Fig. 9 for one
+//! controller, and an overlay of the outputs of several.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use sim::closed_loop::ControlSample;
+use sim::control_scenario::ControlScenario;
+
+use crate::plot::{self, Figure, Panel, Series};
+
+fn series(samples: &[ControlSample], f: impl Fn(&ControlSample) -> f64) -> Vec<(f64, f64)> {
+    samples.iter().map(|s| (s.t, f(s))).collect()
+}
+
+fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// The six panels of Fig. 9 for scenario `s`.
+pub fn write_one(s: &ControlScenario, q: &[ControlSample], dir: &Path) -> Result<[PathBuf; 2]> {
+    let td = s.closed_loop.controller.tracking.name();
+    let fig = Figure {
+        title: format!("{}: {} (h = {} s)", s.label, s.name, s.step),
+        columns: 2,
+        panels: vec![
+            Panel::new(
+                format!("{td} output v1 against the set-point and y"),
+                "t [s]",
+                "speed [rad/s]",
+                vec![
+                    Series::dashed("set-point r", series(q, |p| p.r)),
+                    Series::line("v1", series(q, |p| p.v1)),
+                    Series::line("y", series(q, |p| p.y)),
+                ],
+            ),
+            Panel::new(
+                "z1 against y",
+                "t [s]",
+                "speed [rad/s]",
+                vec![
+                    Series::dashed("y", series(q, |p| p.y)),
+                    Series::line("z1", series(q, |p| p.z1)),
+                ],
+            ),
+            Panel::new(
+                "z2 against dy/dt",
+                "t [s]",
+                "acceleration [rad/s²]",
+                vec![
+                    Series::dashed("dy/dt", series(q, |p| p.ydot)),
+                    Series::line("z2", series(q, |p| p.z2)),
+                ],
+            ),
+            Panel::new(
+                "z3 against the actual total disturbance f = ÿ − b0·u",
+                "t [s]",
+                "[rad/s³]",
+                vec![
+                    Series::dashed("f (plant model)", series(q, |p| p.total_disturbance)),
+                    Series::line("z3", series(q, |p| p.z3)),
+                ],
+            ),
+            Panel::new(
+                "tracking errors",
+                "t [s]",
+                "error",
+                vec![
+                    Series::line("r − y [rad/s]", series(q, ControlSample::error)),
+                    Series::line("e0 = v1 − z1 [rad/s]", series(q, ControlSample::e0)),
+                    Series::line("e1 = v2 − z2 [rad/s²]", series(q, ControlSample::e1)),
+                ],
+            ),
+            Panel::new(
+                "control signal (armature voltage)",
+                "t [s]",
+                "u [V]",
+                vec![Series::line("u", series(q, |p| p.u))],
+            ),
+        ],
+    };
+    plot::save(&fig, dir, &format!("{}_fig9", slug(&s.name)))
+}
+
+/// y of several controllers on one set of axes.
+pub fn write_overlay(runs: &[(&str, &[ControlSample])], dir: &Path) -> Result<[PathBuf; 2]> {
+    // The set-point last, so that each controller has the same colour in both panels.
+    let mut lines: Vec<Series> = runs
+        .iter()
+        .map(|(label, q)| Series::line(*label, series(q, |p| p.y)))
+        .collect();
+    lines.push(Series::dashed("set-point r", series(runs[0].1, |p| p.r)));
+    let mut u = Vec::new();
+    u.extend(
+        runs.iter()
+            .map(|(label, q)| Series::line(*label, series(q, |p| p.u))),
+    );
+    let fig = Figure {
+        title: "controllers compared".into(),
+        columns: 1,
+        panels: vec![
+            Panel::new("output y", "t [s]", "speed [rad/s]", lines),
+            Panel::new("control u", "t [s]", "u [V]", u),
+        ],
+    };
+    plot::save(&fig, dir, "controllers_overlay")
+}

@@ -1,0 +1,152 @@
+//! `sond simulate` end to end: files written, errors reported, README table current.
+
+use std::process::{Command, Output};
+
+const BUNDLED: [&str; 3] = [
+    "configs/iadrc/paper_pmdc.json",
+    "configs/adrc/classic_pmdc.json",
+    "configs/adrc/linear_pmdc.json",
+];
+
+fn sond(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sond"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("run sond")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn writes_the_time_series_the_metrics_and_the_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let plots = dir.path().join("plots");
+    let o = sond(&[
+        "simulate",
+        BUNDLED[0],
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        plots.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("iadrc-paper-pmdc.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,setpoint,v1,v2,y,y_measured,ydot,z1,z2,z3,total_disturbance,u,torque,e_setpoint,e0,e1"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 10_001); // t = 0, 0.001, …, 10
+    assert_eq!(rows.last().unwrap()[0], 10.0);
+    assert!((rows.last().unwrap()[4] - 1.0).abs() < 1e-3);
+
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("iadrc-paper-pmdc.metrics.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(json["converged"], true);
+    assert_eq!(json["mode"], "continuous");
+    assert!((json["b0"].as_f64().unwrap() - 1.7551).abs() < 1e-4);
+    let m = &json["metrics"];
+    for key in [
+        "itae",
+        "iae",
+        "ise",
+        "isu",
+        "max_abs_u",
+        "overshoot_percent",
+    ] {
+        assert!(m[key].as_f64().unwrap() >= 0.0, "{key}");
+    }
+    assert!(m["settling_time"].as_f64().unwrap() < 1.5);
+    assert!(m["recovery_time"].as_f64().unwrap() < 1.0);
+    for ext in ["svg", "png"] {
+        let f = plots.join(format!("iadrc-paper-pmdc_fig9.{ext}"));
+        assert!(
+            std::fs::metadata(&f).unwrap().len() > 1000,
+            "{}",
+            f.display()
+        );
+    }
+}
+
+#[test]
+fn invalid_configs_name_every_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&[
+        "simulate",
+        BUNDLED[0],
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--set",
+        "plant.jeq=0",
+        "--set",
+        "controller.law.delta=-1",
+        "--set",
+        "mode={\"kind\":\"sampled\",\"period\":0.0015}",
+    ]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    for want in [
+        "3 problems",
+        "plant.jeq: 0: must be > 0 kg·m²",
+        "controller.law.delta: -1: must be > 0",
+        "mode.period: 0.0015 s is not an integer multiple of step = 0.001 s",
+    ] {
+        assert!(err.contains(want), "{want} not in {err}");
+    }
+    let o = sond(&["simulate", BUNDLED[0], "--set", "controller.law.k13=1"]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stderr).contains("controller.law"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn a_diverging_loop_is_reported_with_its_time_not_as_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&[
+        "simulate",
+        BUNDLED[2],
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--set",
+        "controller.observer.omega_o=5000",
+    ]);
+    assert!(!o.status.success());
+    let out = text(&o.stdout);
+    assert!(
+        out.contains("FAILED: closed loop diverged at t = "),
+        "{out}"
+    );
+    // the only NaN is the word in the message, never a figure
+    assert!(!out.replace("became NaN", "").contains("NaN"), "{out}");
+    let json = std::fs::read_to_string(dir.path().join("adrc-linear-pmdc.metrics.json")).unwrap();
+    assert!(json.contains("diverged at t = "), "{json}");
+}
+
+#[test]
+fn readme_holds_the_current_controller_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec!["simulate"];
+    args.extend(BUNDLED);
+    args.extend(["--markdown", "--out", dir.path().to_str().unwrap()]);
+    let o = sond(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let table = text(&o.stdout);
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    assert!(
+        readme.contains(&table),
+        "README.md's controller table is stale; replace it with:\n{table}"
+    );
+}
