@@ -27,10 +27,10 @@ pub struct Setpoint {
 }
 
 impl Setpoint {
-    /// r(t).
+    /// r(t), or its left limit r(t⁻) if `left`.
     #[inline]
-    pub fn at(&self, t: f64) -> f64 {
-        if t >= self.time {
+    pub fn at(&self, t: f64, left: bool) -> f64 {
+        if t > self.time || (!left && t == self.time) {
             self.value
         } else {
             0.0
@@ -155,15 +155,16 @@ pub struct ClosedLoop {
 struct Continuous<'a>(&'a ClosedLoop);
 
 impl System<LOOP_STATES> for Continuous<'_> {
-    type Input = ();
+    /// Whether to take the left limits of the inputs at `t` (see [`STAGES`]).
+    type Input = bool;
 
     #[inline]
-    fn deriv(&self, t: f64, x: &[f64; LOOP_STATES], _: ()) -> [f64; LOOP_STATES] {
+    fn deriv(&self, t: f64, x: &[f64; LOOP_STATES], left: bool) -> [f64; LOOP_STATES] {
         let l = self.0;
         let c = controller_state(x);
-        let r = l.setpoint.at(t);
+        let r = l.setpoint.at(t, left);
         let u = l.controller.control(&c, r);
-        let p = l.plant.deriv(t, &[x[0], x[1]], l.plant_input(t, u));
+        let p = l.plant.deriv(t, &[x[0], x[1]], l.plant_input(t, u, left));
         let dc = l.controller.deriv(t, &c, r, l.measure(t, x[0]), u);
         let mut d = [0.0; LOOP_STATES];
         d[0] = p[0];
@@ -177,11 +178,14 @@ impl System<LOOP_STATES> for Continuous<'_> {
 struct Held<'a>(&'a ClosedLoop, f64);
 
 impl System<2> for Held<'_> {
-    type Input = ();
+    /// Whether to take the left limits of the inputs at `t` (see [`STAGES`]).
+    type Input = bool;
 
     #[inline]
-    fn deriv(&self, t: f64, x: &[f64; 2], _: ()) -> [f64; 2] {
-        self.0.plant.deriv(t, x, self.0.plant_input(t, self.1))
+    fn deriv(&self, t: f64, x: &[f64; 2], left: bool) -> [f64; 2] {
+        self.0
+            .plant
+            .deriv(t, x, self.0.plant_input(t, self.1, left))
     }
 }
 
@@ -213,6 +217,15 @@ const NO_INPUT: StageInputs<()> = StageInputs {
     end: (),
 };
 
+/// The stage at the end of a step takes the inputs' left limits: a set-point or torque jump
+/// (or a kink) that falls on a step boundary then belongs entirely to the next step, and
+/// the step before it stays smooth (otherwise one stage would see the jump: an O(h) error).
+const STAGES: StageInputs<bool> = StageInputs {
+    start: false,
+    mid: false,
+    end: true,
+};
+
 fn finite<const N: usize>(x: &[f64; N]) -> bool {
     // `!(a < L)` is also true for NaN.
     x.iter().all(|v| v.abs() < DIVERGENCE_LIMIT)
@@ -220,12 +233,17 @@ fn finite<const N: usize>(x: &[f64; N]) -> bool {
 
 impl ClosedLoop {
     #[inline]
-    fn plant_input(&self, t: f64, va: f64) -> PmdcInput {
+    fn plant_input(&self, t: f64, va: f64, left: bool) -> PmdcInput {
+        let (text, slope) = if left {
+            self.torque.left_limit(t)
+        } else {
+            (self.torque.value(t), self.torque.slope(t))
+        };
         PmdcInput {
             va,
-            text: self.torque.value(t),
+            text,
             dtext: match self.dtl {
-                DtlHandling::Include => self.torque.slope(t),
+                DtlHandling::Include => slope,
                 DtlHandling::Ignore => 0.0,
             },
         }
@@ -240,7 +258,7 @@ impl ClosedLoop {
     /// The actual total disturbance f = ÿ − b0·u = −a1·y − a0·ẏ + b·d + (b − b0)·u.
     #[inline]
     pub fn total_disturbance(&self, t: f64, x: &[f64; 2], u: f64) -> f64 {
-        let input = self.plant_input(t, u);
+        let input = self.plant_input(t, u, false);
         let p = &self.plant;
         -p.a1() * x[0] - p.a0() * x[1]
             + p.b() * p.disturbance(x[0], input.text, input.dtext)
@@ -248,7 +266,7 @@ impl ClosedLoop {
     }
 
     fn sample(&self, k: usize, t: f64, x: &[f64; 2], c: &ControllerState, u: f64) -> ControlSample {
-        let r = self.setpoint.at(t);
+        let r = self.setpoint.at(t, false);
         let (v1, v2) = self.controller.reference(c, r);
         ControlSample {
             k,
@@ -335,12 +353,12 @@ impl ClosedLoop {
             let t = k as f64 * h;
             next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
             let c = controller_state(&x);
-            let u = self.controller.control(&c, self.setpoint.at(t));
+            let u = self.controller.control(&c, self.setpoint.at(t, false));
             obs.observe(&self.sample(k, t, &[x[0], x[1]], &c, u));
             if k == steps {
                 break;
             }
-            x = step(self.scheme, &sys, t, &x, h, NO_INPUT);
+            x = step(self.scheme, &sys, t, &x, h, STAGES);
             if !finite(&x) {
                 return Err(Self::diverged((k + 1) as f64 * h));
             }
@@ -368,7 +386,7 @@ impl ClosedLoop {
             next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
             if k % period_steps == 0 {
                 // Sample, compute and hold u, then advance the controller over Ts.
-                let r = self.setpoint.at(t);
+                let r = self.setpoint.at(t, false);
                 let y = self.measure(t, x[0]);
                 u = self.controller.control(&c, r);
                 held = c;
@@ -389,7 +407,7 @@ impl ClosedLoop {
             if k == steps {
                 break;
             }
-            x = step(self.scheme, &Held(self, u), t, &x, h, NO_INPUT);
+            x = step(self.scheme, &Held(self, u), t, &x, h, STAGES);
             if !finite(&x) {
                 return Err(Self::diverged((k + 1) as f64 * h));
             }

@@ -75,6 +75,19 @@ fn the_default_step_is_converged() {
     assert!(r.base_converged(), "{:?}", r.levels[0].change_to_finer);
 }
 
+/// The figures converge at second order on halving (the trapezoidal quadrature of |e| and
+/// the non-smooth sig terms cap RK4's fourth): each change is about a quarter of the last.
+#[test]
+fn step_halving_converges_at_second_order() {
+    let s = scenario(PAPER);
+    let itae: Vec<f64> = (0..4).map(|k| s.evaluate(k).unwrap().itae).collect();
+    let d: Vec<f64> = itae.windows(2).map(|w| (w[0] - w[1]).abs()).collect();
+    for w in d.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((3.0..6.0).contains(&ratio), "ratio {ratio}, changes {d:?}");
+    }
+}
+
 #[test]
 fn baselines_settle_and_recover() {
     for config in ["adrc/classic_pmdc.json", "adrc/linear_pmdc.json"] {

@@ -95,51 +95,67 @@ impl TorqueProfile {
         Ok(Self { points })
     }
 
-    /// Index of the segment `[p_i, p_{i+1})` holding `t` (right-continuous at jumps).
+    /// Index of the segment holding `t`: `[p_i, p_{i+1})` for the value at t (right limit),
+    /// `(p_i, p_{i+1}]` for the left limit; `None` before the first or after the last point.
     #[inline]
-    fn segment(&self, t: f64) -> Option<usize> {
+    fn segment(&self, t: f64, left: bool) -> Option<usize> {
         let n = self.points.len();
-        if n < 2 || t < self.points[0].0 || t >= self.points[n - 1].0 {
+        if n < 2 {
             return None;
         }
+        let (first, last) = (self.points[0].0, self.points[n - 1].0);
         // Profiles hold a handful of points: a linear scan is cheapest.
-        (0..n - 1).rev().find(|&i| t >= self.points[i].0)
+        if left {
+            if t <= first || t > last {
+                return None;
+            }
+            (0..n - 1).rev().find(|&i| t > self.points[i].0)
+        } else {
+            if t < first || t >= last {
+                return None;
+            }
+            (0..n - 1).rev().find(|&i| t >= self.points[i].0)
+        }
+    }
+
+    #[inline]
+    fn eval(&self, t: f64, left: bool) -> (f64, f64) {
+        let Some(&(t0, v0)) = self.points.first() else {
+            return (0.0, 0.0);
+        };
+        match self.segment(t, left) {
+            Some(i) => {
+                let (ta, va) = self.points[i];
+                let (tb, vb) = self.points[i + 1];
+                if tb > ta {
+                    let slope = (vb - va) / (tb - ta);
+                    (va + slope * (t - ta), slope)
+                } else {
+                    (vb, 0.0)
+                }
+            }
+            None if t < t0 || (left && t == t0) => (v0, 0.0),
+            None => (self.points[self.points.len() - 1].1, 0.0),
+        }
     }
 
     /// Text(t) in N·m (right-continuous: the value after a jump at t).
     #[inline]
     pub fn value(&self, t: f64) -> f64 {
-        let Some(&(t0, v0)) = self.points.first() else {
-            return 0.0;
-        };
-        if t < t0 {
-            return v0;
-        }
-        match self.segment(t) {
-            Some(i) => {
-                let (ta, va) = self.points[i];
-                let (tb, vb) = self.points[i + 1];
-                va + (vb - va) * (t - ta) / (tb - ta)
-            }
-            None => self.points[self.points.len() - 1].1,
-        }
+        self.eval(t, false).0
     }
 
     /// dText/dt in N·m/s, excluding the impulses at jumps (see [`TorqueProfile::jumps`]).
     #[inline]
     pub fn slope(&self, t: f64) -> f64 {
-        match self.segment(t) {
-            Some(i) => {
-                let (ta, va) = self.points[i];
-                let (tb, vb) = self.points[i + 1];
-                if tb > ta {
-                    (vb - va) / (tb - ta)
-                } else {
-                    0.0
-                }
-            }
-            None => 0.0,
-        }
+        self.eval(t, false).1
+    }
+
+    /// The left limits (value, slope) at `t`: what a step that ends at `t` must see, so that
+    /// a jump or a kink at `t` belongs to the next step.
+    #[inline]
+    pub fn left_limit(&self, t: f64) -> (f64, f64) {
+        self.eval(t, true)
     }
 
     /// The jumps `(time, ΔT)` of the profile, in time order.
@@ -181,6 +197,8 @@ mod tests {
         assert_eq!(p.value(5.0), 2.0);
         assert_eq!(p.slope(5.0), 0.0);
         assert_eq!(p.jumps().collect::<Vec<_>>(), [(5.0, 2.0)]);
+        assert_eq!(p.left_limit(5.0), (0.0, 0.0));
+        assert_eq!(p.left_limit(5.1), (2.0, 0.0));
     }
 
     #[test]
@@ -196,6 +214,9 @@ mod tests {
         assert_eq!(p.slope(3.0), 0.5);
         assert_eq!(p.value(10.0), 0.0);
         assert_eq!(p.jumps().collect::<Vec<_>>(), [(2.0, -2.0)]);
+        assert_eq!(p.left_limit(2.0), (1.0, 1.0));
+        assert_eq!(p.left_limit(1.0), (0.0, 0.0));
+        assert_eq!(p.left_limit(4.0), (0.0, 0.5));
         assert_eq!(p.first_change(), Some(1.0));
     }
 
