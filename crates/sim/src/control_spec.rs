@@ -343,10 +343,14 @@ impl ControlScenarioSpec {
         if !c.0.is_empty() {
             return Err(Problems(c.0));
         }
-        let (plant, (controller, label)) = (plant.expect("checked"), ctrl.expect("checked"));
+        let (plant, ((tracking, law, observer), label)) =
+            (plant.expect("checked"), ctrl.expect("checked"));
         let controller = Controller {
-            b0: controller.b0.unwrap_or(plant.b()),
-            ..controller.value
+            tracking,
+            law,
+            observer,
+            b0: self.controller.b0.unwrap_or(plant.b()),
+            u_max: self.controller.u_max,
         };
         Ok(ControlScenario {
             name: self.name.clone(),
@@ -373,8 +377,8 @@ impl ControlScenarioSpec {
         })
     }
 
-    /// The controller's parts, or their problems recorded in `c`.
-    fn controller(&self, c: &mut Checker) -> Option<(Partial, String)> {
+    /// The controller's parts and label, or their problems recorded in `c`.
+    fn controller(&self, c: &mut Checker) -> Option<(Parts, String)> {
         let s = &self.controller;
         let tracking = match &s.tracking {
             TrackingSpec::Sond(p) => Sond::new(*p).map(Tracking::Sond).map_err(|e| vec![e]),
@@ -440,24 +444,9 @@ impl ControlScenarioSpec {
             .label
             .clone()
             .unwrap_or_else(|| format!("{}+{}+{}", tracking.name(), law.name(), observer.name()));
-        Some((
-            Partial {
-                value: Controller {
-                    tracking,
-                    law,
-                    observer,
-                    b0: f64::NAN,
-                    u_max: s.u_max,
-                },
-                b0: s.b0,
-            },
-            label,
-        ))
+        Some(((tracking, law, observer), label))
     }
 }
 
-/// A controller whose default b0 waits for the plant.
-struct Partial {
-    value: Controller,
-    b0: Option<f64>,
-}
+/// The validated parts of a controller (b0 waits for the plant's gain).
+type Parts = (Tracking, Law, Observer);
