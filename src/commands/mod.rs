@@ -1,10 +1,12 @@
 //! One module per subcommand; this file only dispatches.
 
 mod compare;
+mod control_figures;
 mod eval;
 mod figures;
 mod markdown;
 mod plot_log;
+mod simulate;
 mod table;
 mod tune;
 
@@ -21,5 +23,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Tune(args) => tune::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::PlotLog(args) => plot_log::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
     }
 }
