@@ -12,18 +12,43 @@ use tune::{Assessment, TunedRecord};
 use crate::cli::EvalArgs;
 use crate::config::invalid;
 
-/// The objective of a record, in words: `1·itae` and the scenario's step.
+/// The objective of a record, in words: `1·ITAE`, the scenario's step and name.
 fn objective_text(r: &TunedRecord) -> (String, f64, String) {
-    let ObjectiveSpec::Differentiator {
-        scenario, weights, ..
-    } = &r.config.objective;
-    let terms: Vec<String> = weights
-        .pairs()
-        .iter()
-        .filter(|(_, w)| *w != 0.0)
-        .map(|(n, w)| format!("{w}·{}", n.to_uppercase()))
-        .collect();
-    (terms.join(" + "), scenario.step, scenario.name.clone())
+    fn terms(pairs: &[(&str, f64)]) -> String {
+        pairs
+            .iter()
+            .filter(|(_, w)| *w != 0.0)
+            .map(|(n, w)| format!("{w}·{}", n.to_uppercase()))
+            .collect::<Vec<_>>()
+            .join(" + ")
+    }
+    match &r.config.objective {
+        ObjectiveSpec::Differentiator {
+            scenario, weights, ..
+        } => (
+            terms(&weights.pairs()),
+            scenario.step,
+            scenario.name.clone(),
+        ),
+        ObjectiveSpec::Controller {
+            scenario,
+            weights,
+            robust,
+        } => {
+            let mut t = terms(&weights.pairs());
+            if let Some(rb) = robust {
+                let how = match rb.aggregate {
+                    tune::objectives::controller::Aggregate::Mean => "mean",
+                    tune::objectives::controller::Aggregate::Worst => "worst case",
+                };
+                t.push_str(&format!(
+                    " ({how} over the nominal plant and {} varied ones)",
+                    rb.samples
+                ));
+            }
+            (t, scenario.step, scenario.name.clone())
+        }
+    }
 }
 
 fn cost_text(c: Option<f64>) -> String {
@@ -58,20 +83,28 @@ fn render(path: &Path, r: &TunedRecord, tuned: &Assessment, reference: &Assessme
         r.iterations,
         r.evaluations
     );
-    let _ = writeln!(out, "  {:<12} {:>16} {:>16}", "", "tuned", "reference");
+    let w = tuned
+        .parameters
+        .keys()
+        .chain(tuned.breakdown.keys())
+        .map(|k| k.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(12);
+    let _ = writeln!(out, "  {:<w$} {:>16} {:>16}", "", "tuned", "reference");
     for (name, v) in &tuned.parameters {
         let free = r.config.free.iter().any(|p| &p.name == name);
         let rv = reference.parameters.get(name).copied().unwrap_or(f64::NAN);
         let _ = writeln!(
             out,
-            "  {:<12} {v:>16.8} {rv:>16.8}{}",
+            "  {:<w$} {v:>16.8} {rv:>16.8}{}",
             name,
             if free { "" } else { "   (fixed)" }
         );
     }
     let _ = writeln!(
         out,
-        "  {:<12} {:>16} {:>16}   {}",
+        "  {:<w$} {:>16} {:>16}   {}",
         "cost",
         cost_text(tuned.cost),
         cost_text(reference.cost),
@@ -79,7 +112,7 @@ fn render(path: &Path, r: &TunedRecord, tuned: &Assessment, reference: &Assessme
     );
     for (name, v) in &tuned.breakdown {
         let rv = reference.breakdown.get(name).copied().unwrap_or(f64::NAN);
-        let _ = writeln!(out, "  {:<12} {v:>16.6e} {rv:>16.6e}", name);
+        let _ = writeln!(out, "  {:<w$} {v:>16.6e} {rv:>16.6e}", name);
     }
     let _ = writeln!(out, "  step halving, tuned:     {}", tuned.convergence);
     let _ = writeln!(out, "  step halving, reference: {}", reference.convergence);

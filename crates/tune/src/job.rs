@@ -6,10 +6,36 @@ use serde::{Deserialize, Serialize};
 use sim::scenario::MethodEntry;
 
 use crate::driver::{Outcome, Run, Termination};
-use crate::objective::Objective;
+use crate::objective::{Evaluation, Objective};
+use crate::objectives::controller::{numbers, ControllerObjective};
 use crate::objectives::differentiator::DifferentiatorObjective;
 use crate::space::Space;
-use crate::spec::TuneSpec;
+use crate::spec::{ObjectiveSpec, TuneSpec};
+
+/// The objective of a job.
+#[allow(clippy::large_enum_variant)] // one per job, never in a hot path
+pub enum JobObjective {
+    /// A differentiator's indices on a scenario.
+    Differentiator(DifferentiatorObjective),
+    /// A controller's closed-loop figures on its plant(s).
+    Controller(ControllerObjective),
+}
+
+impl Objective for JobObjective {
+    fn cost(&self, x: &[f64]) -> f64 {
+        match self {
+            JobObjective::Differentiator(o) => o.cost(x),
+            JobObjective::Controller(o) => o.cost(x),
+        }
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        match self {
+            JobObjective::Differentiator(o) => o.evaluate(x),
+            JobObjective::Controller(o) => o.evaluate(x),
+        }
+    }
+}
 
 /// Tuned-record schema version.
 pub const RECORD_VERSION: u32 = 1;
@@ -25,7 +51,7 @@ pub struct Job {
     /// Label of the reference method in the scenario.
     pub reference_label: String,
     /// The objective.
-    pub objective: DifferentiatorObjective,
+    pub objective: JobObjective,
 }
 
 /// A parameter set's cost under the job's objective, and its step-halving check.
@@ -43,7 +69,8 @@ pub struct Assessment {
     pub converged: Option<bool>,
     /// The refinement's verdict in words.
     pub convergence: String,
-    /// The cost at the converged step, where one was found.
+    /// The cost at the converged step, where one was found (for a robust controller
+    /// objective: on the nominal plant).
     pub converged_cost: Option<f64>,
     /// That step, in s.
     pub converged_step: Option<f64>,
@@ -98,16 +125,46 @@ impl Job {
         }
     }
 
-    /// Cost, breakdown and step-halving check of free-parameter values `x`.
-    pub fn assess(&self, x: &[f64]) -> Assessment {
-        let params = self.objective.params(x);
-        let ev = self.objective.evaluate(x);
-        let mut a = Assessment {
-            parameters: params
+    /// Every parameter of the tuned thing, by name, with the free ones set to `x`:
+    /// a method's parameters, or every number of a controller config by path.
+    pub fn parameters(&self, x: &[f64]) -> BTreeMap<String, f64> {
+        match &self.objective {
+            JobObjective::Differentiator(o) => o
+                .params(x)
                 .values()
                 .into_iter()
                 .map(|(n, v)| (n.to_string(), v))
                 .collect(),
+            JobObjective::Controller(o) => {
+                let mut out = BTreeMap::new();
+                numbers(&o.document(x, 0)["controller"], "controller", &mut out);
+                out
+            }
+        }
+    }
+
+    /// What is tuned, in one word (`sond`, `sond+inlsef+smeso`).
+    pub fn kind(&self, x: &[f64]) -> String {
+        match &self.objective {
+            JobObjective::Differentiator(o) => o.params(x).kind().to_string(),
+            JobObjective::Controller(o) => {
+                let doc = o.document(x, 0);
+                let kind = |part: &str| {
+                    doc["controller"][part]["kind"]
+                        .as_str()
+                        .unwrap_or("?")
+                        .to_string()
+                };
+                format!("{}+{}+{}", kind("tracking"), kind("law"), kind("observer"))
+            }
+        }
+    }
+
+    /// Cost, breakdown and step-halving check of free-parameter values `x`.
+    pub fn assess(&self, x: &[f64]) -> Assessment {
+        let ev = self.objective.evaluate(x);
+        let mut a = Assessment {
+            parameters: self.parameters(x),
             cost: ev.cost.is_finite().then_some(ev.cost),
             breakdown: ev.breakdown.into_iter().collect(),
             failure: ev.failure,
@@ -116,49 +173,73 @@ impl Job {
             converged_cost: None,
             converged_step: None,
         };
-        let Ok(method) = params.build() else {
-            a.convergence = "not checked: the parameters are invalid".into();
-            return a;
+        // (converged at the base step, converged step and cost there, max halvings)
+        type Verdict = (bool, Option<(u32, f64, f64)>, u32);
+        let verdict: Result<Verdict, String> = match &self.objective {
+            JobObjective::Differentiator(o) => {
+                let params = o.params(x);
+                params
+                    .build()
+                    .map_err(|e| e.to_string())
+                    .and_then(|method| {
+                        let mut scenario = o.scenario().clone();
+                        scenario.methods = vec![MethodEntry {
+                            label: params.kind().to_string(),
+                            method,
+                            paper: None,
+                        }];
+                        let r = scenario.assess().remove(0).map_err(|e| e.to_string())?;
+                        let w = o.weights();
+                        Ok((
+                            r.base_converged(),
+                            r.converged()
+                                .map(|l| (l.halvings, l.step, w.cost(&l.result))),
+                            r.settings.max_halvings,
+                        ))
+                    })
+            }
+            JobObjective::Controller(o) => o.scenario(x, 0).and_then(|s| {
+                let r = s.assess().map_err(|e| e.to_string())?;
+                let w = o.weights();
+                Ok((
+                    r.base_converged(),
+                    r.converged()
+                        .map(|l| (l.halvings, l.step, w.cost(&l.result))),
+                    r.settings.max_halvings,
+                ))
+            }),
         };
-        let mut scenario = self.objective.scenario().clone();
-        scenario.methods = vec![MethodEntry {
-            label: params.kind().to_string(),
-            method,
-            paper: None,
-        }];
-        match scenario.assess().remove(0) {
-            Ok(r) => {
-                a.converged = Some(r.base_converged());
-                let weights = self.objective_weights();
-                match r.converged() {
-                    Some(l) => {
-                        a.converged_cost = Some(weights.cost(&l.result));
-                        a.converged_step = Some(l.step);
-                        a.convergence = if l.halvings == 0 {
-                            format!("converged at h = {} s", l.step)
-                        } else {
-                            format!(
-                                "not converged at h = {} s; converged at h = {} s, where the cost is {:.6e}",
-                                r.base().step,
-                                l.step,
-                                weights.cost(&l.result)
-                            )
-                        };
-                    }
-                    None => {
-                        a.convergence =
-                            format!("not converged within {} halvings", r.settings.max_halvings)
-                    }
+        let base_step = self.base_step();
+        let nominal = match &self.objective {
+            JobObjective::Controller(o) if o.plants() > 1 => " (nominal plant)",
+            _ => "",
+        };
+        match verdict {
+            Ok((base, converged, max_halvings)) => {
+                a.converged = Some(base);
+                if let Some((_, step, cost)) = converged {
+                    a.converged_cost = Some(cost);
+                    a.converged_step = Some(step);
                 }
+                a.convergence = match converged {
+                    Some((0, step, _)) => format!("converged at h = {step} s{nominal}"),
+                    Some((_, step, cost)) => format!(
+                        "not converged at h = {base_step} s; converged at h = {step} s, where the cost is {cost:.6e}{nominal}"
+                    ),
+                    None => format!("not converged within {max_halvings} halvings{nominal}"),
+                };
             }
             Err(e) => a.convergence = format!("not checked: {e}"),
         }
         a
     }
 
-    fn objective_weights(&self) -> crate::objectives::differentiator::Weights {
-        let crate::spec::ObjectiveSpec::Differentiator { weights, .. } = &self.spec.objective;
-        *weights
+    /// The configured step of the objective's scenario, in s.
+    pub fn base_step(&self) -> f64 {
+        match &self.spec.objective {
+            ObjectiveSpec::Differentiator { scenario, .. } => scenario.step,
+            ObjectiveSpec::Controller { scenario, .. } => scenario.step,
+        }
     }
 
     /// The record of a finished (or interrupted) run.
@@ -174,7 +255,7 @@ impl Job {
             tool_version: tool_version.to_string(),
             name: self.spec.name.clone(),
             description: self.spec.description.clone(),
-            method: self.objective.params(&out.best).kind().to_string(),
+            method: self.kind(&out.best),
             tuned,
             reference,
             cost_ratio,

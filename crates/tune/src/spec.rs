@@ -3,10 +3,12 @@
 use serde::{Deserialize, Serialize};
 use sim::spec::{MethodParams, Problem, Problems, ScenarioSpec};
 
-use crate::job::Job;
+use crate::job::{Job, JobObjective};
+use crate::objectives::controller::{get_path, ControlWeights, ControllerObjective, RobustSpec};
 use crate::objectives::differentiator::{DifferentiatorObjective, Weights};
 use crate::settings::{SolverSettings, StopRules};
 use crate::space::{FreeParam, Space};
+use sim::control_spec::ControlScenarioSpec;
 
 /// The tuning config schema version this build reads.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -52,6 +54,7 @@ fn checkpoint_every() -> u64 {
 /// The objective, tagged by `kind`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[allow(clippy::large_enum_variant)] // one per config, never in a hot path
 pub enum ObjectiveSpec {
     /// A differentiator's weighted error indices on a scenario.
     Differentiator {
@@ -67,16 +70,104 @@ pub enum ObjectiveSpec {
         #[serde(default)]
         max_step_wn: Option<f64>,
     },
+    /// A controller's weighted closed-loop figures on its plant (`sond simulate` configs);
+    /// free parameters are named by their path in it, e.g. `controller.law.k11`.
+    Controller {
+        /// The controller scenario; its values are the reference (e.g. the paper's gains).
+        scenario: ControlScenarioSpec,
+        /// Weights of the figures.
+        weights: ControlWeights,
+        /// Also run every candidate on seeded variations of the plant.
+        #[serde(default)]
+        robust: Option<RobustSpec>,
+    },
+}
+
+/// Collects problems with their field paths.
+#[derive(Default)]
+struct Checker(Vec<Problem>);
+
+impl Checker {
+    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.0.push(Problem {
+            path: path.into(),
+            message: message.into(),
+        });
+    }
+
+    fn weights(&mut self, prefix: &str, pairs: &[(&'static str, f64)]) {
+        for (name, w) in pairs {
+            if !(w.is_finite() && *w >= 0.0) {
+                self.fail(
+                    format!("{prefix}.{name}"),
+                    format!("{w}: must be finite and ≥ 0"),
+                );
+            }
+        }
+        if pairs.iter().all(|(_, w)| *w == 0.0) {
+            self.fail(prefix, "at least one weight must be > 0");
+        }
+    }
+
+    /// Bounds of every free parameter; `check(name, value)` says whether the parameter
+    /// exists (`None`) or why `value` is outside its valid range (`Some(Err)`).
+    fn free(
+        &mut self,
+        free: &[FreeParam],
+        known: &str,
+        check: impl Fn(&str, f64) -> Option<Result<(), String>>,
+    ) {
+        if free.is_empty() {
+            self.fail("free", "must list at least one parameter");
+        }
+        for (i, p) in free.iter().enumerate() {
+            let at = |f: &str| format!("free[{i}].{f}");
+            if free[..i].iter().any(|q| q.name == p.name) {
+                self.fail(at("name"), format!("`{}` is listed twice", p.name));
+            }
+            if !(p.lower.is_finite() && p.upper.is_finite()) {
+                self.fail(at("lower"), "bounds must be finite numbers");
+                continue;
+            }
+            if p.lower >= p.upper {
+                self.fail(
+                    at("upper"),
+                    format!("{}: must be > lower = {}", p.upper, p.lower),
+                );
+            }
+            if p.log && p.lower <= 0.0 {
+                self.fail(
+                    at("lower"),
+                    format!("{}: must be > 0 on a log scale", p.lower),
+                );
+            }
+            for (bound, v) in [("lower", p.lower), ("upper", p.upper)] {
+                match check(&p.name, v) {
+                    None => {
+                        self.fail(
+                            at("name"),
+                            format!("`{}` is not a parameter of {known}", p.name),
+                        );
+                        break;
+                    }
+                    Some(Err(rule)) => self.fail(
+                        at(bound),
+                        format!("{v}: outside the valid range of {} ({rule})", p.name),
+                    ),
+                    Some(Ok(())) => {}
+                }
+            }
+        }
+    }
 }
 
 impl TuneSpec {
     /// Check every rule and build the job, or list every problem found.
     pub fn validate(&self) -> Result<Job, Problems> {
-        let mut problems = Vec::new();
-        let mut fail = |path: String, message: String| problems.push(Problem { path, message });
+        let mut c = Checker::default();
         if self.schema_version != SCHEMA_VERSION {
-            fail(
-                "schema_version".into(),
+            c.fail(
+                "schema_version",
                 format!(
                     "{} is not supported: this build reads version {SCHEMA_VERSION}",
                     self.schema_version
@@ -87,10 +178,10 @@ impl TuneSpec {
             || !self
                 .name
                 .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-')
         {
-            fail(
-                "name".into(),
+            c.fail(
+                "name",
                 format!("`{}`: must be non-empty and use only letters, digits, `_` and `-` (it names the output files)", self.name),
             );
         }
@@ -100,143 +191,141 @@ impl TuneSpec {
             .into_iter()
             .chain(self.stop.problems())
         {
-            fail(path, message);
+            c.fail(path, message);
         }
+        let built = match &self.objective {
+            ObjectiveSpec::Differentiator {
+                scenario,
+                method,
+                weights,
+                max_step_wn,
+            } => self.differentiator(&mut c, scenario, *method, weights, *max_step_wn),
+            ObjectiveSpec::Controller {
+                scenario,
+                weights,
+                robust,
+            } => self.controller(&mut c, scenario, weights, robust.as_ref()),
+        };
+        match built {
+            Some((objective, reference, reference_label)) if c.0.is_empty() => Ok(Job {
+                spec: self.clone(),
+                space: Space::new(self.free.clone()),
+                reference,
+                reference_label,
+                objective,
+            }),
+            _ => Err(Problems(c.0)),
+        }
+    }
 
-        let ObjectiveSpec::Differentiator {
-            scenario,
-            method,
-            weights,
-            max_step_wn,
-        } = &self.objective;
+    fn differentiator(
+        &self,
+        c: &mut Checker,
+        scenario: &ScenarioSpec,
+        method: usize,
+        weights: &Weights,
+        max_step_wn: Option<f64>,
+    ) -> Option<(JobObjective, Vec<f64>, String)> {
         if let Some(m) = max_step_wn {
-            if !(m.is_finite() && *m > 0.0) {
-                fail("objective.max_step_wn".into(), format!("{m}: must be > 0"));
+            if !(m.is_finite() && m > 0.0) {
+                c.fail("objective.max_step_wn", format!("{m}: must be > 0"));
             }
         }
-        let scenario = match scenario.validate() {
+        c.weights("objective.weights", &weights.pairs());
+        let valid = match scenario.validate() {
             Ok(s) => Some(s),
             Err(Problems(list)) => {
                 for p in list {
-                    fail(format!("objective.scenario.{}", p.path), p.message);
+                    c.fail(format!("objective.scenario.{}", p.path), p.message);
                 }
                 None
             }
         };
-        let template: Option<MethodParams> = match scenario.as_ref() {
-            Some(_) => match self_method(self, *method) {
-                Some(m) => Some(m),
-                None => {
-                    fail(
-                        "objective.method".into(),
-                        format!(
-                            "{method}: the scenario has {} method(s)",
-                            count_methods(self)
-                        ),
-                    );
-                    None
-                }
-            },
-            None => None,
-        };
-        for (name, w) in weights.pairs() {
-            if !(w.is_finite() && w >= 0.0) {
-                fail(
-                    format!("objective.weights.{name}"),
-                    format!("{w}: must be finite and ≥ 0"),
-                );
-            }
-        }
-        if weights.pairs().iter().all(|(_, w)| *w == 0.0) {
-            fail(
-                "objective.weights".into(),
-                "at least one weight must be > 0".into(),
+        let template: Option<MethodParams> = scenario.methods.get(method).map(|m| m.method.clone());
+        if template.is_none() {
+            c.fail(
+                "objective.method",
+                format!(
+                    "{method}: the scenario has {} method(s)",
+                    scenario.methods.len()
+                ),
             );
         }
-
-        if self.free.is_empty() {
-            fail("free".into(), "must list at least one parameter".into());
+        if let Some(t) = &template {
+            let known = format!("{} (it has {})", t.kind(), t.names().join(", "));
+            c.free(&self.free, &known, |name, v| {
+                let mut q = t.clone();
+                q.set(name, v)
+                    .then(|| q.build().map(|_| ()).map_err(|e| e.rule.to_string()))
+            });
         }
-        for (i, p) in self.free.iter().enumerate() {
-            let at = |f: &str| format!("free[{i}].{f}");
-            if self.free[..i].iter().any(|q| q.name == p.name) {
-                fail(at("name"), format!("`{}` is listed twice", p.name));
-            }
-            if !(p.lower.is_finite() && p.upper.is_finite()) {
-                fail(at("lower"), "bounds must be finite numbers".into());
-                continue;
-            }
-            if p.lower >= p.upper {
-                fail(
-                    at("upper"),
-                    format!("{}: must be > lower = {}", p.upper, p.lower),
-                );
-            }
-            if p.log && p.lower <= 0.0 {
-                fail(
-                    at("lower"),
-                    format!("{}: must be > 0 on a log scale", p.lower),
-                );
-            }
-            if let Some(t) = &template {
-                if t.get(&p.name).is_none() {
-                    fail(
-                        at("name"),
-                        format!(
-                            "`{}` is not a parameter of {}: it has {}",
-                            p.name,
-                            t.kind(),
-                            t.names().join(", ")
-                        ),
-                    );
-                    continue;
-                }
-                for (bound, v) in [("lower", p.lower), ("upper", p.upper)] {
-                    let mut q = t.clone();
-                    q.set(&p.name, v);
-                    if let Err(e) = q.build() {
-                        fail(
-                            at(bound),
-                            format!("{v}: outside the valid range of {} ({})", p.name, e.rule),
-                        );
-                    }
-                }
-            }
-        }
-
-        if !problems.is_empty() {
-            return Err(Problems(problems));
-        }
-        let scenario = scenario.expect("no problems, so the scenario validated");
-        let template = template.expect("no problems, so the method exists");
+        let (scenario, template) = (valid?, template?);
         let names: Vec<String> = self.free.iter().map(|p| p.name.clone()).collect();
-        let reference: Vec<f64> = names
+        let reference = names
             .iter()
-            .map(|n| template.get(n).expect("validated names"))
-            .collect();
-        let reference_label = scenario.methods[*method].label.clone();
-        Ok(Job {
-            spec: self.clone(),
-            space: Space::new(self.free.clone()),
-            reference,
-            reference_label,
-            objective: DifferentiatorObjective::new(
-                scenario,
-                template,
-                names,
-                *weights,
-                *max_step_wn,
-            ),
-        })
+            .map(|n| template.get(n))
+            .collect::<Option<Vec<f64>>>()?;
+        let label = scenario.methods[method].label.clone();
+        let objective =
+            DifferentiatorObjective::new(scenario, template, names, *weights, max_step_wn);
+        Some((JobObjective::Differentiator(objective), reference, label))
     }
-}
 
-fn self_method(spec: &TuneSpec, index: usize) -> Option<MethodParams> {
-    let ObjectiveSpec::Differentiator { scenario, .. } = &spec.objective;
-    scenario.methods.get(index).map(|m| m.method.clone())
-}
-
-fn count_methods(spec: &TuneSpec) -> usize {
-    let ObjectiveSpec::Differentiator { scenario, .. } = &spec.objective;
-    scenario.methods.len()
+    fn controller(
+        &self,
+        c: &mut Checker,
+        scenario: &ControlScenarioSpec,
+        weights: &ControlWeights,
+        robust: Option<&RobustSpec>,
+    ) -> Option<(JobObjective, Vec<f64>, String)> {
+        c.weights("objective.weights", &weights.pairs());
+        let valid = match scenario.validate() {
+            Ok(s) => Some(s),
+            Err(Problems(list)) => {
+                for p in list {
+                    c.fail(format!("objective.scenario.{}", p.path), p.message);
+                }
+                None
+            }
+        };
+        let doc = serde_json::to_value(scenario).expect("specs serialise");
+        if let Some(r) = robust {
+            if r.samples < 1 {
+                c.fail("objective.robust.samples", "0: must be ≥ 1");
+            }
+            if r.variations.is_empty() {
+                c.fail(
+                    "objective.robust.variations",
+                    "must list at least one plant parameter",
+                );
+            }
+            for (name, v) in &r.variations {
+                let at = format!("objective.robust.variations.{name}");
+                if get_path(&doc["plant"], name).is_none() {
+                    c.fail(at, format!("`{name}` is not a plant parameter"));
+                } else if !(v.is_finite() && *v > 0.0 && *v < 1.0) {
+                    c.fail(at, format!("{v}: must satisfy 0 < variation < 1"));
+                }
+            }
+        }
+        let known = "the controller scenario (name a number by its path, e.g. controller.law.k11)";
+        c.free(&self.free, known, |name, v| {
+            get_path(&doc, name)?;
+            let mut d = doc.clone();
+            crate::objectives::controller::set_path(&mut d, name, v);
+            Some(
+                serde_json::from_value::<ControlScenarioSpec>(d)
+                    .map_err(|e| e.to_string())
+                    .and_then(|s| s.validate().map(|_| ()).map_err(|e| e.to_string())),
+            )
+        });
+        let valid = valid?;
+        let names: Vec<String> = self.free.iter().map(|p| p.name.clone()).collect();
+        let reference = names
+            .iter()
+            .map(|n| get_path(&doc, n))
+            .collect::<Option<Vec<f64>>>()?;
+        let objective = ControllerObjective::new(scenario, names, *weights, robust);
+        Some((JobObjective::Controller(objective), reference, valid.label))
+    }
 }

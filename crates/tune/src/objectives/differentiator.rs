@@ -125,6 +125,11 @@ impl DifferentiatorObjective {
             .map_err(|e| e.to_string())
     }
 
+    /// The cost weights.
+    pub fn weights(&self) -> Weights {
+        self.weights
+    }
+
     /// The scenario it evaluates on.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario

@@ -1,3 +1,4 @@
 //! The objectives a tuning config can name.
 
+pub mod controller;
 pub mod differentiator;

@@ -1,0 +1,86 @@
+//! The objectives against the simulations they wrap.
+
+use tune::TuneSpec;
+
+fn load(name: &str) -> TuneSpec {
+    let path = format!("{}/../../configs/tune/{name}", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The controller objective at the reference gains equals ITAE + 0.002·ISU of the same
+/// scenario simulated directly.
+#[test]
+fn controller_objective_is_the_weighted_closed_loop_figures() {
+    let spec = load("iadrc_pmdc.json");
+    let job = spec.validate().unwrap();
+    let a = job.assess(&job.reference);
+    let tune::spec::ObjectiveSpec::Controller { scenario, .. } = &spec.objective else {
+        panic!("a controller objective")
+    };
+    let m = scenario.validate().unwrap().evaluate(0).unwrap();
+    let expected = m.itae + 0.002 * m.isu;
+    assert!(
+        (a.cost.unwrap() - expected).abs() <= 1e-12 * expected,
+        "{:?} vs {expected}",
+        a.cost
+    );
+    assert_eq!(a.parameters["controller.law.k11"], 144.2110);
+    assert_eq!(a.converged, Some(true));
+}
+
+/// The robust variant's plants are seeded: the same seed gives the same cost, another
+/// seed another, and the worst case is never below the nominal cost.
+#[test]
+fn robust_variant_is_seeded_and_worst_case() {
+    let spec = load("iadrc_pmdc_robust.json");
+    let job = spec.validate().unwrap();
+    let c1 = job.assess(&job.reference).cost.unwrap();
+    let again = spec
+        .validate()
+        .unwrap()
+        .assess(&job.reference)
+        .cost
+        .unwrap();
+    assert_eq!(c1, again);
+    let mut other = spec.clone();
+    if let tune::spec::ObjectiveSpec::Controller {
+        robust: Some(r), ..
+    } = &mut other.objective
+    {
+        r.seed += 1;
+    }
+    let c2 = other
+        .validate()
+        .unwrap()
+        .assess(&job.reference)
+        .cost
+        .unwrap();
+    assert_ne!(c1, c2);
+    let nominal = load("iadrc_pmdc.json").validate().unwrap();
+    let cn = nominal.assess(&nominal.reference).cost.unwrap();
+    assert!(c1 >= cn && c2 >= cn, "{c1} {c2} {cn}");
+}
+
+#[test]
+fn controller_config_errors_name_the_field() {
+    let mut spec = load("iadrc_pmdc.json");
+    spec.free[0].name = "controller.law.kappa".into();
+    spec.free[1].lower = -5.0;
+    if let tune::spec::ObjectiveSpec::Controller { robust, .. } = &mut spec.objective {
+        *robust = Some(
+            serde_json::from_str(r#"{"variations": {"jeq": 1.5, "inertia": 0.1}, "samples": 0}"#)
+                .unwrap(),
+        );
+    }
+    let e = spec.validate().err().unwrap().to_string();
+    for needle in [
+        "free[0].name",
+        "not a parameter of the controller scenario",
+        "free[1].lower",
+        "objective.robust.samples",
+        "objective.robust.variations.jeq",
+        "objective.robust.variations.inertia",
+    ] {
+        assert!(e.contains(needle), "`{needle}` missing from {e}");
+    }
+}
