@@ -32,6 +32,16 @@ fn sond_case1(c: &mut Criterion) {
         b.iter(|| sim::run::evaluate(std::hint::black_box(&sond), &grid, window).unwrap())
     });
     g.finish();
+
+    // the batch path: LANES candidates per call, reported per evaluation
+    let lanes = sim::batch::LANES;
+    let sonds = vec![sond; lanes];
+    let mut g = c.benchmark_group("sond_case1_batch");
+    g.throughput(Throughput::Elements(lanes as u64));
+    g.bench_function("evaluations", |b| {
+        b.iter(|| sim::batch::sond_batch(std::hint::black_box(&sonds), &grid, window))
+    });
+    g.finish();
 }
 
 criterion_group!(benches, sond_case1);

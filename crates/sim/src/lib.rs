@@ -5,12 +5,14 @@
 #![warn(missing_docs)]
 
 pub mod adrc;
+pub mod batch;
 pub mod closed_loop;
 pub mod control_metrics;
 pub mod control_scenario;
 pub mod control_spec;
 pub mod differentiator;
 pub mod error;
+pub mod fast_tanh;
 pub mod input;
 pub mod integrate;
 pub mod linearised;

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, ParamError};
+use crate::fast_tanh;
 use crate::linearised::SecondOrder;
 use crate::System;
 
@@ -89,6 +90,17 @@ impl Sond {
     pub fn scale(&self) -> f64 {
         self.scale
     }
+
+    /// The constants of `deriv`, for the batch path: (b, 1 − a, 1/c, ρ², ρ).
+    pub(crate) fn constants(&self) -> [f64; 5] {
+        [
+            self.params.b,
+            self.one_minus_a,
+            self.inv_c,
+            self.rho2,
+            self.params.rho,
+        ]
+    }
 }
 
 impl System<2> for Sond {
@@ -97,7 +109,12 @@ impl System<2> for Sond {
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
         let s = (self.params.b * x[0] - self.one_minus_a * r) * self.inv_c;
-        [x[1], -self.rho2 * s.tanh() - self.params.rho * x[1]]
+        // fast_tanh: within 4 ulp of libm's tanh, and vectorisable, so that the batch
+        // path (crate::batch) computes exactly what this does
+        [
+            x[1],
+            -self.rho2 * fast_tanh::tanh(s) - self.params.rho * x[1],
+        ]
     }
 }
 

@@ -1,0 +1,13 @@
+//! Batch evaluation: several candidates of one method stepped in lockstep over the
+//! same input (structure of arrays, [`LANES`] lanes), for tuning.
+//!
+//! The arithmetic of each lane is the scalar path's, operation for operation (the SOND's
+//! tanh is [`crate::fast_tanh::tanh`] on both paths, so that the lanes vectorise), so the
+//! results are bit-identical to the scalar path's.
+
+mod sond;
+
+pub use sond::sond_batch;
+
+/// Candidates per batch.
+pub const LANES: usize = 8;
