@@ -14,8 +14,8 @@ pub const MAX_ULP: f64 = 4.0;
 
 const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²
 const LOG2E: f64 = std::f64::consts::LOG2_E;
-const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-01; // upper bits of ln 2
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10; // ln 2 − LN2_HI
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // ln 2, upper 32 bits (fdlibm)
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76); // ln 2 − LN2_HI
 
 /// `expm1(y)` for `0 ≤ y ≤ 40`.
 #[inline(always)]
