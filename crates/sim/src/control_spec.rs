@@ -320,7 +320,7 @@ impl ControlScenarioSpec {
             );
         } else if steps
             .checked_shl(r.max_halvings)
-            .map_or(true, |s| s > MAX_FINEST_STEPS)
+            .is_none_or(|s| s > MAX_FINEST_STEPS)
         {
             c.fail(
                 "refinement.max_halvings",

@@ -244,7 +244,7 @@ pub fn trend_kind<M: Checked>(r: &Refinement<M>) -> TrendKind {
             .last()
             .copied()
             .flatten()
-            .map_or(true, |p| p >= min_order)
+            .is_none_or(|p| p >= min_order)
     });
     if shrinking {
         TrendKind::ShrinkingNotYetConverged
