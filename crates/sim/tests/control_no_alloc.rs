@@ -1,16 +1,19 @@
 //! A metrics-only closed-loop run allocates nothing per step (counted by a global allocator).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use sim::control_spec::ControlScenarioSpec;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Per thread: the test harness allocates on its own threads while a test runs.
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -31,10 +34,10 @@ fn evaluating_the_paper_loop_allocates_a_constant_amount() {
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let s = spec.validate().unwrap();
     let count = |halvings| {
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = ALLOCATIONS.with(|c| c.get());
         let m = s.evaluate(halvings).unwrap();
         assert!(m.iae > 0.0);
-        ALLOCATIONS.load(Ordering::Relaxed) - before
+        ALLOCATIONS.with(|c| c.get()) - before
     };
     // 10 000 and 20 000 steps: the same (small) number of allocations, not one per step.
     let (a, b) = (count(0), count(1));

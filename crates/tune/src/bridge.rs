@@ -59,12 +59,34 @@ impl<'a> Bridge<'a> {
     pub fn finite_cost(&self, z: &[f64]) -> f64 {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         let x = self.space.to_physical(&self.unit(z));
-        let c = self.objective.cost(&x);
-        if c.is_finite() {
-            c.min(PENALTY)
-        } else {
-            PENALTY
-        }
+        finite(self.objective.cost(&x))
+    }
+
+    /// The finite costs of several candidates, through the objective's batch path.
+    pub fn finite_costs(&self, zs: &[&[f64]]) -> Vec<f64> {
+        self.evaluations
+            .fetch_add(zs.len() as u64, Ordering::Relaxed);
+        let xs: Vec<Vec<f64>> = zs
+            .iter()
+            .map(|z| self.space.to_physical(&self.unit(z)))
+            .collect();
+        let refs: Vec<&[f64]> = xs.iter().map(|x| x.as_slice()).collect();
+        self.objective
+            .cost_many(&refs)
+            .into_iter()
+            .map(finite)
+            .collect()
+    }
+}
+
+/// Candidates handed to the objective together (its batch width).
+pub const CHUNK: usize = sim::batch::LANES;
+
+fn finite(c: f64) -> f64 {
+    if c.is_finite() {
+        c.min(PENALTY)
+    } else {
+        PENALTY
     }
 }
 
@@ -76,17 +98,22 @@ impl CostFunction for Bridge<'_> {
         Ok(self.finite_cost(z))
     }
 
-    /// Candidates spread over the current rayon pool; results come back in order, so
-    /// they do not depend on the number of threads.
+    /// The swarm in chunks of [`CHUNK`] (the objective's batch width), the chunks spread
+    /// over the current rayon pool; results come back in order, so they do not depend
+    /// on the number of threads.
     fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
     where
         P: std::borrow::Borrow<Vec<f64>> + SyncAlias,
         f64: argmin::core::SendAlias,
         Self: SyncAlias,
     {
-        Ok(params
-            .par_iter()
-            .map(|p| self.finite_cost(p.borrow()))
-            .collect())
+        let chunks: Vec<Vec<f64>> = params
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let zs: Vec<&[f64]> = chunk.iter().map(|p| p.borrow().as_slice()).collect();
+                self.finite_costs(&zs)
+            })
+            .collect();
+        Ok(chunks.into_iter().flatten().collect())
     }
 }

@@ -35,6 +35,13 @@ impl Objective for JobObjective {
             JobObjective::Controller(o) => o.evaluate(x),
         }
     }
+
+    fn cost_many(&self, xs: &[&[f64]]) -> Vec<f64> {
+        match self {
+            JobObjective::Differentiator(o) => o.cost_many(xs),
+            JobObjective::Controller(o) => o.cost_many(xs),
+        }
+    }
 }
 
 /// Tuned-record schema version.

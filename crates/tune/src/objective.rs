@@ -11,6 +11,12 @@ pub trait Objective: Sync {
 
     /// The cost with its breakdown into named terms, or the reason it failed.
     fn evaluate(&self, x: &[f64]) -> Evaluation;
+
+    /// The costs of several candidates, in order (an objective with a batch path
+    /// overrides this; the results must equal `cost` one by one).
+    fn cost_many(&self, xs: &[&[f64]]) -> Vec<f64> {
+        xs.iter().map(|x| self.cost(x)).collect()
+    }
 }
 
 /// A detailed evaluation, for records and reports.

@@ -84,3 +84,38 @@ fn controller_config_errors_name_the_field() {
         assert!(e.contains(needle), "`{needle}` missing from {e}");
     }
 }
+
+/// The differentiator objective's batch path gives exactly the costs of the one-by-one
+/// path, for valid, invalid and unresolved candidates alike.
+#[test]
+fn batch_costs_equal_scalar_costs() {
+    use tune::Objective;
+    let mut spec = load("sond_paper_case1.json");
+    // refuse the candidates the paper's step resolves worst (Table I has h·ωn = 2.24)
+    if let tune::spec::ObjectiveSpec::Differentiator { max_step_wn, .. } = &mut spec.objective {
+        *max_step_wn = Some(2.5);
+    }
+    let job = spec.validate().unwrap();
+    let mut xs: Vec<Vec<f64>> = Vec::new();
+    for i in 0..21 {
+        let f = 1.0 + 0.15 * (i as f64 - 10.0);
+        xs.push(vec![
+            128.0 * f.abs().max(0.05),
+            0.0376 / f.abs().max(0.05),
+            19.0 * f.abs().max(0.05),
+        ]);
+    }
+    xs.push(vec![-1.0, 0.03, 19.0]); // b < 0: invalid
+    let refs: Vec<&[f64]> = xs.iter().map(|x| x.as_slice()).collect();
+    let batch = job.objective.cost_many(&refs);
+    let one_by_one: Vec<f64> = xs.iter().map(|x| job.objective.cost(x)).collect();
+    assert_eq!(batch.len(), one_by_one.len());
+    for (i, (a, b)) in batch.iter().zip(&one_by_one).enumerate() {
+        assert!(a == b || (a.is_nan() && b.is_nan()), "{i}: {a} vs {b}");
+    }
+    assert!(
+        batch.iter().any(|c| c.is_nan()),
+        "some candidates are refused"
+    );
+    assert!(batch.iter().filter(|c| c.is_finite()).count() > 10);
+}

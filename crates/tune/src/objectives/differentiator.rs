@@ -1,8 +1,9 @@
 //! A differentiator on a scenario: a weighted sum of its error indices.
 
 use serde::{Deserialize, Serialize};
+use sim::batch::sond_batch;
 use sim::spec::MethodParams;
-use sim::{InputGrid, Metrics, Scenario};
+use sim::{InputGrid, Method, Metrics, Scenario, Scheme, Sond};
 
 use crate::objective::{Evaluation, Objective};
 
@@ -110,7 +111,8 @@ impl DifferentiatorObjective {
         p
     }
 
-    fn metrics(&self, x: &[f64]) -> Result<Metrics, String> {
+    /// The method for `x`, validated and checked against `max_step_wn`.
+    fn method(&self, x: &[f64]) -> Result<Method, String> {
         let method = self.params(x).build().map_err(|e| e.to_string())?;
         if let (Some(limit), Some(lin)) = (self.max_step_wn, method.linearisation()) {
             let hw = lin.wn * self.grid.step();
@@ -120,7 +122,11 @@ impl DifferentiatorObjective {
                 ));
             }
         }
-        method
+        Ok(method)
+    }
+
+    fn metrics(&self, x: &[f64]) -> Result<Metrics, String> {
+        self.method(x)?
             .evaluate(&self.grid, self.scenario.window)
             .map_err(|e| e.to_string())
     }
@@ -139,6 +145,33 @@ impl DifferentiatorObjective {
 impl Objective for DifferentiatorObjective {
     fn cost(&self, x: &[f64]) -> f64 {
         self.metrics(x).map_or(f64::NAN, |m| self.weights.cost(&m))
+    }
+
+    /// SONDs on an RK4 grid go through the batch path (`sim::batch`, bit-identical to
+    /// the scalar one); everything else one by one.
+    fn cost_many(&self, xs: &[&[f64]]) -> Vec<f64> {
+        if !matches!(self.template, MethodParams::Sond(_)) || self.grid.scheme() != Scheme::Rk4 {
+            return xs.iter().map(|x| self.cost(x)).collect();
+        }
+        let methods: Vec<Option<Sond>> = xs
+            .iter()
+            .map(|x| match self.method(x) {
+                Ok(Method::Sond(s)) => Some(s),
+                _ => None,
+            })
+            .collect();
+        let valid: Vec<Sond> = methods.iter().flatten().copied().collect();
+        let mut results = sond_batch(&valid, &self.grid, self.scenario.window).into_iter();
+        methods
+            .iter()
+            .map(|m| match m {
+                Some(_) => results
+                    .next()
+                    .expect("one result per valid candidate")
+                    .map_or(f64::NAN, |r| self.weights.cost(&r)),
+                None => f64::NAN,
+            })
+            .collect()
     }
 
     fn evaluate(&self, x: &[f64]) -> Evaluation {
