@@ -196,6 +196,9 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
             .with_context(|| format!("cannot remove {}", paths.checkpoint.display()))?;
     }
     println!("{}", print_record(&paths.record, &record));
+    if let Some(mb) = peak_resident_mb() {
+        eprintln!("peak resident memory: {mb:.1} MB");
+    }
     eprintln!(
         "wrote {} and {}{}",
         paths.record.display(),
@@ -210,4 +213,12 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
         }
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The process's peak resident set size (VmHWM), where the OS tells it (Linux).
+fn peak_resident_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
 }

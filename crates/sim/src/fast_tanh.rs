@@ -3,7 +3,7 @@
 //! `tanh(x) = sign(x)·e/(e + 2)` with `e = expm1(2|x|)`, `|x|` clamped to 20 (where
 //! tanh is 1 in f64). `expm1(y) = 2^k·p + (2^k − 1)` with `y = k·ln 2 + r`,
 //! `|r| ≤ ln2/2` (Cody–Waite split of ln 2) and `p = expm1(r)` by its Taylor series to
-//! r¹³ (truncation < 5e-18 relative). Rounding to k uses the 1.5·2⁵² trick and 2^k is
+//! r¹³ (truncation < 5e-18 relative), evaluated by Estrin's scheme. Rounding to k uses the 1.5·2⁵² trick and 2^k is
 //! built from its bits, so no step needs a libm call or an f64→int conversion.
 //!
 //! Error bound, checked by the tests against libm's `tanh` on a dense grid and random
@@ -24,24 +24,24 @@ pub fn expm1_nonneg(y: f64) -> f64 {
     let kf = shifted - MAGIC; // round(y·log2 e), exact
     let k = shifted.to_bits().wrapping_sub(MAGIC.to_bits()); // the same integer
     let r = (y - kf * LN2_HI) - kf * LN2_LO;
-    // Taylor series of expm1(r) = r + r²/2! + … + r¹³/13!, Horner form
-    let mut q = 1.0 / 6_227_020_800.0; // 1/13!
-    for c in [
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-    ] {
-        q = c + r * q;
-    }
+    // Taylor series of expm1(r) = r·q(r), q(r) = Σ rⁿ/(n+1)!, n = 0 … 12, by Estrin's
+    // scheme: a third of Horner's latency, which is what one SOND stage waits for.
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let a0 = 1.0 + r * 0.5;
+    let a1 = 1.0 / 6.0 + r * (1.0 / 24.0);
+    let a2 = 1.0 / 120.0 + r * (1.0 / 720.0);
+    let a3 = 1.0 / 5_040.0 + r * (1.0 / 40_320.0);
+    let a4 = 1.0 / 362_880.0 + r * (1.0 / 3_628_800.0);
+    let a5 = 1.0 / 39_916_800.0 + r * (1.0 / 479_001_600.0);
+    let a6 = 1.0 / 6_227_020_800.0;
+    let b0 = a0 + r2 * a1;
+    let b1 = a2 + r2 * a3;
+    let b2 = a4 + r2 * a5;
+    let c0 = b0 + r4 * b1;
+    let c1 = b2 + r4 * a6;
+    let q = c0 + r8 * c1;
     let p = r * q;
     let pow2 = f64::from_bits(k.wrapping_add(1023) << 52);
     pow2 * p + (pow2 - 1.0)

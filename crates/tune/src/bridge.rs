@@ -79,9 +79,6 @@ impl<'a> Bridge<'a> {
     }
 }
 
-/// Candidates handed to the objective together (its batch width).
-pub const CHUNK: usize = sim::batch::LANES;
-
 fn finite(c: f64) -> f64 {
     if c.is_finite() {
         c.min(PENALTY)
@@ -98,17 +95,19 @@ impl CostFunction for Bridge<'_> {
         Ok(self.finite_cost(z))
     }
 
-    /// The swarm in chunks of [`CHUNK`] (the objective's batch width), the chunks spread
-    /// over the current rayon pool; results come back in order, so they do not depend
-    /// on the number of threads.
+    /// The swarm in as many contiguous chunks as the current rayon pool has threads (each
+    /// chunk goes to the objective's batch path at once), spread over the pool. Every
+    /// candidate's cost is computed independently of its chunk, and the results come
+    /// back in order, so they do not depend on the number of threads.
     fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
     where
         P: std::borrow::Borrow<Vec<f64>> + SyncAlias,
         f64: argmin::core::SendAlias,
         Self: SyncAlias,
     {
+        let chunk = params.len().div_ceil(rayon::current_num_threads()).max(1);
         let chunks: Vec<Vec<f64>> = params
-            .par_chunks(CHUNK)
+            .par_chunks(chunk)
             .map(|chunk| {
                 let zs: Vec<&[f64]> = chunk.iter().map(|p| p.borrow().as_slice()).collect();
                 self.finite_costs(&zs)

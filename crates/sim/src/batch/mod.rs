@@ -9,5 +9,6 @@ mod sond;
 
 pub use sond::sond_batch;
 
-/// Candidates per batch.
-pub const LANES: usize = 8;
+/// The widest batch: candidates stepped in lockstep by one kernel call. Narrower kernels
+/// (8 and 4 lanes) take the remainder, so a batch of any size wastes at most 3 lanes.
+pub const LANES: usize = 16;

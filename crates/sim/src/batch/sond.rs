@@ -1,6 +1,5 @@
-//! The SOND stepped in lockstep: [`LANES`] candidates, one input, RK4.
+//! The SOND stepped in lockstep: up to [`super::LANES`] candidates, one input, RK4.
 
-use super::LANES;
 use crate::error::SimError;
 use crate::fast_tanh;
 use crate::input::InputGrid;
@@ -9,7 +8,7 @@ use crate::metrics::{MetricWindow, Metrics};
 use crate::run::DIVERGENCE_LIMIT;
 use crate::Sond;
 
-/// Evaluate SONDs on an RK4 grid, [`LANES`] at a time; the result `i` belongs to
+/// Evaluate SONDs on an RK4 grid, up to [`super::LANES`] at a time; the result `i` belongs to
 /// `sonds[i]`. Per lane, the same operations in the same order as `run::evaluate`
 /// (the SOND's `deriv`, RK4's stages, the indices' sums): the results are bit-identical.
 ///
@@ -26,63 +25,80 @@ pub fn sond_batch(
         "the batch path integrates by RK4 only"
     );
     let mut out = Vec::with_capacity(sonds.len());
-    for chunk in sonds.chunks(LANES) {
-        // pad the last chunk with copies of its first candidate; their results are dropped
-        let lanes: [Sond; LANES] =
-            std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]));
-        let results = kernel(&lanes, grid, window);
-        out.extend(results.into_iter().take(chunk.len()));
+    let mut rest = sonds;
+    while !rest.is_empty() {
+        let n = match rest.len() {
+            n if n > 8 => 16,
+            n if n > 4 => 8,
+            _ => 4,
+        };
+        let (chunk, tail) = rest.split_at(rest.len().min(n));
+        match n {
+            16 => out.extend(padded::<16>(chunk, grid, window)),
+            8 => out.extend(padded::<8>(chunk, grid, window)),
+            _ => out.extend(padded::<4>(chunk, grid, window)),
+        }
+        rest = tail;
     }
     out
 }
 
-fn kernel(
-    s: &[Sond; LANES],
+/// One kernel call on `chunk` padded to `L` lanes with copies of its first candidate
+/// (lanes are independent, so the padding changes no other lane's result).
+fn padded<const L: usize>(
+    chunk: &[Sond],
     grid: &InputGrid,
     w: MetricWindow,
-) -> [Result<Metrics, SimError>; LANES] {
+) -> impl Iterator<Item = Result<Metrics, SimError>> {
+    let lanes: [Sond; L] = std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]));
+    kernel::<L>(&lanes, grid, w).into_iter().take(chunk.len())
+}
+
+fn kernel<const L: usize>(
+    s: &[Sond; L],
+    grid: &InputGrid,
+    w: MetricWindow,
+) -> [Result<Metrics, SimError>; L] {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, the only feature the function enables.
-        return unsafe { kernel_avx2(s, grid, w) };
+        return unsafe { kernel_avx2::<L>(s, grid, w) };
     }
-    kernel_generic(s, grid, w)
+    kernel_generic::<L>(s, grid, w)
 }
 
 /// The same code compiled for AVX2 (4 f64 lanes per instruction). No FMA is enabled, so
 /// the results are bit-identical to the generic version on any CPU.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn kernel_avx2(
-    s: &[Sond; LANES],
+unsafe fn kernel_avx2<const L: usize>(
+    s: &[Sond; L],
     grid: &InputGrid,
     w: MetricWindow,
-) -> [Result<Metrics, SimError>; LANES] {
-    kernel_generic(s, grid, w)
+) -> [Result<Metrics, SimError>; L] {
+    kernel_generic::<L>(s, grid, w)
 }
 
-type Lanes = [f64; LANES];
-
 #[inline(always)]
-fn lanes(f: impl FnMut(usize) -> f64) -> Lanes {
+fn lanes<const L: usize>(f: impl FnMut(usize) -> f64) -> [f64; L] {
     std::array::from_fn(f)
 }
 
 #[inline(always)]
-fn kernel_generic(
-    s: &[Sond; LANES],
+fn kernel_generic<const L: usize>(
+    s: &[Sond; L],
     grid: &InputGrid,
     w: MetricWindow,
-) -> [Result<Metrics, SimError>; LANES] {
-    let c: [[f64; 5]; LANES] = std::array::from_fn(|i| s[i].constants());
-    let b: Lanes = lanes(|i| c[i][0]);
-    let g: Lanes = lanes(|i| c[i][1]);
-    let inv_c: Lanes = lanes(|i| c[i][2]);
-    let rho2: Lanes = lanes(|i| c[i][3]);
-    let rho: Lanes = lanes(|i| c[i][4]);
-    let scale: Lanes = lanes(|i| s[i].scale());
-    // x2' of the SOND, lane by lane: −ρ²·tanh((b·x1 − (1−a)·r)/c) − ρ·x2
-    let f = |x1: &Lanes, x2: &Lanes, r: f64| -> Lanes {
+) -> [Result<Metrics, SimError>; L] {
+    let c: [[f64; 5]; L] = std::array::from_fn(|i| s[i].constants());
+    let b: [f64; L] = lanes(|i| c[i][0]);
+    let g: [f64; L] = lanes(|i| c[i][1]);
+    let inv_c: [f64; L] = lanes(|i| c[i][2]);
+    let rho2: [f64; L] = lanes(|i| c[i][3]);
+    let rho: [f64; L] = lanes(|i| c[i][4]);
+    let scale: [f64; L] = lanes(|i| s[i].scale());
+    // x2' of the SOND, lane by lane, as Sond::deriv: −ρ²·tanh((b·x1 − (1−a)·r)/c) − ρ·x2
+    let f = |x1: &[f64; L], x2: &[f64; L], r: f64| -> [f64; L] {
         lanes(|i| -rho2[i] * fast_tanh::tanh((b[i] * x1[i] - g[i] * r) * inv_c[i]) - rho[i] * x2[i])
     };
 
@@ -90,24 +106,19 @@ fn kernel_generic(
     let half = 0.5 * h;
     let sixth = h / 6.0;
     let eps = 1e-9 * h;
-    let (mut x1, mut x2): (Lanes, Lanes) = ([0.0; LANES], [0.0; LANES]);
+    let (mut x1, mut x2) = ([0.0; L], [0.0; L]);
     // the indices' accumulators (as metrics::Accumulator, in structure-of-arrays form)
-    let (mut se2, mut sa, mut sta, mut ste2, mut peak) = (
-        [0.0; LANES],
-        [0.0; LANES],
-        [0.0; LANES],
-        [0.0; LANES],
-        [0.0; LANES],
-    );
-    let mut inside: Lanes = [f64::NAN; LANES]; // NaN = not inside the band
+    let (mut se2, mut sa, mut sta, mut ste2, mut peak) =
+        ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+    let mut inside = [f64::NAN; L]; // NaN = not inside the band
     let mut n = 0usize;
-    let mut diverged: [f64; LANES] = [f64::NAN; LANES];
+    let mut diverged = [f64::NAN; L];
     for k in 0..grid.steps() {
         let t = grid.time(k);
         if t >= w.start - eps && t < w.end - eps {
             let truth = grid.truth(k);
             let settled = t >= w.settle_time - eps;
-            for i in 0..LANES {
+            for i in 0..L {
                 let e = truth - scale[i] * x2[i];
                 let a = e.abs();
                 let e2 = e * e;
@@ -130,17 +141,17 @@ fn kernel_generic(
         }
         let u = grid.stage_inputs(k);
         let k1 = (x2, f(&x1, &x2, u.start));
-        let y = (
+        let y: ([f64; L], [f64; L]) = (
             lanes(|i| x1[i] + half * k1.0[i]),
             lanes(|i| x2[i] + half * k1.1[i]),
         );
         let k2 = (y.1, f(&y.0, &y.1, u.mid));
-        let y = (
+        let y: ([f64; L], [f64; L]) = (
             lanes(|i| x1[i] + half * k2.0[i]),
             lanes(|i| x2[i] + half * k2.1[i]),
         );
         let k3 = (y.1, f(&y.0, &y.1, u.mid));
-        let y = (
+        let y: ([f64; L], [f64; L]) = (
             lanes(|i| x1[i] + h * k3.0[i]),
             lanes(|i| x2[i] + h * k3.1[i]),
         );
@@ -148,7 +159,7 @@ fn kernel_generic(
         x1 = lanes(|i| x1[i] + sixth * (k1.0[i] + 2.0 * k2.0[i] + 2.0 * k3.0[i] + k4.0[i]));
         x2 = lanes(|i| x2[i] + sixth * (k1.1[i] + 2.0 * k2.1[i] + 2.0 * k3.1[i] + k4.1[i]));
         let t1 = grid.time(k + 1);
-        for i in 0..LANES {
+        for i in 0..L {
             if !(x1[i].abs() < DIVERGENCE_LIMIT && x2[i].abs() < DIVERGENCE_LIMIT)
                 && diverged[i].is_nan()
             {
@@ -206,13 +217,13 @@ mod tests {
         }
     }
 
-    /// Eleven candidates (a full batch and a padded one) around Table I, the last ones
+    /// 27 candidates (16-, 8- and padded 4-lane kernels) around Table I, the last ones
     /// beyond RK4's linear stability at this step (bounded by the tanh, chaotic, so any
     /// difference in the arithmetic would show): bit-identical to the scalar path.
     #[test]
     fn batch_equals_the_scalar_path_bit_for_bit() {
         let p = SondParams::PAPER;
-        let sonds: Vec<Sond> = (0..11)
+        let sonds: Vec<Sond> = (0..27)
             .map(|i| {
                 let f = 1.0 + 0.07 * (i as f64 - 5.0);
                 Sond::new(SondParams {

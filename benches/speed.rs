@@ -1,0 +1,264 @@
+//! `cargo bench --bench speed`: the figures of the speed issue, measured in one run on
+//! one machine, printed as a Markdown table (pasted into the README).
+//!
+//! SOND case-1 cost evaluations per second per core (one thread) on the scalar and the
+//! batch path, beside the C reference `../shared/bench/sond_limit.c` built here with
+//! `cc -O3 -march=native`; IADRC evaluations per second; the wall time of a
+//! 40-particle × 200-iteration PSO on 1 and on 2 threads; the peak resident memory of
+//! `sond tune` on its default.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use sim::metrics::MetricWindow;
+use sim::noise::Noise;
+use sim::signal::Signal;
+use sim::{InputGrid, Method, Scheme, Sond, SondParams};
+use tune::{Flow, LogRecord, Monitor, PsoSettings, SolverSettings, StopRules, TuneSpec};
+
+/// Run `f` (which does `n` evaluations per call) for about `budget`; evaluations per second.
+fn rate(budget: Duration, n: usize, mut f: impl FnMut()) -> f64 {
+    f(); // warm up
+    let start = Instant::now();
+    let mut calls = 0usize;
+    while start.elapsed() < budget {
+        f();
+        calls += 1;
+    }
+    (calls * n) as f64 / start.elapsed().as_secs_f64()
+}
+
+fn case1() -> (InputGrid, MetricWindow) {
+    let signal = Signal::Sine {
+        amplitude: 1.0,
+        frequency: 1.0,
+        phase: 0.0,
+    };
+    let noise = [Noise::Tone {
+        amplitude: 0.001,
+        frequency: 10.0,
+        phase: 0.0,
+    }];
+    let grid = InputGrid::sample(&signal, &noise, Scheme::Rk4, 0.002, 1000);
+    let window = MetricWindow {
+        start: 0.0,
+        end: 2.0,
+        settle_time: 0.5,
+        arrival_band: 0.05,
+    };
+    (grid, window)
+}
+
+/// The C reference: built with the system compiler, its printed rate parsed.
+fn c_reference() -> Result<f64, String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let src = root.join("../shared/bench/sond_limit.c");
+    let out_dir = root.join("target/speed");
+    std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
+    let exe = out_dir.join("sond_limit");
+    let built = Command::new("cc")
+        .args(["-O3", "-march=native", "-o"])
+        .arg(&exe)
+        .arg(&src)
+        .arg("-lm")
+        .status()
+        .map_err(|e| format!("cc: {e}"))?;
+    if !built.success() {
+        return Err(format!("cc could not build {}", src.display()));
+    }
+    let o = Command::new(&exe).output().map_err(|e| e.to_string())?;
+    let text = String::from_utf8_lossy(&o.stdout);
+    // "C -O3 scalar limit: 16134 evals/s per core (...)"
+    text.split("limit:")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| format!("unexpected output: {text}"))
+}
+
+/// The C reference's loop in Rust with libm's tanh (not the project's code path; shown so
+/// that the effect of the tanh and of the rest can be told apart).
+fn libm_loop(grid: &InputGrid, p: SondParams) -> f64 {
+    let (h, g) = (grid.step(), 1.0 - p.a);
+    let (k, rr, ic) = (p.b / g, p.rho * p.rho, 1.0 / p.c);
+    let (mut x1, mut x2, mut s) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..grid.steps() {
+        let u = grid.stage_inputs(i);
+        let e = grid.truth(i) - k * x2;
+        s += e * e;
+        let a1 = x2;
+        let a2 = -rr * ((p.b * x1 - g * u.start) * ic).tanh() - p.rho * x2;
+        let (y1, y2) = (x1 + h / 2.0 * a1, x2 + h / 2.0 * a2);
+        let b1 = y2;
+        let b2 = -rr * ((p.b * y1 - g * u.mid) * ic).tanh() - p.rho * y2;
+        let (y1, y2) = (x1 + h / 2.0 * b1, x2 + h / 2.0 * b2);
+        let c1 = y2;
+        let c2 = -rr * ((p.b * y1 - g * u.mid) * ic).tanh() - p.rho * y2;
+        let (y1, y2) = (x1 + h * c1, x2 + h * c2);
+        let d1 = y2;
+        let d2 = -rr * ((p.b * y1 - g * u.end) * ic).tanh() - p.rho * y2;
+        x1 += h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1);
+        x2 += h / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + d2);
+    }
+    s / grid.steps() as f64
+}
+
+fn job(name: &str) -> tune::Job {
+    let path = format!("{}/configs/tune/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let spec: TuneSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    spec.validate().unwrap()
+}
+
+struct Quiet;
+impl Monitor for Quiet {
+    fn iteration(&mut self, _: &LogRecord) -> Flow {
+        Flow::Continue
+    }
+    fn checkpoint(&mut self, _: &tune::Checkpoint) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Median wall time of `runs` PSO runs (40 particles × 200 iterations, no early stop).
+fn pso_seconds(j: &tune::Job, threads: usize, runs: usize) -> f64 {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let mut times: Vec<f64> = (0..runs)
+        .map(|_| {
+            let mut run = j.run();
+            run.solver = SolverSettings::Pso {
+                pso: PsoSettings {
+                    particles: 40,
+                    iterations: 200,
+                    ..PsoSettings::default()
+                },
+            };
+            run.stop = StopRules {
+                stall_iterations: 0,
+                ..StopRules::default()
+            };
+            run.checkpoint_every = 0;
+            let t = Instant::now();
+            run.start(&pool, &mut Quiet).unwrap();
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[runs / 2]
+}
+
+/// Peak resident memory of `sond tune` on its default, as the command reports it.
+fn tune_peak_mb() -> Result<f64, String> {
+    let dir = std::env::temp_dir().join(format!("sond-speed-{}", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .arg("tune")
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    err.lines()
+        .find_map(|l| l.strip_prefix("peak resident memory: "))
+        .and_then(|l| l.trim_end_matches(" MB").parse().ok())
+        .ok_or_else(|| format!("sond tune did not report its memory: {err}"))
+}
+
+fn yes(ok: bool) -> &'static str {
+    if ok {
+        "yes"
+    } else {
+        "**no**"
+    }
+}
+
+fn main() {
+    // `cargo bench` passes --bench; a plain run needs no arguments either.
+    let budget = Duration::from_secs(2);
+    let (grid, window) = case1();
+    let sond = Sond::new(SondParams::PAPER).unwrap();
+    let method = Method::Sond(sond);
+    let c = c_reference();
+    let scalar = rate(budget, 1, || {
+        std::hint::black_box(
+            method
+                .evaluate(std::hint::black_box(&grid), window)
+                .unwrap(),
+        );
+    });
+    let sonds = vec![sond; sim::batch::LANES];
+    let batch = rate(budget, sonds.len(), || {
+        std::hint::black_box(sim::batch::sond_batch(
+            std::hint::black_box(&sonds),
+            &grid,
+            window,
+        ));
+    });
+    let libm = rate(budget, 1, || {
+        std::hint::black_box(libm_loop(std::hint::black_box(&grid), SondParams::PAPER));
+    });
+
+    let iadrc = job("iadrc_pmdc");
+    let spec = match &iadrc.spec.objective {
+        tune::spec::ObjectiveSpec::Controller { scenario, .. } => scenario.validate().unwrap(),
+        _ => unreachable!("iadrc_pmdc is a controller objective"),
+    };
+    let iadrc_direct = rate(budget, 1, || {
+        std::hint::black_box(spec.evaluate(0).unwrap());
+    });
+    let iadrc_objective = rate(budget, 1, || {
+        std::hint::black_box(tune::Objective::cost(&iadrc.objective, &iadrc.reference));
+    });
+
+    let sj = job("sond_paper_case1");
+    let (t1, t2) = (pso_seconds(&sj, 1, 3), pso_seconds(&sj, 2, 3));
+    let peak = tune_peak_mb();
+
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!("| figure | measured | target | met |");
+    println!("|---|---|---|---|");
+    match c {
+        Ok(c) => {
+            println!("| SOND case 1, C reference (`sond_limit.c`, scalar, libm tanh), evaluations/s per core | {c:.0} | – | – |");
+            println!(
+                "| SOND case 1, scalar path, evaluations/s per core | {scalar:.0} ({:.2}× C) | ≥ 1× C | {} |",
+                scalar / c,
+                yes(scalar >= c)
+            );
+            println!(
+                "| SOND case 1, batch path ({} lanes), evaluations/s per core | {batch:.0} ({:.2}× C) | ≥ 5× C | {} |",
+                sim::batch::LANES,
+                batch / c,
+                yes(batch >= 5.0 * c)
+            );
+            println!(
+                "| SOND case 1, the C loop in Rust with libm tanh (for reference) | {libm:.0} ({:.2}× C) | – | – |",
+                libm / c
+            );
+        }
+        Err(e) => println!("| SOND case 1, C reference | not measured: {e} | – | – |"),
+    }
+    println!(
+        "| IADRC on the PMDC (10 s, h = 1 ms), evaluations/s per core: tuning objective vs direct `ControlScenario::evaluate` | {iadrc_objective:.1} vs {iadrc_direct:.1} ({:.2}×) | – | – |",
+        iadrc_objective / iadrc_direct
+    );
+    println!(
+        "| PSO 40 particles × 200 iterations, SOND case 1: wall time on 1 / 2 threads | {t1:.3} s / {t2:.3} s ({:.2}×) | 2 threads ≤ 0.55× | {} |",
+        t2 / t1,
+        yes(t2 <= 0.55 * t1)
+    );
+    match peak {
+        Ok(mb) => println!(
+            "| peak resident memory of `sond tune` (default) | {mb:.1} MB | ≤ 30 MB | {} |",
+            yes(mb <= 30.0)
+        ),
+        Err(e) => {
+            println!("| peak resident memory of `sond tune` | not measured: {e} | ≤ 30 MB | – |")
+        }
+    }
+    println!();
+    println!("Measured on {cores} core(s); each rate over about {budget:?}, PSO times the median of 3 runs.");
+}
