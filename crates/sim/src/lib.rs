@@ -21,6 +21,7 @@ mod params;
 pub mod plant;
 pub mod refine;
 pub mod run;
+pub mod sampled;
 pub mod scenario;
 pub mod signal;
 pub mod spec;

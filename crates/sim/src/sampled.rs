@@ -1,0 +1,741 @@
+//! The sampled-data step of a differentiator: what an embedded implementation runs
+//! once per sample period `ts` with the input held over the sample (zero-order hold).
+//!
+//! [`sampled_step`] is the reference: the method's own [`Differentiator::advance`] with
+//! the same input at every stage (`StageInputs { start = mid = end = r_k }`), so one
+//! RK4 (or Euler) step of the ODE per sample, or Han TD's native discrete update.
+//!
+//! [`Law`] is the same step written once, generic over the float type ([`Real`]):
+//! `Law<f64>` reproduces [`sampled_step`] bit for bit (tested), `Law<f32>` is the
+//! single-precision path of `sond eval --f32`, and its constants ([`Law::constants`])
+//! are what `sond export` bakes into the C, Python and MATLAB code, which repeat its
+//! operations in the same order.
+
+use std::ops::{Add, Mul, Neg, Sub};
+
+use crate::differentiator::Differentiator;
+use crate::error::ParamError;
+use crate::integrate::{Scheme, StageInputs};
+use crate::scenario::Method;
+use crate::spec::MethodParams;
+
+/// One sampled step of `method` from state `x` at time `t`, with the input `r_k`
+/// held over the sample period `ts`.
+pub fn sampled_step(
+    method: &Method,
+    scheme: Scheme,
+    t: f64,
+    x: &[f64; 2],
+    r_k: f64,
+    ts: f64,
+) -> [f64; 2] {
+    let u = StageInputs {
+        start: r_k,
+        mid: r_k,
+        end: r_k,
+    };
+    match method {
+        Method::Sond(d) => d.advance(scheme, t, x, ts, u),
+        Method::Hgtd(d) => d.advance(scheme, t, x, ts, u),
+        Method::Red(d) => d.advance(scheme, t, x, ts, u),
+        Method::Hcnd(d) => d.advance(scheme, t, x, ts, u),
+        Method::Rcnd(d) => d.advance(scheme, t, x, ts, u),
+        Method::Reucaod(d) => d.advance(scheme, t, x, ts, u),
+        Method::HanTd(d) => d.advance(scheme, t, x, ts, u),
+        Method::LinearTd(d) => d.advance(scheme, t, x, ts, u),
+    }
+}
+
+/// The float operations the sampled step needs (implemented for `f32` and `f64`).
+pub trait Real:
+    Copy
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + Neg<Output = Self>
+    + std::fmt::Debug
+{
+    /// Rounded from an `f64`.
+    fn of(v: f64) -> Self;
+    /// As an `f64` (exact).
+    fn to_f64(self) -> f64;
+    /// Hyperbolic tangent (the platform's libm, as `f64::tanh`).
+    fn tanh(self) -> Self;
+    /// `self^p` (the platform's libm `pow`/`powf`).
+    fn powf(self, p: Self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Square root (correctly rounded).
+    fn sqrt(self) -> Self;
+}
+
+macro_rules! real {
+    ($t:ty) => {
+        impl Real for $t {
+            #[inline]
+            fn of(v: f64) -> Self {
+                v as $t
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline]
+            fn tanh(self) -> Self {
+                <$t>::tanh(self)
+            }
+            #[inline]
+            fn powf(self, p: Self) -> Self {
+                <$t>::powf(self, p)
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                <$t>::abs(self)
+            }
+            #[inline]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
+            }
+        }
+    };
+}
+real!(f32);
+real!(f64);
+
+#[inline]
+fn sign<T: Real>(z: T) -> T {
+    let zero = T::of(0.0);
+    if z > zero {
+        T::of(1.0)
+    } else if z < zero {
+        T::of(-1.0)
+    } else {
+        zero
+    }
+}
+
+#[inline]
+fn sig<T: Real>(z: T, p: T) -> T {
+    sign(z) * z.abs().powf(p)
+}
+
+/// A method's sampled step with its constants derived exactly as the Rust model
+/// derives them (in `f64`, then rounded to `T`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Law<T> {
+    /// SOND: `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2`, estimate `scale·x2`.
+    Sond {
+        /// `b`.
+        b: T,
+        /// `1 − a`.
+        one_minus_a: T,
+        /// `1/c`.
+        inv_c: T,
+        /// `ρ²`.
+        rho2: T,
+        /// `ρ`.
+        rho: T,
+        /// `b/(1 − a)`.
+        scale: T,
+    },
+    /// HGTD: `x1' = x2 − g1·e`, `x2' = −g2·e`.
+    Hgtd {
+        /// `a1/τ`.
+        g1: T,
+        /// `a2/τ`.
+        g2: T,
+    },
+    /// RED: `x1' = x2 − λ1·sig(e, ½)`, `x2' = −λ2·sign(e)`.
+    Red {
+        /// `λ1`.
+        lambda1: T,
+        /// `λ2`.
+        lambda2: T,
+    },
+    /// HCND (approximation): generalised super-twisting.
+    Hcnd {
+        /// `k1`.
+        k1: T,
+        /// `k2`.
+        k2: T,
+        /// `k3`.
+        k3: T,
+        /// `k4`.
+        k4: T,
+        /// `α`.
+        alpha: T,
+        /// `2α − 1`.
+        beta: T,
+    },
+    /// RCND (approximation): singular perturbation form.
+    Rcnd {
+        /// `ε`.
+        epsilon: T,
+        /// `α`.
+        alpha: T,
+        /// `a10`.
+        a10: T,
+        /// `a11`.
+        a11: T,
+        /// `a20`.
+        a20: T,
+        /// `a21`.
+        a21: T,
+        /// `α/(2 − α)`.
+        p: T,
+        /// `1/ε²`.
+        inv_eps2: T,
+    },
+    /// REUCAOD (approximation): switched at `t = Tu`.
+    Reucaod {
+        /// `Tu`.
+        tu: T,
+        /// `κ1`.
+        kappa1: T,
+        /// `κ2`.
+        kappa2: T,
+        /// `1/(1 − α)`.
+        p1: T,
+        /// `(1 + α)/(1 − α)`.
+        p2: T,
+        /// `k1·√c2`.
+        lambda1: T,
+        /// `k2`.
+        k2: T,
+    },
+    /// Han TD: the discrete update with fhan.
+    HanTd {
+        /// Speed factor `r`.
+        r: T,
+        /// Filter factor `h0`.
+        h0: T,
+    },
+    /// Linear TD: `x2' = ωn²·(r − x1) − 2ζωn·x2`.
+    LinearTd {
+        /// `ωn²`.
+        wn2: T,
+        /// `2ζωn`.
+        two_zeta_wn: T,
+    },
+}
+
+impl Law<f64> {
+    /// Validate the parameters (the model's rules) and derive the constants.
+    pub fn new(params: &MethodParams) -> Result<Self, ParamError> {
+        params.build()?;
+        Ok(match *params {
+            MethodParams::Sond(p) => {
+                let one_minus_a = 1.0 - p.a;
+                Law::Sond {
+                    b: p.b,
+                    one_minus_a,
+                    inv_c: 1.0 / p.c,
+                    rho2: p.rho * p.rho,
+                    rho: p.rho,
+                    scale: p.b / one_minus_a,
+                }
+            }
+            MethodParams::Hgtd(p) => Law::Hgtd {
+                g1: p.a1 / p.tau,
+                g2: p.a2 / p.tau,
+            },
+            MethodParams::Red(p) => Law::Red {
+                lambda1: p.lambda1,
+                lambda2: p.lambda2,
+            },
+            MethodParams::Hcnd(p) => Law::Hcnd {
+                k1: p.k1,
+                k2: p.k2,
+                k3: p.k3,
+                k4: p.k4,
+                alpha: p.alpha,
+                beta: 2.0 * p.alpha - 1.0,
+            },
+            MethodParams::Rcnd(p) => Law::Rcnd {
+                epsilon: p.epsilon,
+                alpha: p.alpha,
+                a10: p.a10,
+                a11: p.a11,
+                a20: p.a20,
+                a21: p.a21,
+                p: p.alpha / (2.0 - p.alpha),
+                inv_eps2: 1.0 / (p.epsilon * p.epsilon),
+            },
+            MethodParams::Reucaod(p) => Law::Reucaod {
+                tu: p.tu,
+                kappa1: p.kappa1,
+                kappa2: p.kappa2,
+                p1: 1.0 / (1.0 - p.alpha),
+                p2: (1.0 + p.alpha) / (1.0 - p.alpha),
+                lambda1: p.k1 * p.c2.sqrt(),
+                k2: p.k2,
+            },
+            MethodParams::HanTd(p) => Law::HanTd { r: p.r, h0: p.h0 },
+            MethodParams::LinearTd(p) => Law::LinearTd {
+                wn2: p.wn * p.wn,
+                two_zeta_wn: 2.0 * p.zeta * p.wn,
+            },
+        })
+    }
+
+    /// The same law with every constant rounded to `T`.
+    pub fn cast<T: Real>(&self) -> Law<T> {
+        let c = |v: f64| T::of(v);
+        match *self {
+            Law::Sond {
+                b,
+                one_minus_a,
+                inv_c,
+                rho2,
+                rho,
+                scale,
+            } => Law::Sond {
+                b: c(b),
+                one_minus_a: c(one_minus_a),
+                inv_c: c(inv_c),
+                rho2: c(rho2),
+                rho: c(rho),
+                scale: c(scale),
+            },
+            Law::Hgtd { g1, g2 } => Law::Hgtd {
+                g1: c(g1),
+                g2: c(g2),
+            },
+            Law::Red { lambda1, lambda2 } => Law::Red {
+                lambda1: c(lambda1),
+                lambda2: c(lambda2),
+            },
+            Law::Hcnd {
+                k1,
+                k2,
+                k3,
+                k4,
+                alpha,
+                beta,
+            } => Law::Hcnd {
+                k1: c(k1),
+                k2: c(k2),
+                k3: c(k3),
+                k4: c(k4),
+                alpha: c(alpha),
+                beta: c(beta),
+            },
+            Law::Rcnd {
+                epsilon,
+                alpha,
+                a10,
+                a11,
+                a20,
+                a21,
+                p,
+                inv_eps2,
+            } => Law::Rcnd {
+                epsilon: c(epsilon),
+                alpha: c(alpha),
+                a10: c(a10),
+                a11: c(a11),
+                a20: c(a20),
+                a21: c(a21),
+                p: c(p),
+                inv_eps2: c(inv_eps2),
+            },
+            Law::Reucaod {
+                tu,
+                kappa1,
+                kappa2,
+                p1,
+                p2,
+                lambda1,
+                k2,
+            } => Law::Reucaod {
+                tu: c(tu),
+                kappa1: c(kappa1),
+                kappa2: c(kappa2),
+                p1: c(p1),
+                p2: c(p2),
+                lambda1: c(lambda1),
+                k2: c(k2),
+            },
+            Law::HanTd { r, h0 } => Law::HanTd { r: c(r), h0: c(h0) },
+            Law::LinearTd { wn2, two_zeta_wn } => Law::LinearTd {
+                wn2: c(wn2),
+                two_zeta_wn: c(two_zeta_wn),
+            },
+        }
+    }
+}
+
+impl<T: Real> Law<T> {
+    /// The method's kind, as written in configs.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Law::Sond { .. } => "sond",
+            Law::Hgtd { .. } => "hgtd",
+            Law::Red { .. } => "red",
+            Law::Hcnd { .. } => "hcnd",
+            Law::Rcnd { .. } => "rcnd",
+            Law::Reucaod { .. } => "reucaod",
+            Law::HanTd { .. } => "han_td",
+            Law::LinearTd { .. } => "linear_td",
+        }
+    }
+
+    /// Whether the step is a discrete algorithm (Han TD) rather than an ODE step.
+    pub fn is_discrete(&self) -> bool {
+        matches!(self, Law::HanTd { .. })
+    }
+
+    /// Every constant by name, in the order the variant lists them (the names the
+    /// exported code uses).
+    pub fn constants(&self) -> Vec<(&'static str, T)> {
+        match *self {
+            Law::Sond {
+                b,
+                one_minus_a,
+                inv_c,
+                rho2,
+                rho,
+                scale,
+            } => vec![
+                ("b", b),
+                ("one_minus_a", one_minus_a),
+                ("inv_c", inv_c),
+                ("rho2", rho2),
+                ("rho", rho),
+                ("scale", scale),
+            ],
+            Law::Hgtd { g1, g2 } => vec![("g1", g1), ("g2", g2)],
+            Law::Red { lambda1, lambda2 } => vec![("lambda1", lambda1), ("lambda2", lambda2)],
+            Law::Hcnd {
+                k1,
+                k2,
+                k3,
+                k4,
+                alpha,
+                beta,
+            } => vec![
+                ("k1", k1),
+                ("k2", k2),
+                ("k3", k3),
+                ("k4", k4),
+                ("alpha", alpha),
+                ("beta", beta),
+            ],
+            Law::Rcnd {
+                epsilon,
+                alpha,
+                a10,
+                a11,
+                a20,
+                a21,
+                p,
+                inv_eps2,
+            } => vec![
+                ("epsilon", epsilon),
+                ("alpha", alpha),
+                ("a10", a10),
+                ("a11", a11),
+                ("a20", a20),
+                ("a21", a21),
+                ("p", p),
+                ("inv_eps2", inv_eps2),
+            ],
+            Law::Reucaod {
+                tu,
+                kappa1,
+                kappa2,
+                p1,
+                p2,
+                lambda1,
+                k2,
+            } => vec![
+                ("tu", tu),
+                ("kappa1", kappa1),
+                ("kappa2", kappa2),
+                ("p1", p1),
+                ("p2", p2),
+                ("lambda1", lambda1),
+                ("k2", k2),
+            ],
+            Law::HanTd { r, h0 } => vec![("r", r), ("h0", h0)],
+            Law::LinearTd { wn2, two_zeta_wn } => {
+                vec![("wn2", wn2), ("two_zeta_wn", two_zeta_wn)]
+            }
+        }
+    }
+
+    /// The ODE's right-hand side at `(t, x)` with input `r` (not for Han TD, whose
+    /// step is [`Law::step`]'s discrete update; it returns zeros).
+    #[inline]
+    pub fn deriv(&self, t: T, x: &[T; 2], r: T) -> [T; 2] {
+        match *self {
+            Law::Sond {
+                b,
+                one_minus_a,
+                inv_c,
+                rho2,
+                rho,
+                ..
+            } => {
+                let s = (b * x[0] - one_minus_a * r) * inv_c;
+                [x[1], -rho2 * s.tanh() - rho * x[1]]
+            }
+            Law::Hgtd { g1, g2 } => {
+                let e = x[0] - r;
+                [x[1] - g1 * e, -g2 * e]
+            }
+            Law::Red { lambda1, lambda2 } => {
+                let e = x[0] - r;
+                [x[1] - lambda1 * sig(e, T::of(0.5)), -lambda2 * sign(e)]
+            }
+            Law::Hcnd {
+                k1,
+                k2,
+                k3,
+                k4,
+                alpha,
+                beta,
+            } => {
+                let e = x[0] - r;
+                [
+                    x[1] - k1 * sig(e, alpha) - k2 * e,
+                    -k3 * sig(e, beta) - k4 * e,
+                ]
+            }
+            Law::Rcnd {
+                epsilon,
+                alpha,
+                a10,
+                a11,
+                a20,
+                a21,
+                p,
+                inv_eps2,
+            } => {
+                let e = x[0] - r;
+                let v = epsilon * x[1];
+                let f = a10 * e + a11 * sig(e, p) + a20 * v + a21 * sig(v, alpha);
+                [x[1], -inv_eps2 * f]
+            }
+            Law::Reucaod {
+                tu,
+                kappa1,
+                kappa2,
+                p1,
+                p2,
+                lambda1,
+                k2,
+            } => {
+                let e = x[0] - r;
+                if t < tu {
+                    [x[1] - kappa1 * sig(e, p1), -kappa2 * sig(e, p2)]
+                } else {
+                    [x[1] - lambda1 * sig(e, T::of(0.5)), -k2 * sign(e)]
+                }
+            }
+            Law::HanTd { .. } => [T::of(0.0); 2],
+            Law::LinearTd { wn2, two_zeta_wn } => [x[1], wn2 * (r - x[0]) - two_zeta_wn * x[1]],
+        }
+    }
+
+    /// One sampled step from `x` at time `t` with the input `r` held over `ts`.
+    #[inline]
+    pub fn step(&self, scheme: Scheme, t: T, x: &[T; 2], r: T, ts: T) -> [T; 2] {
+        if let Law::HanTd { r: speed, h0 } = *self {
+            let fh = fhan(x[0] - r, x[1], speed, h0);
+            return [x[0] + ts * x[1], x[1] + ts * fh];
+        }
+        let axpy = |x: &[T; 2], a: T, d: &[T; 2]| [x[0] + a * d[0], x[1] + a * d[1]];
+        match scheme {
+            Scheme::Euler => axpy(x, ts, &self.deriv(t, x, r)),
+            Scheme::Rk4 => {
+                let half = T::of(0.5) * ts;
+                let k1 = self.deriv(t, x, r);
+                let k2 = self.deriv(t + half, &axpy(x, half, &k1), r);
+                let k3 = self.deriv(t + half, &axpy(x, half, &k2), r);
+                let k4 = self.deriv(t + ts, &axpy(x, ts, &k3), r);
+                let w = ts / T::of(6.0);
+                let two = T::of(2.0);
+                let f = |i: usize| x[i] + w * (k1[i] + two * k2[i] + two * k3[i] + k4[i]);
+                [f(0), f(1)]
+            }
+        }
+    }
+
+    /// The derivative estimate held in `x`.
+    #[inline]
+    pub fn estimate(&self, x: &[T; 2]) -> T {
+        match *self {
+            Law::Sond { scale, .. } => scale * x[1],
+            _ => x[1],
+        }
+    }
+
+    /// The tracked signal held in `x`.
+    #[inline]
+    pub fn tracked(&self, x: &[T; 2]) -> T {
+        match *self {
+            Law::Sond { scale, .. } => scale * x[0],
+            _ => x[0],
+        }
+    }
+}
+
+/// Han's fhan, generic (the same operations as [`crate::nonlinear::fhan`]).
+#[inline]
+fn fhan<T: Real>(x1: T, x2: T, r: T, h0: T) -> T {
+    let d = r * h0;
+    let d0 = h0 * d;
+    let y = x1 + h0 * x2;
+    let a0 = (d * d + T::of(8.0) * r * y.abs()).sqrt();
+    let a = if y.abs() > d0 {
+        x2 + T::of(0.5) * (a0 - d) * sign(y)
+    } else {
+        x2 + y / h0
+    };
+    if a.abs() > d {
+        -r * sign(a)
+    } else {
+        -r * a / d
+    }
+}
+
+/// A run of the sampled step over input samples `r[k]` (at `t_k = k·ts`) from the
+/// zero state: the derivative estimate before each step, as the loop of
+/// [`crate::run`] observes it. `None` if the state leaves
+/// [`crate::run::DIVERGENCE_LIMIT`] or becomes NaN.
+pub fn run_law<T: Real>(law: &Law<T>, scheme: Scheme, ts: f64, r: &[f64]) -> Option<Vec<T>> {
+    let h = T::of(ts);
+    let limit = T::of(crate::run::DIVERGENCE_LIMIT);
+    let mut x = [T::of(0.0); 2];
+    let mut out = Vec::with_capacity(r.len());
+    for (k, &rk) in r.iter().enumerate() {
+        out.push(law.estimate(&x));
+        x = law.step(scheme, T::of(k as f64 * ts), &x, T::of(rk), h);
+        if !(x[0].abs() < limit && x[1].abs() < limit) {
+            return None;
+        }
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::differentiator::*;
+
+    pub(crate) fn every_kind() -> Vec<MethodParams> {
+        vec![
+            MethodParams::Sond(SondParams::PAPER),
+            MethodParams::Hgtd(HgtdParams::PAPER),
+            MethodParams::Red(RedParams::PAPER),
+            MethodParams::Hcnd(HcndParams::PAPER),
+            MethodParams::Rcnd(RcndParams::PAPER),
+            MethodParams::Reucaod(ReucaodParams::PAPER),
+            MethodParams::HanTd(HanTdParams::DEFAULT),
+            MethodParams::LinearTd(LinearTdParams::DEFAULT),
+        ]
+    }
+
+    /// `Law<f64>` is the model's own `advance` with the input held, bit for bit, for
+    /// every method under both schemes, through REUCAOD's switch at Tu.
+    #[test]
+    fn the_generic_law_is_the_models_advance_bit_for_bit() {
+        let ts = 0.001;
+        for p in every_kind() {
+            let m = p.build().unwrap();
+            let law = Law::new(&p).unwrap();
+            for scheme in [Scheme::Rk4, Scheme::Euler] {
+                let mut a = [0.0; 2];
+                let mut b = [0.0; 2];
+                for k in 0..1000 {
+                    let t = k as f64 * ts;
+                    let r = (2.0 * std::f64::consts::PI * t).sin() + 0.01 * (700.0 * t).sin();
+                    a = sampled_step(&m, scheme, t, &a, r, ts);
+                    b = law.step(scheme, t, &b, r, ts);
+                    assert_eq!(a, b, "{} {scheme:?} k = {k}", p.kind());
+                }
+                let est = match &m {
+                    Method::Sond(d) => d.derivative_estimate(&a),
+                    _ => a[1],
+                };
+                assert_eq!(law.estimate(&a), est);
+                assert!(a[0] != 0.0 && a[1] != 0.0, "{} moved", p.kind());
+            }
+        }
+    }
+
+    /// The held input is what makes it a sampled step: with a varying input it differs
+    /// from the scenario's step, which sees the input at the stage times.
+    #[test]
+    fn the_input_is_held_over_the_sample() {
+        let m = MethodParams::LinearTd(LinearTdParams::DEFAULT)
+            .build()
+            .unwrap();
+        let x = [0.0, 0.0];
+        let held = sampled_step(&m, Scheme::Rk4, 0.0, &x, 1.0, 0.01);
+        let Method::LinearTd(d) = &m else {
+            unreachable!()
+        };
+        let ramp = d.advance(
+            Scheme::Rk4,
+            0.0,
+            &x,
+            0.01,
+            StageInputs {
+                start: 1.0,
+                mid: 1.5,
+                end: 2.0,
+            },
+        );
+        assert_ne!(held, ramp);
+    }
+
+    #[test]
+    fn single_precision_follows_double_to_float_accuracy() {
+        let ts = 0.001;
+        let r: Vec<f64> = (0..2000)
+            .map(|k| (2.0 * std::f64::consts::PI * k as f64 * ts).sin())
+            .collect();
+        for p in every_kind() {
+            let law = Law::new(&p).unwrap();
+            let a = run_law(&law, Scheme::Rk4, ts, &r).unwrap();
+            let b = run_law(&law.cast::<f32>(), Scheme::Rk4, ts, &r).unwrap();
+            let worst = a
+                .iter()
+                .zip(&b)
+                .skip(1000)
+                .map(|(x, y)| (x - y.to_f64()).abs())
+                .fold(0.0, f64::max);
+            // The derivative's scale is 2π; sliding-mode methods chatter in f32 too.
+            // A smooth method drifts by float rounding; a sliding-mode one (a sign(e)
+            // or a small power of e) chatters from step to step in f64 already, and f32
+            // flips the sign on other steps: its drift is of the order of that chatter
+            // (measured: RED and REUCAOD below 2×, HCND 2.8×, whose sig(e, 2α − 1 = 0.1)
+            // is steep near e = 0).
+            let chatter = a[1000..]
+                .windows(2)
+                .map(|w| (w[1] - w[0]).abs())
+                .fold(0.0, f64::max);
+            match p.kind() {
+                "red" | "hcnd" | "reucaod" => {
+                    assert!(worst < 4.0 * chatter, "{}: {worst} vs {chatter}", p.kind())
+                }
+                _ => assert!(worst < 1e-3, "{}: {worst}", p.kind()),
+            }
+            assert!(a.iter().zip(&b).any(|(x, y)| *x != y.to_f64()));
+        }
+    }
+
+    #[test]
+    fn invalid_parameters_are_refused() {
+        let e = Law::new(&MethodParams::Sond(SondParams {
+            a: 1.5,
+            ..SondParams::PAPER
+        }))
+        .unwrap_err();
+        assert_eq!(e.name, "a");
+    }
+}
