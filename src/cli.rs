@@ -31,6 +31,14 @@ pub enum Command {
     /// Run each controller config (ADRC on the PMDC motor) with the step-halving check,
     /// write its time series (CSV) and metrics (JSON), print the figures side by side.
     Simulate(SimulateArgs),
+    /// Check configs and tuned records against the types and the rules; list every
+    /// problem of every file, each with its field path.
+    Validate(ValidateArgs),
+    /// Export a tuned record: parameters (JSON, CSV), or the sampled-data update of its
+    /// differentiator as C (header-only, double and float), Python or MATLAB/Octave code.
+    Export(ExportArgs),
+    /// Print or write the JSON Schemas of the configs and tuned records (docs/schema/).
+    Schema(SchemaArgs),
 }
 
 /// Options shared by every command that reads configs.
@@ -125,4 +133,39 @@ pub struct SimulateArgs {
     /// the outputs when several are given) as SVG and PNG files in this directory.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+}
+
+/// `sond validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Scenario, controller or tuning configs, or tuned records (JSON); the kind is
+    /// told by the content.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+}
+
+/// `sond export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// A tuned record (tuned/*.json).
+    #[arg(value_name = "TUNED")]
+    pub record: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum)]
+    pub format: crate::export::Format,
+    /// Sample period of the generated update in s (default: the record's scenario step).
+    #[arg(long, value_name = "S")]
+    pub ts: Option<f64>,
+    /// Write to this file (atomically) instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+/// `sond schema`.
+#[derive(Debug, Args)]
+pub struct SchemaArgs {
+    /// Write every schema into this directory (as checked in under docs/schema/)
+    /// instead of listing them.
+    #[arg(long, value_name = "DIR")]
+    pub write: Option<PathBuf>,
 }

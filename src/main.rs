@@ -3,8 +3,11 @@
 mod cli;
 mod commands;
 mod config;
+mod export;
 mod fsutil;
 mod plot;
+mod schema;
+mod schema_check;
 
 use clap::Parser;
 

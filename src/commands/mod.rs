@@ -3,12 +3,15 @@
 mod compare;
 mod control_figures;
 mod eval;
+mod export;
 mod figures;
 mod markdown;
 mod plot_log;
+mod schema;
 mod simulate;
 mod table;
 mod tune;
+mod validate;
 
 use std::process::ExitCode;
 
@@ -24,5 +27,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval(args) => eval::run(&args),
         Command::PlotLog(args) => plot_log::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Validate(args) => validate::run(&args),
+        Command::Export(args) => export::run(&args),
+        Command::Schema(args) => schema::run(&args),
     }
 }

@@ -16,7 +16,7 @@ use crate::System;
 pub const LOOP_STATES: usize = 2 + CONTROLLER_STATES;
 
 /// The set-point: 0 before `time`, `value` from `time` on.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Setpoint {
     /// Set-point speed in rad/s (≠ 0).

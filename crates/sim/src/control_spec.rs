@@ -18,7 +18,7 @@ use crate::refine::RefinementSettings;
 use crate::spec::{Problem, Problems, MAX_FINEST_STEPS, SCHEMA_VERSION};
 
 /// A controller scenario as written in a config file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ControlScenarioSpec {
     /// Config schema version (default and only value: 1).
@@ -80,7 +80,7 @@ fn default_band() -> f64 {
 }
 
 /// The controller: tracking differentiator, nominal law, observer, b0, actuator limit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     /// Label in tables (default: built from the parts, e.g. `SOND+INLSEF+SMESO`).
@@ -101,7 +101,7 @@ pub struct ControllerSpec {
 }
 
 /// A tracking differentiator, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TrackingSpec {
     /// The SOND.
@@ -113,7 +113,7 @@ pub enum TrackingSpec {
 }
 
 /// A nominal control law, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LawSpec {
     /// The paper's INLSEF.
@@ -125,7 +125,7 @@ pub enum LawSpec {
 }
 
 /// An extended state observer, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObserverSpec {
     /// The paper's SMESO.
@@ -135,7 +135,7 @@ pub enum ObserverSpec {
 }
 
 /// How the controller runs, tagged by `kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ModeSpec {
     /// One ODE of plant and controller.

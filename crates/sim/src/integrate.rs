@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 use crate::System;
 
 /// The integration scheme of a scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Scheme {
     /// Classical 4th-order Runge–Kutta: stages at t, t + h/2, t + h/2, t + h.

@@ -8,7 +8,7 @@ use crate::signal::describe_tone;
 use crate::Scheme;
 
 /// One noise component of the measured input.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Noise {
     /// A tone `A·sin(2π·f·t + φ)`.

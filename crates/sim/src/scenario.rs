@@ -112,7 +112,7 @@ impl Method {
 }
 
 /// The figures a paper published for one method in one scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PaperFigures {
     /// Published MSE.

@@ -24,7 +24,7 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub const MAX_FINEST_STEPS: usize = 20_000_000;
 
 /// A differentiator scenario as written in a config file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioSpec {
     /// Config schema version (default and only value: 1).
@@ -65,7 +65,7 @@ fn default_schema_version() -> u32 {
 }
 
 /// The metric window (all times in s).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct MetricsSpec {
     /// First sample time included (default 0).
@@ -90,7 +90,7 @@ impl Default for MetricsSpec {
 }
 
 /// The step-halving check.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct RefinementSpec {
     /// Most halvings of the step (default 6, range 1–16).
@@ -109,7 +109,7 @@ impl Default for RefinementSpec {
 }
 
 /// One method of a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MethodSpec {
     /// Label in tables (default: the method's name).
@@ -123,7 +123,7 @@ pub struct MethodSpec {
 }
 
 /// A method and its parameters, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum MethodParams {
     /// The SOND (eq. 1).

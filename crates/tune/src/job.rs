@@ -29,7 +29,8 @@ pub struct Job {
 }
 
 /// A parameter set's cost under the job's objective, and its step-halving check.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct Assessment {
     /// Every parameter of the method, by name.
     pub parameters: BTreeMap<String, f64>,
@@ -50,7 +51,8 @@ pub struct Assessment {
 }
 
 /// The self-describing result of a tuning run (`tuned/<name>.json`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct TunedRecord {
     /// Record schema version.
     pub schema_version: u32,

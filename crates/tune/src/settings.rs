@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Particle swarm settings (argmin `ParticleSwarm`, SPSO-2011 defaults).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PsoSettings {
     /// Swarm size (default 40, ≥ 2).
@@ -31,7 +31,7 @@ impl Default for PsoSettings {
 }
 
 /// Nelder–Mead settings (argmin `NelderMead`), in unit coordinates of the box.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct NmSettings {
     /// Iterations (default 400, ≥ 1).
@@ -53,7 +53,7 @@ impl Default for NmSettings {
 }
 
 /// Which solver runs, tagged by `kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SolverSettings {
     /// Particle swarm only.
@@ -184,7 +184,7 @@ impl SolverSettings {
 }
 
 /// When a run stops, besides each stage's own iteration budget.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct StopRules {
     /// Stop once this many cost evaluations have been made (checked after each iteration).

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 /// One free parameter.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FreeParam {
     /// The parameter's name, as in the method's config (`"rho"`).

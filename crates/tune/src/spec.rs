@@ -12,7 +12,7 @@ use crate::space::{FreeParam, Space};
 pub const SCHEMA_VERSION: u32 = 1;
 
 /// A tuning config.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TuneSpec {
     /// Schema version (default and only value: 1).
@@ -50,7 +50,7 @@ fn checkpoint_every() -> u64 {
 }
 
 /// The objective, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectiveSpec {
     /// A differentiator's weighted error indices on a scenario.

@@ -16,7 +16,7 @@ use crate::nonlinear::sig;
 /// | `k21`, `k22`, `mu2`, `alpha2` | gain and power on e1 = v2 − z2 | 41.3437, 2.3836, 29.4288, 1.1272 |
 /// | `k3`, `mu3`, `alpha3` | gain and power on I = ∫e0 dt | 176.3737, 20.6845, 5.6162 |
 /// | `delta` | bound of u0 (rad/s³) | 8.8945 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InlsefParams {
     /// Constant part of the gain on e0.

@@ -9,7 +9,7 @@ use crate::error::{check, ParamError};
 /// | field | unit | valid range |
 /// |---|---|---|
 /// | `omega_o` | rad/s (observer bandwidth: all three poles at −ωo) | > 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LesoParams {
     /// Observer bandwidth ωo.

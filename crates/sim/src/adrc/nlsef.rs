@@ -13,7 +13,7 @@ use crate::nonlinear::fal;
 /// | `beta2` | 1/s | > 0 |
 /// | `alpha1`, `alpha2` | – | > 0 (Han: 0 < α1 < 1 < α2) |
 /// | `delta` | rad/s | > 0: width of `fal`'s linear region |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NlsefParams {
     /// Gain on e0 = v1 − z1.
@@ -80,7 +80,7 @@ impl Nlsef {
 /// | field | unit | valid range |
 /// |---|---|---|
 /// | `omega_c` | rad/s (closed-loop bandwidth) | > 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PdParams {
     /// Controller bandwidth ωc: kp = ωc², kd = 2ωc.

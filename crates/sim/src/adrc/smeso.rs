@@ -16,7 +16,7 @@ use crate::nonlinear::sig;
 /// | `beta1` | 1/s | > 0 | 19.403 |
 /// | `beta2` | 1/s² | > 0 | 1084.9393 |
 /// | `beta3` | 1/s³ | > 0 | 1880.1690 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SmesoParams {
     /// Weight Kα of the fractional-power term.

@@ -18,7 +18,7 @@ use crate::System;
 /// |---|---|---|
 /// | `r` | rad/s³ (bound on the reference's acceleration v2') | > 0 |
 /// | `h0` | s (filter factor of `fhan`) | > 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HanTdParams {
     /// Speed factor r0 of `fhan`.

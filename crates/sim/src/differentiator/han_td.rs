@@ -19,7 +19,7 @@ use crate::nonlinear::fhan;
 /// input's |r̈| (4π² ≈ 39.5 for sin(2πt)) to track it. `h0` (filter factor) is the
 /// time scale of fhan's linear zone; it is a parameter, not the step, so that halving
 /// the step converges to one continuous limit.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HanTdParams {
     /// Speed factor r.

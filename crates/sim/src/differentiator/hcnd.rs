@@ -17,7 +17,7 @@ use crate::System;
 /// | `k3` | – | 765 | k3 > 0 |
 /// | `k4` | 1/s² | 150 | k4 > 0 |
 /// | `alpha` | – | 0.55 | ½ < α < 1 (keeps 2α − 1 > 0) |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HcndParams {
     /// Gain on sig(e, α) in x1'.

@@ -20,7 +20,7 @@ use crate::System;
 /// (ωn ≈ 1510 rad/s, ξ ≈ 0.05) is unstable under RK4 at h = 0.002 s, so it cannot be
 /// what the paper ran. With τ as printed the paper's ITAE and ITSE reproduce to about
 /// 1e-4 relative; τ ≈ 0.011176 (of which 0.0111 looks like a truncation) to about 2e-5.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HgtdParams {
     /// Gain of the position correction, divided by τ.

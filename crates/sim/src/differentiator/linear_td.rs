@@ -13,7 +13,7 @@ use crate::System;
 /// |---|---|---|---|
 /// | `wn` | rad/s | 200 | ωn > 0 |
 /// | `zeta` | – | 0.7071 (1/√2) | ξ > 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinearTdParams {
     /// Natural frequency ωn in rad/s.

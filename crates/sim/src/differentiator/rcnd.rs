@@ -19,7 +19,7 @@ use crate::System;
 /// | `a11` | – | 3.44665 | a11 ≥ 0 |
 /// | `a20` | – | 0.073733 | a20 > 0 |
 /// | `a21` | – | 0.653865 | a21 ≥ 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RcndParams {
     /// Perturbation parameter ε (time scale).

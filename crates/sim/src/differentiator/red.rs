@@ -19,7 +19,7 @@ use crate::System;
 /// `c2` is the Lipschitz constant of ṙ (|r̈| ≤ C2; 4π² for sin(2πt)). It does not
 /// enter the equations: λ1 and λ2 are used as given. It is kept to check
 /// Levant's condition λ2 > C2, without which z1 cannot hold the sliding mode.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RedParams {
     /// Lipschitz constant C2 of the input's derivative.

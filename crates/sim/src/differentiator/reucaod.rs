@@ -21,7 +21,7 @@ use crate::System;
 /// | `kappa2` | – | 119.31439 | κ2 > 0 |
 /// | `alpha` | – | 0.00604 | 0 < α < 1 |
 /// | `tu` | s | 0.4 | Tu ≥ 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReucaodParams {
     /// Lipschitz constant c2 of the input's derivative.

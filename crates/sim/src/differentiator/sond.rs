@@ -16,7 +16,7 @@ use crate::System;
 /// | `b` | – | b > 0 |
 /// | `c` | signal units | c > 0 |
 /// | `rho` | rad/s | ρ > 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SondParams {
     /// Input scaling: the tanh argument weighs the input by (1 − a).

@@ -19,7 +19,7 @@ use crate::System;
 /// | `jeq` | kg·m² | 0.2752 | > 0 |
 /// | `beq` | N·m·s/rad | 0.3922 | ≥ 0 |
 /// | `fc` | N·m | 0 (not given by the paper) | ≥ 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PmdcParams {
     /// Armature resistance Ra in Ω.
@@ -61,7 +61,9 @@ impl Default for PmdcParams {
 }
 
 /// How the `(La/Kt)·dTL/dt` term of the equivalent input disturbance is treated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum DtlHandling {
     /// Keep it: on a ramp of the torque profile the term is `(La/Kt)·slope`; at a jump

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The external torque Text(t) as written in configs, in N·m over s.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TorqueSpec {
     /// No external torque.

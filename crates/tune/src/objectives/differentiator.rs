@@ -7,7 +7,7 @@ use sim::{InputGrid, Metrics, Scenario};
 use crate::objective::{Evaluation, Objective};
 
 /// Weights of the indices in the cost (each ≥ 0, at least one > 0).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Weights {
     /// Weight of the MSE (default 0).

@@ -1,0 +1,27 @@
+//! `sond export`: a tuned record in another tool's format (see [`crate::export`]).
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use tune::TunedRecord;
+
+use crate::cli::ExportArgs;
+use crate::config::load_json;
+use crate::export::ExportSet;
+use crate::fsutil::write_atomic;
+
+/// Run `sond export`.
+pub fn run(args: &ExportArgs) -> Result<ExitCode> {
+    let record: TunedRecord = load_json(&args.record, &[])?;
+    let set = ExportSet::from_record(&record, args.ts)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.record.display()))?;
+    let text = set.render(args.format);
+    match &args.out {
+        Some(path) => {
+            write_atomic(path, text.as_bytes())?;
+            eprintln!("wrote {}", path.display());
+        }
+        None => print!("{text}"),
+    }
+    Ok(ExitCode::SUCCESS)
+}

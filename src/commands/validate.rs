@@ -1,0 +1,180 @@
+//! `sond validate`: check each file against its schema (every structural problem),
+//! then, where the structure is sound, against the rules of its kind (every semantic
+//! problem), and list them all with their field paths.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use serde_json::Value;
+use sim::spec::{Problem, Problems};
+
+use crate::cli::ValidateArgs;
+use crate::config::parse_json;
+use crate::schema::{describe, schema};
+use crate::schema_check::check;
+
+/// The kind of a config or record, told by its top-level fields.
+pub fn kind_of(doc: &Value) -> Option<&'static str> {
+    let o = doc.as_object()?;
+    if o.contains_key("tuned") || o.contains_key("termination") {
+        Some("tuned")
+    } else if o.contains_key("objective") || o.contains_key("free") {
+        Some("tune")
+    } else if o.contains_key("controller") || o.contains_key("plant") || o.contains_key("setpoint")
+    {
+        Some("controller")
+    } else if o.contains_key("methods") || o.contains_key("signal") {
+        Some("scenario")
+    } else {
+        None
+    }
+}
+
+/// The outcome for one file: its kind (if told) and every problem.
+pub fn validate_text(name: &str, text: &str) -> (Option<&'static str>, Vec<Problem>) {
+    let doc: Value = match serde_json::from_str(text) {
+        Ok(d) => d,
+        Err(e) => {
+            return (
+                None,
+                vec![Problem {
+                    path: "(file)".into(),
+                    message: format!(
+                        "malformed JSON at line {}, column {}: {e}",
+                        e.line(),
+                        e.column()
+                    ),
+                }],
+            )
+        }
+    };
+    let Some(kind) = kind_of(&doc) else {
+        return (
+            None,
+            vec![Problem {
+                path: "(top level)".into(),
+                message: "cannot tell the kind of file: expected a scenario config (`methods`), a \
+                          controller config (`controller`), a tuning config (`objective`) or a \
+                          tuned record (`tuned`)"
+                    .into(),
+            }],
+        );
+    };
+    let structural = check(&schema(kind).expect("a known kind"), &doc);
+    if !structural.is_empty() {
+        return (Some(kind), structural);
+    }
+    // The structure is sound: the typed parse (the same as the commands') and the rules.
+    let problems = match kind {
+        "scenario" => semantic::<sim::spec::ScenarioSpec, _>(name, text, |s| s.validate().err()),
+        "controller" => semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, |s| {
+            s.validate().err()
+        }),
+        "tune" => semantic::<tune::spec::TuneSpec, _>(name, text, |s| s.validate().err()),
+        _ => semantic::<tune::TunedRecord, _>(name, text, record_problems),
+    };
+    (Some(kind), problems)
+}
+
+fn semantic<T: serde::de::DeserializeOwned, F: Fn(&T) -> Option<Problems>>(
+    name: &str,
+    text: &str,
+    rules: F,
+) -> Vec<Problem> {
+    match parse_json::<T>(name, text, &[]) {
+        Err(e) => vec![Problem {
+            path: "(typed parse)".into(),
+            message: format!("{e:#}"),
+        }],
+        Ok(spec) => rules(&spec).map(|p| p.0).unwrap_or_default(),
+    }
+}
+
+/// A tuned record's rules: its version, its config's rules, and that both parameter
+/// sets are valid parameters of its method.
+fn record_problems(r: &tune::TunedRecord) -> Option<Problems> {
+    let mut out = Vec::new();
+    if r.schema_version != tune::job::RECORD_VERSION {
+        out.push(Problem {
+            path: "schema_version".into(),
+            message: format!(
+                "{} is not supported: this build reads tuned records of version {}",
+                r.schema_version,
+                tune::job::RECORD_VERSION
+            ),
+        });
+    }
+    if let Err(Problems(list)) = r.config.validate() {
+        out.extend(list.into_iter().map(|p| Problem {
+            path: format!("config.{}", p.path),
+            message: p.message,
+        }));
+    }
+    for (field, a) in [("tuned", &r.tuned), ("reference", &r.reference)] {
+        let mut obj = serde_json::Map::new();
+        obj.insert("kind".into(), r.method.clone().into());
+        for (k, v) in &a.parameters {
+            obj.insert(k.clone(), (*v).into());
+        }
+        match serde_json::from_value::<sim::spec::MethodParams>(obj.into()) {
+            Err(e) => out.push(Problem {
+                path: format!("{field}.parameters"),
+                message: format!("not a parameter set of method `{}`: {e}", r.method),
+            }),
+            Ok(p) => {
+                if let Err(e) = p.build() {
+                    out.push(Problem {
+                        path: format!("{field}.parameters.{}", e.name),
+                        message: format!("{}: {}", e.value, e.rule),
+                    });
+                }
+            }
+        }
+    }
+    (!out.is_empty()).then_some(Problems(out))
+}
+
+/// Run `sond validate`.
+pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
+    let mut bad = 0;
+    for file in &args.files {
+        let name = file.display().to_string();
+        let (kind, problems) = match std::fs::read_to_string(file) {
+            Ok(text) => validate_text(&name, &text),
+            Err(e) => (
+                None,
+                vec![Problem {
+                    path: "(file)".into(),
+                    message: format!("cannot read: {e}"),
+                }],
+            ),
+        };
+        report(file, kind, &problems);
+        if !problems.is_empty() {
+            bad += 1;
+        }
+    }
+    if bad > 0 {
+        eprintln!("{bad} of {} file(s) have problems", args.files.len());
+        return Ok(ExitCode::FAILURE);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report(file: &Path, kind: Option<&str>, problems: &[Problem]) {
+    let what = kind.map_or("file", describe);
+    if problems.is_empty() {
+        println!("{}: ok ({what})", file.display());
+        return;
+    }
+    println!(
+        "{}: {} problem{} ({what}):",
+        file.display(),
+        problems.len(),
+        if problems.len() == 1 { "" } else { "s" }
+    );
+    for p in problems {
+        println!("  - {p}");
+    }
+}

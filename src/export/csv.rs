@@ -1,0 +1,35 @@
+//! `--format csv`: one row per tuned parameter, `name,value,unit`, then the sample
+//! period (units as in each method's parameter table, docs/configs.md).
+
+use std::fmt::Write;
+
+use super::{lit, ExportSet};
+
+/// The unit of parameter `name` of method `kind` (`-` for dimensionless).
+pub fn unit(kind: &str, name: &str) -> &'static str {
+    match (kind, name) {
+        ("sond", "c") => "signal units",
+        ("sond", "rho") => "rad/s",
+        ("hgtd", "a2") => "1/s",
+        ("hgtd", "tau") => "s",
+        ("red" | "reucaod", "c2") => "signal units/s^2",
+        ("red", "lambda1") => "sqrt(signal units)/s",
+        ("red", "lambda2") | ("reucaod", "k2") => "signal units/s^2",
+        ("hcnd", "k2") => "1/s",
+        ("hcnd", "k4") => "1/s^2",
+        ("rcnd", "epsilon") | ("reucaod", "tu") | ("han_td", "h0") => "s",
+        ("han_td", "r") => "signal units/s^2",
+        ("linear_td", "wn") => "rad/s",
+        _ => "-",
+    }
+}
+
+/// The CSV text.
+pub fn render(set: &ExportSet) -> String {
+    let mut o = String::from("name,value,unit\n");
+    for (n, v) in &set.params {
+        let _ = writeln!(o, "{n},{},{}", lit(*v), unit(&set.kind, n));
+    }
+    let _ = writeln!(o, "ts,{},s", lit(set.ts));
+    o
+}

@@ -1,0 +1,359 @@
+//! `sond export` round trips: the exported C (double and float), Python and MATLAB
+//! code, fed the same input samples, against the Rust sampled-data reference
+//! (`sim::sampled::sampled_step`) for every method; JSON and CSV against the record.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use serde_json::Value;
+use sim::differentiator::*;
+use sim::sampled::{sampled_step, Law};
+use sim::spec::MethodParams;
+use sim::Scheme;
+
+fn sond(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("sond runs")
+}
+
+fn every_kind() -> Vec<MethodParams> {
+    vec![
+        MethodParams::Sond(SondParams::PAPER),
+        MethodParams::Hgtd(HgtdParams::PAPER),
+        MethodParams::Red(RedParams::PAPER),
+        MethodParams::Hcnd(HcndParams::PAPER),
+        MethodParams::Rcnd(RcndParams::PAPER),
+        MethodParams::Reucaod(ReucaodParams::PAPER),
+        MethodParams::HanTd(HanTdParams::DEFAULT),
+        MethodParams::LinearTd(LinearTdParams::DEFAULT),
+    ]
+}
+
+/// The bundled SOND record, turned into a record of `p` under `scheme`.
+fn record_of(dir: &Path, p: &MethodParams, scheme: Scheme) -> PathBuf {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tuned/sond_paper_case1.json"),
+    )
+    .unwrap();
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    let params: serde_json::Map<String, Value> = p
+        .values()
+        .into_iter()
+        .map(|(n, x)| (n.to_string(), x.into()))
+        .collect();
+    v["method"] = p.kind().into();
+    v["name"] = format!("t_{}", p.kind()).into();
+    v["tuned"]["parameters"] = params.clone().into();
+    v["reference"]["parameters"] = params.into();
+    let sc = &mut v["config"]["objective"]["scenario"];
+    sc["methods"][0]["method"] = serde_json::to_value(p).unwrap();
+    sc["integrator"] = scheme.name().into();
+    let path = dir.join(format!("{}_{}.json", p.kind(), scheme.name()));
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+const TS: f64 = 0.001;
+const N: usize = 2000;
+
+fn inputs() -> Vec<f64> {
+    use std::f64::consts::PI;
+    (0..N)
+        .map(|k| {
+            let t = k as f64 * TS;
+            (2.0 * PI * t).sin() + 0.001 * (2.0 * PI * 10.0 * t).sin()
+        })
+        .collect()
+}
+
+/// The Rust reference: the estimate after each sample.
+fn reference(p: &MethodParams, scheme: Scheme, r: &[f64]) -> Vec<f64> {
+    let m = p.build().unwrap();
+    let law = Law::new(p).unwrap();
+    let mut x = [0.0; 2];
+    r.iter()
+        .enumerate()
+        .map(|(k, &rk)| {
+            x = sampled_step(&m, scheme, k as f64 * TS, &x, rk, TS);
+            law.estimate(&x)
+        })
+        .collect()
+}
+
+fn export(record: &Path, format: &str, out: &Path) {
+    let o = sond(&[
+        "export",
+        record.to_str().unwrap(),
+        "--format",
+        format,
+        "--ts",
+        &TS.to_string(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn run_with_input(cmd: &mut Command, r: &[f64]) -> String {
+    let mut child = cmd
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawns");
+    let text: String = r.iter().map(|x| format!("{x:e}\n")).collect();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(text.as_bytes())
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn scale(a: &[f64]) -> f64 {
+    a.iter().map(|x| x.abs()).fold(0.0, f64::max)
+}
+
+/// The C header compiles with the system compiler (warnings as errors); fed the same
+/// samples, double matches Rust to 1e-12 and float matches the Rust f32 path to
+/// float rounding, and the f64 reference within the stated bound.
+#[test]
+fn c_export_matches_rust_in_double_and_float() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = inputs();
+    for scheme in [Scheme::Rk4, Scheme::Euler] {
+        for p in every_kind() {
+            let id = format!("t_{}", p.kind());
+            let record = record_of(dir.path(), &p, scheme);
+            let header = dir.path().join(format!("{id}.h"));
+            export(&record, "c", &header);
+            let main = dir.path().join(format!("{id}_{}.c", scheme.name()));
+            std::fs::write(
+                &main,
+                format!(
+                    "#include <stdio.h>\n#include <stdlib.h>\n#include \"{id}.h\"\n\
+                     int main(void) {{\n  char line[128];\n  {id}_state s; {id}_state_f sf;\n\
+                     {id}_init(&s); {id}_init_f(&sf);\n\
+                     while (fgets(line, sizeof line, stdin)) {{\n    double u = strtod(line, NULL);\n\
+                     {id}_update(&s, u); {id}_update_f(&sf, (float)u);\n\
+                     printf(\"%.17g %.9g\\n\", {id}_estimate(&s), (double){id}_estimate_f(&sf));\n  }}\n  return 0;\n}}\n"
+                ),
+            )
+            .unwrap();
+            let exe = dir.path().join(format!("{id}_{}", scheme.name()));
+            let cc = Command::new("cc")
+                .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o"])
+                .arg(&exe)
+                .arg(&main)
+                .arg("-lm")
+                .output()
+                .expect("the system C compiler runs");
+            assert!(
+                cc.status.success(),
+                "{id}: {}",
+                String::from_utf8_lossy(&cc.stderr)
+            );
+            let out = run_with_input(&mut Command::new(&exe), &r);
+            let (d, f): (Vec<f64>, Vec<f64>) = out
+                .lines()
+                .map(|l| {
+                    let mut it = l.split(' ').map(|x| x.parse::<f64>().unwrap());
+                    (it.next().unwrap(), it.next().unwrap())
+                })
+                .unzip();
+            let want = reference(&p, scheme, &r);
+            let dd = max_abs_diff(&d, &want);
+            assert!(dd <= 1e-12, "{id} {scheme:?}: double differs by {dd}");
+            // The Rust f32 path, the same operations in single precision.
+            let law32 = Law::new(&p).unwrap().cast::<f32>();
+            let mut x = [0.0f32; 2];
+            let want32: Vec<f64> = r
+                .iter()
+                .enumerate()
+                .map(|(k, &rk)| {
+                    x = law32.step(scheme, (k as f64 * TS) as f32, &x, rk as f32, TS as f32);
+                    law32.estimate(&x) as f64
+                })
+                .collect();
+            let s = scale(&want);
+            let df32 = max_abs_diff(&f, &want32);
+            let df64 = max_abs_diff(&f, &want);
+            eprintln!(
+                "{id} {}: |C double − Rust| = {dd:e}; |C float − Rust f32| = {df32:e}; \
+                 |C float − Rust f64| = {df64:e} ({:.2e} of the scale {s:.3})",
+                scheme.name(),
+                df64 / s
+            );
+            assert!(
+                df32 <= 1e-5 * s,
+                "{id} {scheme:?}: float vs Rust f32 {df32}"
+            );
+            // The float-vs-double bound for the smooth methods under RK4 (forward Euler at
+            // this period is unstable for some, e.g. the SOND with ωn·Ts ≈ 1.1, and two
+            // precisions of a growing recursion part); the sliding-mode methods chatter.
+            if scheme == Scheme::Rk4 && !matches!(p.kind(), "red" | "hcnd" | "reucaod") {
+                assert!(df64 <= 1e-4 * s, "{id} {scheme:?}: float vs f64 {df64}");
+            }
+        }
+    }
+}
+
+/// The Python module imports with python3 and its update matches Rust to 1e-12.
+#[test]
+fn python_export_matches_rust() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = inputs();
+    for p in every_kind() {
+        let record = record_of(dir.path(), &p, Scheme::Rk4);
+        let module = dir.path().join(format!("td_{}.py", p.kind()));
+        export(&record, "python", &module);
+        let script = format!(
+            "import sys\nsys.path.insert(0, {:?})\nimport td_{kind} as m\n\
+             assert m.METHOD == {kind:?}\nassert set(m.PARAMS) == set({names:?})\n\
+             s = m.init()\nfor line in sys.stdin:\n    s = m.update(s, float(line))\n    print(repr(m.estimate(s)))\n",
+            dir.path().to_str().unwrap(),
+            kind = p.kind(),
+            names = p.names(),
+        );
+        let out = run_with_input(Command::new("python3").args(["-c", &script]), &r);
+        let got: Vec<f64> = out.lines().map(|l| l.parse().unwrap()).collect();
+        let want = reference(&p, Scheme::Rk4, &r);
+        let d = max_abs_diff(&got, &want);
+        eprintln!("{}: |Python − Rust| = {d:e}", p.kind());
+        assert!(d <= 1e-12, "{}: Python differs by {d}", p.kind());
+    }
+}
+
+/// JSON and CSV carry every parameter exactly; the JSON's constants are the law's.
+#[test]
+fn json_and_csv_round_trip_the_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    for p in every_kind() {
+        let record = record_of(dir.path(), &p, Scheme::Rk4);
+        let json = dir.path().join("x.json");
+        export(&record, "json", &json);
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(v["method"], p.kind());
+        assert_eq!(v["sample_period_s"], TS);
+        for (n, x) in p.values() {
+            assert_eq!(v["parameters"][n].as_f64(), Some(x), "{n}");
+        }
+        for (n, x) in Law::new(&p).unwrap().constants() {
+            assert_eq!(v["update_constants"][n].as_f64(), Some(x), "{n}");
+        }
+        let csv = dir.path().join("x.csv");
+        export(&record, "csv", &csv);
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows[0], ["name", "value", "unit"]);
+        assert_eq!(rows.len(), p.values().len() + 2);
+        for ((n, x), row) in p.values().iter().zip(&rows[1..]) {
+            assert_eq!(row[0], *n);
+            assert_eq!(row[1].parse::<f64>().unwrap(), *x);
+            assert!(!row[2].is_empty());
+        }
+        assert_eq!(rows.last().unwrap()[..], ["ts", "1e-3", "s"]);
+    }
+}
+
+/// The MATLAB file runs in GNU Octave where it is installed and matches Rust there;
+/// where it is not, its block structure is checked (every `function`/`if` closed by
+/// `end`, every assignment terminated) — a lint, not an interpreter.
+#[test]
+fn matlab_export_runs_in_octave_or_is_well_formed() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = inputs();
+    let octave = Command::new("octave").arg("--version").output().is_ok();
+    for p in every_kind() {
+        let record = record_of(dir.path(), &p, Scheme::Rk4);
+        let id = format!("t_{}", p.kind());
+        let file = dir.path().join(format!("{id}.m"));
+        export(&record, "matlab", &file);
+        let text = std::fs::read_to_string(&file).unwrap();
+        assert!(text.starts_with(&format!("function out = {id}(s, u)")));
+        let mut depth = 0i32;
+        for line in text.lines().map(str::trim) {
+            let first = line.split([' ', '(']).next().unwrap_or("");
+            match first {
+                "function" | "if" => depth += 1,
+                "end" => depth -= 1,
+                "else" | "elseif" | "" | "return;" => {}
+                _ if line.starts_with('%') => {}
+                _ => assert!(line.ends_with(';'), "{id}: unterminated line `{line}`"),
+            }
+            assert!(depth >= 0, "{id}: `end` without a block");
+        }
+        assert_eq!(depth, 0, "{id}: unclosed block");
+        if octave {
+            let script = format!(
+                "P = {id}(); s = [0; 0; 0]; r = load('{r}'); for k = 1:numel(r), s = {id}(s, r(k)); \
+                 printf('%.17g\\n', P.out_scale * s(2)); end",
+                r = {
+                    let f = dir.path().join("r.txt");
+                    std::fs::write(&f, r.iter().map(|x| format!("{x:e}\n")).collect::<String>()).unwrap();
+                    f.display().to_string()
+                }
+            );
+            let o = Command::new("octave")
+                .args(["--no-gui", "--quiet", "--eval", &script])
+                .current_dir(dir.path())
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let got: Vec<f64> = String::from_utf8(o.stdout)
+                .unwrap()
+                .lines()
+                .map(|l| l.trim().parse().unwrap())
+                .collect();
+            let d = max_abs_diff(&got, &reference(&p, Scheme::Rk4, &r));
+            eprintln!("{id}: |Octave − Rust| = {d:e}");
+            assert!(d <= 1e-12, "{id}: Octave differs by {d}");
+        } else {
+            eprintln!("{id}: octave not installed: block structure checked only");
+        }
+    }
+}
+
+#[test]
+fn a_bad_record_or_period_is_refused_with_its_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = record_of(
+        dir.path(),
+        &MethodParams::Sond(SondParams::PAPER),
+        Scheme::Rk4,
+    );
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    v["tuned"]["parameters"]["a"] = 1.5.into();
+    std::fs::write(&record, v.to_string()).unwrap();
+    let o = sond(&["export", record.to_str().unwrap(), "--format", "c"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("tuned.parameters.a"), "{err}");
+    let good = dir.path().join("good.json");
+    std::fs::write(
+        &good,
+        std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tuned/sond_paper_case1.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let o = sond(&["export", good.to_str().unwrap(), "--format", "c", "--ts=0"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--ts"));
+}
