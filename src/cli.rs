@@ -102,6 +102,13 @@ pub struct EvalArgs {
     /// Print one Markdown table row per record (as in the README).
     #[arg(long)]
     pub markdown: bool,
+    /// Rerun each tuned set as a sampled-data filter (input held over the sample) in
+    /// single and in double precision and report the drift of every index.
+    #[arg(long = "f32", conflicts_with = "markdown")]
+    pub f32: bool,
+    /// Sample period for --f32 in s (default: the record's scenario step).
+    #[arg(long, value_name = "S", requires = "f32")]
+    pub ts: Option<f64>,
 }
 
 /// `sond plot-log`.

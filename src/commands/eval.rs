@@ -137,6 +137,9 @@ pub fn load_record(path: &Path) -> Result<TunedRecord> {
 }
 
 pub fn run(args: &EvalArgs) -> Result<ExitCode> {
+    if args.f32 {
+        return super::f32_parity::run(args);
+    }
     let mut rows = Vec::new();
     for path in &args.records {
         let r = load_record(path)?;

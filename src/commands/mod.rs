@@ -4,6 +4,7 @@ mod compare;
 mod control_figures;
 mod eval;
 mod export;
+mod f32_parity;
 mod figures;
 mod markdown;
 mod plot_log;
