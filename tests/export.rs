@@ -344,6 +344,12 @@ fn a_bad_record_or_period_is_refused_with_its_field() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("tuned.parameters.a"), "{err}");
+    v["tuned"]["parameters"]["a"] = 0.5.into();
+    v["name"] = "x*/ evil".into();
+    std::fs::write(&record, v.to_string()).unwrap();
+    let o = sond(&["export", record.to_str().unwrap(), "--format", "c"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("name:"));
     let good = dir.path().join("good.json");
     std::fs::write(
         &good,

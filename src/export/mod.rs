@@ -72,6 +72,18 @@ impl ExportSet {
                 record.method
             )
         })?;
+        // The name goes into identifiers, comments and string literals of the code.
+        if record.name.is_empty()
+            || !record
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            bail!(
+                "name: `{}` must be non-empty and use only letters, digits, `_` and `-`",
+                record.name
+            );
+        }
         if record.schema_version > tune::job::RECORD_VERSION {
             bail!(
                 "schema_version: {} is newer than this build reads ({}); use a newer sond",
