@@ -271,3 +271,54 @@ fn walk(root: &Value, schema: &Value, v: &Value, path: &str, out: &mut Vec<Probl
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn paths(schema: &Value, doc: Value) -> Vec<String> {
+        check(schema, &doc).into_iter().map(|p| p.path).collect()
+    }
+
+    /// An `Option<Struct>` (`anyOf [$ref, null]`) reports the struct's problems, not
+    /// "expected null"; a tagged enum picks its branch by `kind`; a choice of constants
+    /// names them all; every problem of a document is listed.
+    #[test]
+    fn options_tagged_enums_and_constants_report_the_right_branch() {
+        let schema = json!({
+            "type": "object",
+            "additionalProperties": false,
+            "required": ["m"],
+            "properties": {
+                "o": { "anyOf": [{ "$ref": "#/$defs/S" }, { "type": "null" }] },
+                "m": { "oneOf": [
+                    { "type": "object", "additionalProperties": false, "required": ["kind", "a"],
+                      "properties": { "kind": { "const": "x" }, "a": { "type": "number" } } },
+                    { "type": "object", "additionalProperties": false, "required": ["kind", "b"],
+                      "properties": { "kind": { "const": "y" }, "b": { "type": "integer", "minimum": 0 } } }
+                ]},
+                "c": { "oneOf": [{ "const": "p" }, { "const": "q" }] },
+                "l": { "type": "array", "items": { "type": "boolean" } }
+            },
+            "$defs": { "S": { "type": "object", "additionalProperties": false,
+                              "properties": { "v": { "type": "number" } } } }
+        });
+        assert!(paths(&schema, json!({ "m": { "kind": "y", "b": 3 }, "o": null })).is_empty());
+        let doc = json!({
+            "o": { "v": "no", "w": 1 },
+            "m": { "kind": "y", "b": -1, "a": 2 },
+            "c": "r",
+            "l": [true, 3],
+            "z": 0
+        });
+        let mut got = paths(&schema, doc);
+        got.sort();
+        assert_eq!(got, ["c", "l[1]", "m.a", "m.b", "o.v", "o.w", "z"]);
+        let p = check(&schema, &json!({ "m": { "kind": "w" }, "c": "r" }));
+        let msg = |path: &str| &p.iter().find(|q| q.path == path).expect(path).message;
+        assert!(msg("m.kind").contains("\"x\", \"y\""), "{}", msg("m.kind"));
+        assert!(msg("c").contains("\"p\", \"q\""), "{}", msg("c"));
+        assert_eq!(paths(&schema, json!({})), ["m"]);
+    }
+}
