@@ -218,23 +218,29 @@ fn c_export_matches_rust_in_double_and_float() {
 fn python_export_matches_rust() {
     let dir = tempfile::tempdir().unwrap();
     let r = inputs();
-    for p in every_kind() {
-        let record = record_of(dir.path(), &p, Scheme::Rk4);
-        let module = dir.path().join(format!("td_{}.py", p.kind()));
+    for (scheme, p) in [Scheme::Rk4, Scheme::Euler]
+        .into_iter()
+        .flat_map(|s| every_kind().into_iter().map(move |p| (s, p)))
+    {
+        let record = record_of(dir.path(), &p, scheme);
+        let module = dir
+            .path()
+            .join(format!("td_{}_{}.py", p.kind(), scheme.name()));
         export(&record, "python", &module);
         let script = format!(
-            "import sys\nsys.path.insert(0, {:?})\nimport td_{kind} as m\n\
+            "import sys\nsys.path.insert(0, {:?})\nimport td_{kind}_{scheme} as m\n\
              assert m.METHOD == {kind:?}\nassert set(m.PARAMS) == set({names:?})\n\
              s = m.init()\nfor line in sys.stdin:\n    s = m.update(s, float(line))\n    print(repr(m.estimate(s)))\n",
             dir.path().to_str().unwrap(),
             kind = p.kind(),
+            scheme = scheme.name(),
             names = p.names(),
         );
         let out = run_with_input(Command::new("python3").args(["-c", &script]), &r);
         let got: Vec<f64> = out.lines().map(|l| l.parse().unwrap()).collect();
-        let want = reference(&p, Scheme::Rk4, &r);
+        let want = reference(&p, scheme, &r);
         let d = max_abs_diff(&got, &want);
-        eprintln!("{}: |Python − Rust| = {d:e}", p.kind());
+        eprintln!("{} {}: |Python − Rust| = {d:e}", p.kind(), scheme.name());
         assert!(d <= 1e-12, "{}: Python differs by {d}", p.kind());
     }
 }
@@ -279,8 +285,11 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
     let dir = tempfile::tempdir().unwrap();
     let r = inputs();
     let octave = Command::new("octave").arg("--version").output().is_ok();
-    for p in every_kind() {
-        let record = record_of(dir.path(), &p, Scheme::Rk4);
+    for (scheme, p) in [Scheme::Rk4, Scheme::Euler]
+        .into_iter()
+        .flat_map(|s| every_kind().into_iter().map(move |p| (s, p)))
+    {
+        let record = record_of(dir.path(), &p, scheme);
         let id = format!("t_{}", p.kind());
         let file = dir.path().join(format!("{id}.m"));
         export(&record, "matlab", &file);
@@ -320,8 +329,8 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
                 .lines()
                 .map(|l| l.trim().parse().unwrap())
                 .collect();
-            let d = max_abs_diff(&got, &reference(&p, Scheme::Rk4, &r));
-            eprintln!("{id}: |Octave − Rust| = {d:e}");
+            let d = max_abs_diff(&got, &reference(&p, scheme, &r));
+            eprintln!("{id} {}: |Octave − Rust| = {d:e}", scheme.name());
             assert!(d <= 1e-12, "{id}: Octave differs by {d}");
         } else {
             eprintln!("{id}: octave not installed: block structure checked only");
