@@ -14,7 +14,7 @@ use sim::control_spec::ControlScenarioSpec;
 pub const SCHEMA_VERSION: u32 = 1;
 
 /// A tuning config.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TuneSpec {
     /// Schema version (default and only value: 1).
@@ -52,7 +52,7 @@ fn checkpoint_every() -> u64 {
 }
 
 /// The objective, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(clippy::large_enum_variant)] // one per config, never in a hot path
 pub enum ObjectiveSpec {

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use sim::control_metrics::ControlMetrics;
@@ -14,7 +15,7 @@ use sim::control_spec::ControlScenarioSpec;
 use crate::objective::{Evaluation, Objective};
 
 /// Weights of the closed-loop figures in the cost (each ≥ 0, at least one > 0).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControlWeights {
     /// Weight of ∫t|e|dt (default 0).
@@ -67,7 +68,7 @@ impl ControlWeights {
 }
 
 /// How the costs over several plants combine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Aggregate {
     /// The mean cost.
@@ -79,7 +80,7 @@ pub enum Aggregate {
 
 /// The robust variant: every candidate runs on the nominal plant and on `samples`
 /// seeded plants whose parameters vary uniformly within ±fraction.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobustSpec {
     /// Plant parameter (a field of `plant`, e.g. `jeq`) → relative variation (0 < v < 1).
