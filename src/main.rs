@@ -5,6 +5,7 @@ mod commands;
 mod config;
 mod fsutil;
 mod plot;
+mod runner;
 
 use clap::Parser;
 
