@@ -1,5 +1,6 @@
 //! The command line, as clap derive types.
 
+use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
@@ -31,6 +32,9 @@ pub enum Command {
     /// Run each controller config (ADRC on the PMDC motor) with the step-halving check,
     /// write its time series (CSV) and metrics (JSON), print the figures side by side.
     Simulate(SimulateArgs),
+    /// Serve tuning jobs over HTTP (JSON): submit tuning configs, poll their progress,
+    /// fetch tuned records and logs; jobs are kept under --data and survive restarts.
+    Serve(ServeArgs),
 }
 
 /// Options shared by every command that reads configs.
@@ -125,4 +129,37 @@ pub struct SimulateArgs {
     /// the outputs when several are given) as SVG and PNG files in this directory.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+}
+
+/// `sond serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// Address to listen on (port 0: any free port, printed on stdout). Anything but
+    /// loopback requires a token.
+    #[arg(long, default_value = "127.0.0.1:8700")]
+    pub addr: SocketAddr,
+    /// Directory the jobs are kept in: per job its config, state, log, checkpoint, result.
+    #[arg(long, value_name = "DIR")]
+    pub data: PathBuf,
+    /// Jobs run at once.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub workers: u16,
+    /// Worker threads per job (default: the cores divided by --workers, at least 1);
+    /// results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Bearer token every request must carry (default: the environment variable
+    /// SOND_TOKEN, which keeps it out of the process list).
+    #[arg(long, value_name = "TOKEN")]
+    pub token: Option<String>,
+    /// Jobs waiting at most; past it a submission gets 503.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..))]
+    pub queue: u32,
+    /// Largest request body, in bytes; past it 413.
+    #[arg(long, value_name = "BYTES", default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_body: u64,
+    /// Largest `stop.max_evaluations` a job may set (past it 400), and the value given
+    /// to jobs that set none.
+    #[arg(long, value_name = "N", default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_evaluations: u64,
 }

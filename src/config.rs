@@ -103,25 +103,60 @@ pub fn parse_json<T: DeserializeOwned>(
     text: &str,
     overrides: &[Override],
 ) -> Result<T> {
-    let mut doc: Value = serde_json::from_str(text).map_err(|e| {
-        anyhow!(
-            "{name}: malformed JSON at line {}, column {}: {}",
-            e.line(),
-            e.column(),
-            strip_position(&e.to_string())
-        )
-    })?;
+    let mut doc = document(text).map_err(|e| anyhow!("{name}: {}", e.message))?;
     for o in overrides {
         o.apply(&mut doc).with_context(|| name.to_string())?;
     }
+    typed(doc).map_err(|e| {
+        let field = e.field.unwrap_or_else(|| "(top level)".to_string());
+        anyhow!("{name}: {field}: {}", e.message)
+    })
+}
+
+/// A document that is not a `T`: the field path where it goes wrong (none for
+/// malformed JSON or a wrong top level) and the rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DocError {
+    /// Field path, e.g. `solver.pso.iterations`; an unknown field's path ends in its name.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Parse `text` as JSON and deserialise it as `T` (a request body, say).
+pub fn parse_document<T: DeserializeOwned>(text: &str) -> Result<T, DocError> {
+    typed(document(text)?)
+}
+
+fn document(text: &str) -> Result<Value, DocError> {
+    serde_json::from_str(text).map_err(|e| DocError {
+        field: None,
+        message: format!(
+            "malformed JSON at line {}, column {}: {}",
+            e.line(),
+            e.column(),
+            strip_position(&e.to_string())
+        ),
+    })
+}
+
+fn typed<T: DeserializeOwned>(doc: Value) -> Result<T, DocError> {
     serde_path_to_error::deserialize(doc).map_err(|e| {
         let path = e.path().to_string();
-        let field = if path == "." {
-            "(top level)".to_string()
-        } else {
-            path
-        };
-        anyhow!("{name}: {field}: {}", e.into_inner())
+        let message = e.into_inner().to_string();
+        let mut field = (path != ".").then_some(path);
+        // serde names an unknown field in the message only; put it in the path too.
+        if let Some(name) = message
+            .strip_prefix("unknown field `")
+            .and_then(|m| m.split('`').next())
+        {
+            field = Some(match field {
+                Some(p) if !p.ends_with(name) => format!("{p}.{name}"),
+                Some(p) => p,
+                None => name.to_string(),
+            });
+        }
+        DocError { field, message }
     })
 }
 
@@ -147,4 +182,41 @@ pub fn invalid(name: &str, problems: &Problems) -> anyhow::Error {
         if list.len() == 1 { "" } else { "s" },
         list.join("\n")
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Outer {
+        #[allow(dead_code)]
+        inner: Inner,
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Inner {
+        #[allow(dead_code)]
+        n: u32,
+    }
+
+    #[test]
+    fn document_errors_name_the_field() {
+        let e = parse_document::<Outer>(r#"{"inner": {"n": "x"}}"#).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("inner.n"));
+        let e = parse_document::<Outer>(r#"{"inner": {"n": 1, "m": 2}}"#).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("inner.m"), "{e:?}");
+        let e = parse_document::<Outer>(r#"{"inner": {"n": 1}, "zz": 0}"#).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("zz"), "{e:?}");
+        let e = parse_document::<Outer>(r#"{"inner": {"n": 1"#).unwrap_err();
+        assert_eq!(e.field, None);
+        assert!(
+            e.message.starts_with("malformed JSON at line 1"),
+            "{}",
+            e.message
+        );
+        assert!(parse_document::<Outer>(r#"{"inner": {"n": 1}}"#).is_ok());
+    }
 }

@@ -6,6 +6,7 @@ mod config;
 mod fsutil;
 mod plot;
 mod runner;
+mod serve;
 
 use clap::Parser;
 

@@ -24,5 +24,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval(args) => eval::run(&args),
         Command::PlotLog(args) => plot_log::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Serve(args) => crate::serve::run(&args),
     }
 }

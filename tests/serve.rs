@@ -1,0 +1,504 @@
+//! `sond serve` over real HTTP on 127.0.0.1: each test starts the real binary on port 0
+//! with its own data directory, and the server is killed when the test ends.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{Shutdown, SocketAddr, TcpStream};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+
+/// A running `sond serve`, killed on drop.
+struct Serve {
+    child: Child,
+    addr: SocketAddr,
+}
+
+impl Serve {
+    fn start(data: &Path, extra: &[&str], env: &[(&str, &str)]) -> Self {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_sond"));
+        cmd.args(["serve", "--addr", "127.0.0.1:0", "--data"])
+            .arg(data)
+            .args(extra)
+            .env_remove("SOND_TOKEN")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null());
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        let mut child = cmd.spawn().expect("sond serve starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let addr = line
+            .trim()
+            .strip_prefix("sond serve: listening on http://")
+            .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
+            .parse()
+            .unwrap();
+        Self { child, addr }
+    }
+
+    /// Kill -9.
+    fn kill(mut self) {
+        self.child.kill().unwrap();
+        self.child.wait().unwrap();
+    }
+}
+
+impl Drop for Serve {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// One HTTP/1.1 exchange on a fresh connection: (status, headers, body).
+fn raw(addr: SocketAddr, head: &str, body: &[u8]) -> (u16, String, String) {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    s.write_all(head.as_bytes()).unwrap();
+    // The server may answer (413) and stop reading before the body is all sent.
+    let _ = s.write_all(body);
+    let _ = s.shutdown(Shutdown::Write);
+    let mut out = Vec::new();
+    s.read_to_end(&mut out).unwrap();
+    let text = String::from_utf8_lossy(&out).into_owned();
+    let (headers, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
+    let status = headers
+        .split(' ')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or_else(|| panic!("no status line in {text:?}"));
+    (status, headers.to_string(), body.to_string())
+}
+
+fn call(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    token: Option<&str>,
+    body: &[u8],
+) -> (u16, String, String) {
+    let auth = token.map_or(String::new(), |t| format!("Authorization: Bearer {t}\r\n"));
+    let head = format!(
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{auth}Content-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    );
+    raw(addr, &head, body)
+}
+
+fn get(addr: SocketAddr, path: &str) -> (u16, Value) {
+    let (code, _, body) = call(addr, "GET", path, None, b"");
+    (
+        code,
+        serde_json::from_str(&body).unwrap_or(Value::String(body)),
+    )
+}
+
+fn post(addr: SocketAddr, config: &Value) -> (u16, Value) {
+    let (code, _, body) = call(
+        addr,
+        "POST",
+        "/v1/jobs",
+        None,
+        config.to_string().as_bytes(),
+    );
+    (code, serde_json::from_str(&body).unwrap())
+}
+
+/// The built-in default config, shortened, with an explicit evaluation budget (so that the
+/// server adds none and the CLI runs the very same config).
+fn config(pso: u64, polish: u64, halvings: u64) -> Value {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/tune/sond_paper_case1.json"
+    ))
+    .unwrap();
+    let mut c: Value = serde_json::from_str(&text).unwrap();
+    c["solver"]["pso"]["iterations"] = pso.into();
+    c["solver"]["polish"]["iterations"] = polish.into();
+    c["stop"]["stall_iterations"] = 0.into();
+    c["stop"]["max_evaluations"] = 1_000_000.into();
+    c["checkpoint_every"] = 5.into();
+    c["objective"]["scenario"]["refinement"]["max_halvings"] = halvings.into();
+    c
+}
+
+/// Run `config` with `sond tune` and return its record and log, timing fields zeroed.
+fn cli_run(config: &Value, dir: &Path) -> (Value, Vec<Value>) {
+    let file = dir.join("config.json");
+    std::fs::write(&file, config.to_string()).unwrap();
+    let out = dir.join("cli");
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .arg("tune")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let name = config["name"].as_str().unwrap();
+    let rec = std::fs::read_to_string(out.join(format!("{name}.json"))).unwrap();
+    let log = std::fs::read_to_string(out.join(format!("{name}.log.ndjson"))).unwrap();
+    (
+        timeless(serde_json::from_str(&rec).unwrap()),
+        log_lines(&log),
+    )
+}
+
+/// A record without the fields that depend on the machine.
+fn timeless(mut v: Value) -> Value {
+    v["wall_time_s"] = 0.into();
+    v["threads"] = 0.into();
+    v
+}
+
+fn log_lines(text: &str) -> Vec<Value> {
+    text.lines()
+        .map(|l| {
+            let mut v: Value = serde_json::from_str(l).unwrap();
+            v["elapsed_s"] = 0.into();
+            v
+        })
+        .collect()
+}
+
+/// Poll job `id` until `pred` holds of its status (at most `secs` seconds).
+fn wait_for(addr: SocketAddr, id: &str, secs: u64, pred: impl Fn(&Value) -> bool) -> Value {
+    wait_every(addr, id, secs, 20, pred)
+}
+
+/// [`wait_for`], polling every `ms` milliseconds.
+fn wait_every(
+    addr: SocketAddr,
+    id: &str,
+    secs: u64,
+    ms: u64,
+    pred: impl Fn(&Value) -> bool,
+) -> Value {
+    let t0 = Instant::now();
+    loop {
+        let (code, s) = get(addr, &format!("/v1/jobs/{id}"));
+        assert_eq!(code, 200, "{s}");
+        if pred(&s) {
+            return s;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(secs),
+            "job {id} never got there: {s}"
+        );
+        std::thread::sleep(Duration::from_millis(ms));
+    }
+}
+
+fn ended(s: &Value) -> bool {
+    ["done", "failed", "cancelled"].contains(&s["state"].as_str().unwrap())
+}
+
+fn server_result(addr: SocketAddr, id: &str) -> (Value, Vec<Value>) {
+    let (code, rec) = get(addr, &format!("/v1/jobs/{id}/result"));
+    assert_eq!(code, 200, "{rec}");
+    let (code, _, log) = call(addr, "GET", &format!("/v1/jobs/{id}/log"), None, b"");
+    assert_eq!(code, 200);
+    (timeless(rec), log_lines(&log))
+}
+
+#[test]
+fn a_submitted_job_gives_the_cli_record_and_log() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = config(12, 10, 2);
+    let server = Serve::start(&tmp.path().join("data"), &[], &[]);
+    let (code, health) = get(server.addr, "/v1/health");
+    assert_eq!((code, health["status"].as_str()), (200, Some("ok")));
+
+    let (code, job) = post(server.addr, &cfg);
+    assert_eq!(code, 202, "{job}");
+    let id = job["id"].as_str().unwrap().to_string();
+    assert_eq!(job["state"], "queued");
+    let (cli_rec, cli_log) = cli_run(&cfg, tmp.path());
+    let status = wait_for(server.addr, &id, 120, ended);
+    assert_eq!(status["state"], "done", "{status}");
+    let (rec, log) = server_result(server.addr, &id);
+    assert_eq!(rec, cli_rec);
+    assert_eq!(log, cli_log);
+    assert_eq!(status["progress"]["iteration"], rec["iterations"]);
+    assert_eq!(status["progress"]["evaluations"], rec["evaluations"]);
+    let (code, list) = get(server.addr, "/v1/jobs");
+    assert_eq!(code, 200);
+    assert_eq!(list["jobs"][0]["id"], id.as_str());
+    // nothing left but the job's files, and no temporary file
+    let dir = tmp.path().join("data/jobs").join(&id);
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["config.json", "log.ndjson", "result.json", "state.json"]
+    );
+}
+
+#[test]
+fn kill_9_during_a_run_then_a_restart_ends_where_an_uninterrupted_run_does() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let cfg = config(1500, 50, 2);
+    let server = Serve::start(&data, &[], &[]);
+    let (code, job) = post(server.addr, &cfg);
+    assert_eq!(code, 202, "{job}");
+    let id = job["id"].as_str().unwrap().to_string();
+    let s = wait_for(server.addr, &id, 120, |s| {
+        s["progress"]["iteration"].as_u64().unwrap() >= 12 || ended(s)
+    });
+    server.kill();
+    assert_eq!(s["state"], "running", "the job ended before the kill: {s}");
+    let dir = data.join("jobs").join(&id);
+    let saved: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("state.json")).unwrap()).unwrap();
+    assert_eq!(saved["state"], "running");
+    assert!(
+        dir.join("checkpoint.json").exists(),
+        "no checkpoint to resume from"
+    );
+    assert!(!dir.join("result.json").exists());
+
+    let (cli_rec, cli_log) = cli_run(&cfg, tmp.path());
+    let server = Serve::start(&data, &[], &[]);
+    let status = wait_for(server.addr, &id, 120, ended);
+    assert_eq!(status["state"], "done", "{status}");
+    let (rec, log) = server_result(server.addr, &id);
+    assert_eq!(rec, cli_rec);
+    assert_eq!(log, cli_log);
+
+    // a second restart serves the finished job as it is
+    drop(server);
+    let server = Serve::start(&data, &[], &[]);
+    let (code, s) = get(server.addr, &format!("/v1/jobs/{id}"));
+    assert_eq!((code, s["state"].as_str()), (200, Some("done")));
+    assert_eq!(server_result(server.addr, &id).0, cli_rec);
+}
+
+#[test]
+fn cancel_keeps_the_best_so_far_and_a_queued_job_ends_at_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let server = Serve::start(&tmp.path().join("data"), &["--workers", "1"], &[]);
+    let long = config(5000, 10, 1);
+    let (_, a) = post(server.addr, &long);
+    let (_, b) = post(server.addr, &long);
+    let (a, b) = (a["id"].as_str().unwrap(), b["id"].as_str().unwrap());
+    let s = wait_for(server.addr, a, 60, |s| {
+        s["progress"]["iteration"].as_u64().unwrap() >= 3
+    });
+    assert!(s["progress"]["eta_s"].as_f64().unwrap() > 0.0, "{s}");
+    assert_eq!(
+        get(server.addr, &format!("/v1/jobs/{b}")).1["state"],
+        "queued"
+    );
+
+    let (code, _, body) = call(server.addr, "DELETE", &format!("/v1/jobs/{b}"), None, b"");
+    assert_eq!(code, 202, "{body}");
+    let (code, e) = get(server.addr, &format!("/v1/jobs/{b}/result"));
+    assert_eq!(code, 409, "{e}");
+    assert_eq!(
+        get(server.addr, &format!("/v1/jobs/{b}")).1["state"],
+        "cancelled"
+    );
+
+    let (code, e) = get(server.addr, &format!("/v1/jobs/{a}/result"));
+    assert_eq!(code, 409, "no result while running: {e}");
+    let (code, _, body) = call(server.addr, "DELETE", &format!("/v1/jobs/{a}"), None, b"");
+    assert_eq!(code, 202, "{body}");
+    let s = wait_for(server.addr, a, 60, ended);
+    assert_eq!(s["state"], "cancelled");
+    let (code, rec) = get(server.addr, &format!("/v1/jobs/{a}/result"));
+    assert_eq!(code, 200);
+    assert_eq!(rec["interrupted"], true);
+    assert!(rec["tuned"]["cost"].is_f64());
+    assert!(rec["iterations"].as_u64().unwrap() < 5000);
+    let (code, e) = get(server.addr, &format!("/v1/jobs/{a}"));
+    assert_eq!(code, 200, "{e}");
+    let (code, _, body) = call(server.addr, "DELETE", &format!("/v1/jobs/{a}"), None, b"");
+    assert_eq!(code, 409, "{body}");
+}
+
+#[test]
+fn malformed_bodies_get_4xx_naming_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let server = Serve::start(
+        &tmp.path().join("data"),
+        &["--max-body", "65536", "--max-evaluations", "2000000"],
+        &[],
+    );
+    let addr = server.addr;
+    let good = config(2, 2, 1).to_string();
+    let send = |body: &[u8]| {
+        let (code, _, text) = call(addr, "POST", "/v1/jobs", None, body);
+        let v: Value = serde_json::from_str(&text)
+            .unwrap_or_else(|_| panic!("error bodies are JSON: {text:?}"));
+        assert!(code < 300 || v["error"].is_string(), "{v}");
+        (code, v)
+    };
+    let with = |path: &[&str], value: Value| {
+        let mut c: Value = serde_json::from_str(&good).unwrap();
+        let mut node = &mut c;
+        for p in &path[..path.len() - 1] {
+            node = &mut node[*p];
+        }
+        node[path[path.len() - 1]] = value;
+        c.to_string().into_bytes()
+    };
+
+    // truncated JSON
+    let (code, e) = send(&good.as_bytes()[..good.len() / 2]);
+    assert_eq!(code, 400, "{e}");
+    assert!(
+        e["error"].as_str().unwrap().contains("malformed JSON"),
+        "{e}"
+    );
+    // a body shorter than its Content-Length (the client hung up)
+    let head = format!(
+        "POST /v1/jobs HTTP/1.1\r\nHost: {addr}\r\nContent-Length: {}\r\n\r\n",
+        good.len()
+    );
+    let (code, _, text) = raw(addr, &head, &good.as_bytes()[..100]);
+    assert_eq!(code, 400, "{text}");
+    // huge
+    let huge = format!("{{\"name\": \"{}\"}}", "x".repeat(1 << 20));
+    let (code, e) = send(huge.as_bytes());
+    assert_eq!(code, 413, "{e}");
+    // not UTF-8, empty, not an object
+    assert_eq!(send(b"\xff\xfe{}").0, 400);
+    assert_eq!(send(b"").0, 400);
+    assert_eq!(send(b"[1, 2]").0, 400);
+    // wrong types
+    let (code, e) = send(&with(&["stop", "stall_iterations"], json!(-3)));
+    assert_eq!(
+        (code, e["field"].as_str()),
+        (400, Some("stop.stall_iterations")),
+        "{e}"
+    );
+    let (code, e) = send(&with(&["seed"], json!("abc")));
+    assert_eq!((code, e["field"].as_str()), (400, Some("seed")), "{e}");
+    // unknown fields, at the top and deep down
+    let (code, e) = send(&with(&["bogus"], json!(1)));
+    assert_eq!((code, e["field"].as_str()), (400, Some("bogus")), "{e}");
+    let (code, e) = send(&with(&["stop", "bogus"], json!(1)));
+    assert_eq!(
+        (code, e["field"].as_str()),
+        (400, Some("stop.bogus")),
+        "{e}"
+    );
+    // broken rules: every problem listed, the first one's field named
+    let (code, e) = send(&with(&["solver", "pso", "iterations"], json!(0)));
+    assert_eq!(
+        (code, e["field"].as_str()),
+        (400, Some("solver.pso.iterations")),
+        "{e}"
+    );
+    assert!(e["problems"].as_array().unwrap().len() == 1, "{e}");
+    // the evaluation limit
+    let (code, e) = send(&with(&["stop", "max_evaluations"], json!(2_000_001)));
+    assert_eq!(
+        (code, e["field"].as_str()),
+        (400, Some("stop.max_evaluations")),
+        "{e}"
+    );
+    // a config without an evaluation budget gets the server's
+    let (code, s) = send(&with(&["stop", "max_evaluations"], Value::Null));
+    assert_eq!(code, 202, "{s}");
+    assert_eq!(s["progress"]["max_evaluations"], 2_000_000);
+    // routes, methods and ids that do not exist
+    assert_eq!(get(addr, "/v1/nothing").0, 404);
+    assert_eq!(get(addr, "/v1/jobs/job-999999").0, 404);
+    assert_eq!(get(addr, "/v1/jobs/job-999999/result").0, 404);
+    assert_eq!(call(addr, "PUT", "/v1/jobs", None, b"{}").0, 405);
+    // and the server is still up
+    assert_eq!(get(addr, "/v1/health").0, 200);
+}
+
+#[test]
+fn a_missing_or_wrong_token_gets_401() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (args, env) in [
+        (&["--token", "s3cret"][..], &[][..]),
+        (&[][..], &[("SOND_TOKEN", "s3cret")][..]),
+    ] {
+        let server = Serve::start(&tmp.path().join("data"), args, env);
+        for path in ["/v1/health", "/v1/jobs", "/v1/jobs/job-000001"] {
+            for token in [None, Some("wrong"), Some("s3cre"), Some("s3cret2")] {
+                let (code, headers, body) = call(server.addr, "GET", path, token, b"");
+                assert_eq!(code, 401, "{path} {token:?}: {body}");
+                assert!(headers.contains("WWW-Authenticate: Bearer"), "{headers}");
+                let e: Value = serde_json::from_str(&body).unwrap();
+                assert!(e["error"].is_string());
+            }
+        }
+        let (code, _, body) = call(server.addr, "POST", "/v1/jobs", Some("nope"), b"{}");
+        assert_eq!(code, 401, "{body}");
+        let (code, _, body) = call(server.addr, "GET", "/v1/health", Some("s3cret"), b"");
+        assert_eq!(code, 200, "{body}");
+    }
+    // anything but loopback is refused without a token, before binding
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(["serve", "--addr", "0.0.0.0:0", "--data"])
+        .arg(tmp.path().join("public"))
+        .env_remove("SOND_TOKEN")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bearer token is required"));
+}
+
+/// 100 clients at once, each submitting a small job and polling it to its end: every
+/// answer is a 202, a 200 or the documented 503 of a full queue.
+#[test]
+fn a_hundred_concurrent_clients_get_no_error_but_the_documented_503() {
+    let tmp = tempfile::tempdir().unwrap();
+    let server = Serve::start(
+        &tmp.path().join("data"),
+        &["--workers", "2", "--queue", "10"],
+        &[],
+    );
+    let addr = server.addr;
+    let body = config(2, 2, 1).to_string();
+    let t0 = Instant::now();
+    let clients: Vec<_> = (0..100)
+        .map(|_| {
+            let body = body.clone();
+            std::thread::spawn(move || {
+                let (code, headers, text) = call(addr, "POST", "/v1/jobs", None, body.as_bytes());
+                let v: Value = serde_json::from_str(&text).unwrap();
+                match code {
+                    503 => {
+                        assert!(headers.contains("Retry-After"), "{headers}");
+                        assert!(v["error"].as_str().unwrap().contains("queue is full"));
+                        false
+                    }
+                    202 => {
+                        let id = v["id"].as_str().unwrap();
+                        let s = wait_every(addr, id, 240, 250, ended);
+                        assert_eq!(s["state"], "done", "{s}");
+                        let (code, rec) = get(addr, &format!("/v1/jobs/{id}/result"));
+                        assert_eq!(code, 200, "{rec}");
+                        true
+                    }
+                    c => panic!("unexpected {c}: {text}"),
+                }
+            })
+        })
+        .collect();
+    let accepted = clients
+        .into_iter()
+        .map(|c| c.join().expect("a client failed"))
+        .filter(|a| *a)
+        .count();
+    assert!(accepted >= 10, "only {accepted} accepted");
+    assert!(t0.elapsed() < Duration::from_secs(300));
+    let (code, list) = get(addr, "/v1/jobs");
+    assert_eq!(code, 200);
+    assert_eq!(list["jobs"].as_array().unwrap().len(), accepted);
+}
