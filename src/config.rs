@@ -9,6 +9,8 @@ use serde::de::DeserializeOwned;
 use serde_json::Value;
 use sim::spec::{Problems, ScenarioSpec};
 use sim::Scenario;
+use tune::objectives::differentiator::Weights;
+use tune::{NmSettings, PsoSettings, TuneSpec};
 
 /// One `--set path.to.field=value` override.
 #[derive(Debug, Clone)]
@@ -103,11 +105,21 @@ pub fn parse_json<T: DeserializeOwned>(
     text: &str,
     overrides: &[Override],
 ) -> Result<T> {
+    parse_json_as(name, text, overrides, typed::<T>)
+}
+
+/// [`parse_json`] with `decode` turning the JSON document into the `T`.
+pub fn parse_json_as<T>(
+    name: &str,
+    text: &str,
+    overrides: &[Override],
+    decode: impl FnOnce(Value) -> Result<T, DocError>,
+) -> Result<T> {
     let mut doc = document(text).map_err(|e| anyhow!("{name}: {}", e.message))?;
     for o in overrides {
         o.apply(&mut doc).with_context(|| name.to_string())?;
     }
-    typed(doc).map_err(|e| {
+    decode(doc).map_err(|e| {
         let field = e.field.unwrap_or_else(|| "(top level)".to_string());
         anyhow!("{name}: {field}: {}", e.message)
     })
@@ -123,9 +135,47 @@ pub struct DocError {
     pub message: String,
 }
 
-/// Parse `text` as JSON and deserialise it as `T` (a request body, say).
-pub fn parse_document<T: DeserializeOwned>(text: &str) -> Result<T, DocError> {
-    typed(document(text)?)
+/// Parse `text` as a tuning config, naming the field inside `solver` and `objective` too.
+///
+/// serde reads an internally tagged enum (`"kind": ...`) through a buffer, so the path of
+/// an error inside one stops at the enum (`solver`); this deserialises the tagged
+/// object's fields one by one as their own types to find the field below it.
+pub fn parse_tune(text: &str) -> Result<TuneSpec, DocError> {
+    tune_spec(document(text)?)
+}
+
+/// A JSON document as a tuning config (see [`parse_tune`]).
+pub fn tune_spec(doc: Value) -> Result<TuneSpec, DocError> {
+    typed(doc.clone()).map_err(|e| {
+        // The path stops at the enum, or at the enum plus an unknown field's name.
+        let top = e.field.as_deref().and_then(|f| f.split('.').next());
+        match top {
+            Some(f @ ("solver" | "objective")) => inside_tagged(&doc[f], f).unwrap_or(e),
+            _ => e,
+        }
+    })
+}
+
+/// The first field of the tagged object `v` (at `at`) that is not its own type.
+fn inside_tagged(v: &Value, at: &str) -> Option<DocError> {
+    fn probe<T: DeserializeOwned>(v: &Value, at: String) -> Option<DocError> {
+        typed::<T>(v.clone()).err().map(|e| DocError {
+            field: Some(e.field.map_or(at.clone(), |f| format!("{at}.{f}"))),
+            message: e.message,
+        })
+    }
+    v.as_object()?.iter().find_map(|(key, value)| {
+        let here = format!("{at}.{key}");
+        match (at, key.as_str()) {
+            ("solver", "pso") => probe::<PsoSettings>(value, here),
+            ("solver", "nm" | "polish") => probe::<NmSettings>(value, here),
+            ("solver", "starts") | ("objective", "method") => probe::<usize>(value, here),
+            ("objective", "scenario") => probe::<ScenarioSpec>(value, here),
+            ("objective", "weights") => probe::<Weights>(value, here),
+            ("objective", "max_step_wn") => probe::<Option<f64>>(value, here),
+            _ => None,
+        }
+    })
 }
 
 fn document(text: &str) -> Result<Value, DocError> {
@@ -202,6 +252,10 @@ mod tests {
         n: u32,
     }
 
+    fn parse_document<T: DeserializeOwned>(text: &str) -> Result<T, DocError> {
+        typed(document(text)?)
+    }
+
     #[test]
     fn document_errors_name_the_field() {
         let e = parse_document::<Outer>(r#"{"inner": {"n": "x"}}"#).unwrap_err();
@@ -218,5 +272,48 @@ mod tests {
             e.message
         );
         assert!(parse_document::<Outer>(r#"{"inner": {"n": 1}}"#).is_ok());
+    }
+
+    #[test]
+    fn tune_config_errors_name_the_field_inside_tagged_enums() {
+        let good: Value =
+            serde_json::from_str(include_str!("../configs/tune/sond_paper_case1.json")).unwrap();
+        let field = |path: &[&str], value: Value| {
+            let mut doc = good.clone();
+            let mut node = &mut doc;
+            for p in &path[..path.len() - 1] {
+                node = &mut node[*p];
+            }
+            node[path[path.len() - 1]] = value;
+            parse_tune(&doc.to_string()).unwrap_err().field
+        };
+        let at = |s: &str| Some(s.to_string());
+        assert!(parse_tune(&good.to_string()).is_ok());
+        assert_eq!(
+            field(&["solver", "pso", "iterations"], (-3).into()),
+            at("solver.pso.iterations")
+        );
+        assert_eq!(
+            field(&["solver", "polish", "sd_tolerance"], "x".into()),
+            at("solver.polish.sd_tolerance")
+        );
+        assert_eq!(
+            field(&["solver", "pso", "bogus"], 1.into()),
+            at("solver.pso.bogus")
+        );
+        assert_eq!(field(&["solver", "bogus"], 1.into()), at("solver.bogus"));
+        assert_eq!(
+            field(&["objective", "method"], "first".into()),
+            at("objective.method")
+        );
+        assert_eq!(
+            field(&["objective", "weights", "itae"], "1".into()),
+            at("objective.weights.itae")
+        );
+        assert_eq!(
+            field(&["objective", "scenario", "step"], "fast".into()),
+            at("objective.scenario.step")
+        );
+        assert_eq!(field(&["seed"], (-1).into()), at("seed"));
     }
 }

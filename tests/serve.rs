@@ -381,6 +381,12 @@ fn malformed_bodies_get_4xx_naming_the_field() {
         (400, Some("stop.stall_iterations")),
         "{e}"
     );
+    let (code, e) = send(&with(&["solver", "pso", "iterations"], json!(-3)));
+    assert_eq!(
+        (code, e["field"].as_str()),
+        (400, Some("solver.pso.iterations")),
+        "{e}"
+    );
     let (code, e) = send(&with(&["seed"], json!("abc")));
     assert_eq!((code, e["field"].as_str()), (400, Some("seed")), "{e}");
     // unknown fields, at the top and deep down

@@ -12,7 +12,7 @@ use tune::{Checkpoint, Flow, Job, LogRecord, TuneSpec};
 
 use super::eval::print_record;
 use crate::cli::TuneArgs;
-use crate::config::{invalid, load_json, parse_json, Override};
+use crate::config::{invalid, parse_json_as, tune_spec, Override};
 use crate::fsutil::ensure_dir;
 use crate::runner::{budget, read_checkpoint, run_job, JobFiles};
 
@@ -25,10 +25,15 @@ pub const DEFAULT_CONFIG: (&str, &str) = (
 /// Load and validate a tuning config (or the built-in default).
 pub fn load_job(file: Option<&Path>, overrides: &[Override]) -> Result<(String, Job)> {
     let (name, spec): (String, TuneSpec) = match file {
-        Some(f) => (f.display().to_string(), load_json(f, overrides)?),
+        Some(f) => {
+            let name = f.display().to_string();
+            let text = std::fs::read_to_string(f).with_context(|| format!("cannot read {name}"))?;
+            let spec = parse_json_as(&name, &text, overrides, tune_spec)?;
+            (name, spec)
+        }
         None => (
             DEFAULT_CONFIG.0.to_string(),
-            parse_json(DEFAULT_CONFIG.0, DEFAULT_CONFIG.1, overrides)?,
+            parse_json_as(DEFAULT_CONFIG.0, DEFAULT_CONFIG.1, overrides, tune_spec)?,
         ),
     };
     let job = spec.validate().map_err(|p| invalid(&name, &p))?;

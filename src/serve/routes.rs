@@ -9,7 +9,7 @@ use super::jobs::{Jobs, Refusal};
 use super::reply::{FieldProblem, Reply};
 use super::status::State;
 use super::Server;
-use crate::config::parse_document;
+use crate::config::parse_tune;
 
 /// What a route does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -219,7 +219,7 @@ fn submit(server: &Server, body: &mut dyn Read, length: Option<usize>) -> Reply 
     let Ok(text) = std::str::from_utf8(&bytes) else {
         return Reply::error(400, "the body is not UTF-8", None);
     };
-    let mut spec: TuneSpec = match parse_document(text) {
+    let mut spec: TuneSpec = match parse_tune(text) {
         Ok(s) => s,
         Err(e) => return Reply::error(400, e.message, e.field.as_deref()),
     };
