@@ -285,7 +285,11 @@ fn kill_9_during_a_run_then_a_restart_ends_where_an_uninterrupted_run_does() {
 #[test]
 fn cancel_keeps_the_best_so_far_and_a_queued_job_ends_at_once() {
     let tmp = tempfile::tempdir().unwrap();
-    let server = Serve::start(&tmp.path().join("data"), &["--workers", "1"], &[]);
+    let server = Serve::start(
+        &tmp.path().join("data"),
+        &["--workers", "1", "--queue", "1"],
+        &[],
+    );
     let long = config(5000, 10, 1);
     let (_, a) = post(server.addr, &long);
     let (_, b) = post(server.addr, &long);
@@ -503,6 +507,7 @@ fn a_hundred_concurrent_clients_get_no_error_but_the_documented_503() {
         .filter(|a| *a)
         .count();
     assert!(accepted >= 10, "only {accepted} accepted");
+    eprintln!("{accepted} accepted, {} refused with 503", 100 - accepted);
     assert!(t0.elapsed() < Duration::from_secs(300));
     let (code, list) = get(addr, "/v1/jobs");
     assert_eq!(code, 200);
