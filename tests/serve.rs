@@ -55,24 +55,32 @@ impl Drop for Serve {
     }
 }
 
-/// One HTTP/1.1 exchange on a fresh connection: (status, headers, body).
+/// One HTTP/1.1 exchange on a fresh connection: (status, headers in lower case, body).
 fn raw(addr: SocketAddr, head: &str, body: &[u8]) -> (u16, String, String) {
-    let mut s = TcpStream::connect(addr).unwrap();
-    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-    s.write_all(head.as_bytes()).unwrap();
-    // The server may answer (413) and stop reading before the body is all sent.
-    let _ = s.write_all(body);
-    let _ = s.shutdown(Shutdown::Write);
-    let mut out = Vec::new();
-    s.read_to_end(&mut out).unwrap();
-    let text = String::from_utf8_lossy(&out).into_owned();
+    let text = exchange(addr, head, body, false);
     let (headers, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
     let status = headers
         .split(' ')
         .nth(1)
         .and_then(|c| c.parse().ok())
         .unwrap_or_else(|| panic!("no status line in {text:?}"));
-    (status, headers.to_string(), body.to_string())
+    (status, headers.to_ascii_lowercase(), body.to_string())
+}
+
+/// Send `head` and `body` (then close the sending side if `hang_up`), read all the answer.
+fn exchange(addr: SocketAddr, head: &str, body: &[u8], hang_up: bool) -> String {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    s.write_all(head.as_bytes()).unwrap();
+    // The server may answer (413) and stop reading before the body is all sent.
+    let _ = s.write_all(body);
+    if hang_up {
+        let _ = s.shutdown(Shutdown::Write);
+    }
+    let mut out = Vec::new();
+    // A server that drops the connection may reset it: whatever came is the answer.
+    let _ = s.read_to_end(&mut out);
+    String::from_utf8_lossy(&out).into_owned()
 }
 
 fn call(
@@ -291,16 +299,34 @@ fn cancel_keeps_the_best_so_far_and_a_queued_job_ends_at_once() {
         &[],
     );
     let long = config(5000, 10, 1);
-    let (_, a) = post(server.addr, &long);
-    let (_, b) = post(server.addr, &long);
-    let (a, b) = (a["id"].as_str().unwrap(), b["id"].as_str().unwrap());
+    let (code, a) = post(server.addr, &long);
+    assert_eq!(code, 202, "{a}");
+    let a = a["id"].as_str().unwrap();
     let s = wait_for(server.addr, a, 60, |s| {
         s["progress"]["iteration"].as_u64().unwrap() >= 3
     });
     assert!(s["progress"]["eta_s"].as_f64().unwrap() > 0.0, "{s}");
+    // a runs, so b is the one job the queue holds, and a third is refused
+    let (code, b) = post(server.addr, &long);
+    assert_eq!(code, 202, "{b}");
+    let b = b["id"].as_str().unwrap();
     assert_eq!(
         get(server.addr, &format!("/v1/jobs/{b}")).1["state"],
         "queued"
+    );
+    let (code, headers, body) = call(
+        server.addr,
+        "POST",
+        "/v1/jobs",
+        None,
+        long.to_string().as_bytes(),
+    );
+    assert_eq!(code, 503, "{body}");
+    assert!(headers.contains("retry-after: 5"), "{headers}");
+    let e: Value = serde_json::from_str(&body).unwrap();
+    assert!(
+        e["error"].as_str().unwrap().contains("queue is full"),
+        "{e}"
     );
 
     let (code, _, body) = call(server.addr, "DELETE", &format!("/v1/jobs/{b}"), None, b"");
@@ -363,17 +389,25 @@ fn malformed_bodies_get_4xx_naming_the_field() {
         e["error"].as_str().unwrap().contains("malformed JSON"),
         "{e}"
     );
-    // a body shorter than its Content-Length (the client hung up)
+    // a body shorter than its Content-Length (the client hung up): no job, no harm
     let head = format!(
         "POST /v1/jobs HTTP/1.1\r\nHost: {addr}\r\nContent-Length: {}\r\n\r\n",
         good.len()
     );
-    let (code, _, text) = raw(addr, &head, &good.as_bytes()[..100]);
-    assert_eq!(code, 400, "{text}");
+    let text = exchange(addr, &head, &good.as_bytes()[..100], true);
+    assert!(
+        text.is_empty() || text.starts_with("HTTP/1.1 400"),
+        "no one is left to answer, or a 400: {text}"
+    );
     // huge
     let huge = format!("{{\"name\": \"{}\"}}", "x".repeat(1 << 20));
     let (code, e) = send(huge.as_bytes());
     assert_eq!(code, 413, "{e}");
+    // a terabyte announced, a few bytes sent, the connection closed: 413, and no harm done
+    let head =
+        format!("POST /v1/jobs HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 1000000000000\r\n\r\n");
+    let (code, _, text) = raw(addr, &head, b"{\"name\": ");
+    assert_eq!(code, 413, "{text}");
     // not UTF-8, empty, not an object
     assert_eq!(send(b"\xff\xfe{}").0, 400);
     assert_eq!(send(b"").0, 400);
@@ -442,7 +476,7 @@ fn a_missing_or_wrong_token_gets_401() {
             for token in [None, Some("wrong"), Some("s3cre"), Some("s3cret2")] {
                 let (code, headers, body) = call(server.addr, "GET", path, token, b"");
                 assert_eq!(code, 401, "{path} {token:?}: {body}");
-                assert!(headers.contains("WWW-Authenticate: Bearer"), "{headers}");
+                assert!(headers.contains("www-authenticate: bearer"), "{headers}");
                 let e: Value = serde_json::from_str(&body).unwrap();
                 assert!(e["error"].is_string());
             }
@@ -484,7 +518,7 @@ fn a_hundred_concurrent_clients_get_no_error_but_the_documented_503() {
                 let v: Value = serde_json::from_str(&text).unwrap();
                 match code {
                     503 => {
-                        assert!(headers.contains("Retry-After"), "{headers}");
+                        assert!(headers.contains("retry-after: 5"), "{headers}");
                         assert!(v["error"].as_str().unwrap().contains("queue is full"));
                         false
                     }

@@ -26,6 +26,11 @@ impl Auth {
         })
     }
 
+    /// Whether requests must carry the token.
+    pub fn required(&self) -> bool {
+        self.token.is_some()
+    }
+
     /// Whether a request with this `Authorization` header value may pass.
     pub fn allows(&self, header: Option<&str>) -> bool {
         let Some(expected) = &self.token else {

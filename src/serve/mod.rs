@@ -1,6 +1,7 @@
 //! `sond serve`: tuning jobs over HTTP (JSON), kept under `--data` so that nothing is
-//! lost across restarts. The HTTP side is tiny_http (synchronous, a handful of handler
-//! threads); every job runs on a worker thread with its own rayon pool.
+//! lost across restarts. The HTTP side is axum on a small tokio runtime (the handlers'
+//! file I/O runs on its blocking threads); every job runs on a worker thread with its own
+//! rayon pool, never on the executor.
 
 mod auth;
 mod jobs;
@@ -10,12 +11,14 @@ mod status;
 mod store;
 
 use std::io::Write;
-use std::net::SocketAddr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::process::ExitCode;
 use std::sync::Arc;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
+use axum::extract::State;
+use axum::http::header::{AUTHORIZATION, CONTENT_LENGTH, CONTENT_TYPE};
+use axum::http::HeaderMap;
 use serde::Serialize;
 
 use self::auth::Auth;
@@ -24,8 +27,8 @@ use self::reply::Reply;
 use self::store::Store;
 use crate::cli::ServeArgs;
 
-/// Threads answering HTTP requests (each answer takes microseconds; jobs run elsewhere).
-const HANDLER_THREADS: usize = 8;
+/// Executor threads of the HTTP side (each answer takes microseconds; jobs run elsewhere).
+const HTTP_THREADS: usize = 2;
 
 /// The server's limits, as `GET /v1/health` reports them.
 #[derive(Debug, Clone, Serialize)]
@@ -74,57 +77,82 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
     };
     let store = Store::open(&args.data)?;
     let jobs = Arc::new(Jobs::open(store, limits.queue, threads_per_job)?);
-    let http = tiny_http::Server::http(args.addr)
-        .map_err(|e| anyhow!("cannot listen on {}: {e}", args.addr))?;
-    let bound: SocketAddr = http
-        .server_addr()
-        .to_ip()
-        .context("the server is not on an IP address")?;
-    let (queued, _) = jobs.counts();
-    jobs.start_workers(workers);
-    println!("sond serve: listening on http://{bound}");
-    eprintln!(
-        "sond serve: data {}, {workers} worker(s) × {threads_per_job} thread(s), {queued} job(s) queued{}",
-        args.data.display(),
-        if args.token.is_some() || std::env::var_os("SOND_TOKEN").is_some() {
-            ", bearer token required"
-        } else {
-            ""
-        }
-    );
-    std::io::stdout().flush().ok();
-
-    let server = Arc::new(Server { jobs, limits, auth });
-    let http = Arc::new(http);
-    let handlers: Vec<_> = (0..HANDLER_THREADS)
-        .map(|i| {
-            let (server, http) = (server.clone(), http.clone());
-            std::thread::Builder::new()
-                .name(format!("sond-http-{i}"))
-                .spawn(move || loop {
-                    match http.recv() {
-                        Ok(rq) => answer(&server, rq),
-                        Err(e) => eprintln!("sond serve: {e}"),
-                    }
-                })
-                .context("cannot start the HTTP threads")
-        })
-        .collect::<Result<_>>()?;
-    for h in handlers {
-        h.join().ok();
-    }
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(HTTP_THREADS)
+        .thread_name("sond-http")
+        .enable_io()
+        .build()
+        .context("cannot start the HTTP threads")?;
+    runtime.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(args.addr)
+            .await
+            .with_context(|| format!("cannot listen on {}", args.addr))?;
+        let bound = listener.local_addr()?;
+        let (queued, _) = jobs.counts();
+        jobs.start_workers(workers);
+        println!("sond serve: listening on http://{bound}");
+        eprintln!(
+            "sond serve: data {}, {workers} worker(s) × {threads_per_job} thread(s), {queued} job(s) queued{}",
+            args.data.display(),
+            if auth.required() { ", bearer token required" } else { "" }
+        );
+        std::io::stdout().flush().ok();
+        let server = Arc::new(Server { jobs, limits, auth });
+        let app = axum::Router::new().fallback(answer).with_state(server);
+        axum::serve(listener, app)
+            .await
+            .context("the HTTP server stopped")
+    })?;
     Ok(ExitCode::SUCCESS)
 }
 
-/// Check the token, route, answer; a panic in a handler becomes a 500, never a dropped
-/// connection or a dead thread.
-fn answer(server: &Server, mut rq: tiny_http::Request) {
-    let authorization = rq
-        .headers()
-        .iter()
-        .find(|h| h.field.equiv("Authorization"))
-        .map(|h| h.value.as_str().to_string());
-    let reply = if !server.auth.allows(authorization.as_deref()) {
+/// The body of a request, read up to the limit.
+pub enum Body {
+    /// All of it.
+    Complete(Vec<u8>),
+    /// Over the limit.
+    TooLarge,
+    /// Cut short or otherwise unreadable.
+    Broken(String),
+}
+
+async fn read_body(headers: &HeaderMap, body: axum::body::Body, limit: usize) -> Body {
+    // An announced length over the limit is refused before a byte is read.
+    let announced = headers
+        .get(CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if announced.is_some_and(|n| n > limit as u64) {
+        return Body::TooLarge;
+    }
+    match axum::body::to_bytes(body, limit).await {
+        Ok(bytes) => Body::Complete(bytes.to_vec()),
+        Err(e) => {
+            let inner = e.into_inner();
+            if inner
+                .downcast_ref::<http_body_util::LengthLimitError>()
+                .is_some()
+            {
+                Body::TooLarge
+            } else {
+                Body::Broken(inner.to_string())
+            }
+        }
+    }
+}
+
+/// Check the token, read the body (a `POST`'s only), route and answer off the executor;
+/// a panic in a handler becomes a 500, never a dropped connection.
+async fn answer(
+    State(server): State<Arc<Server>>,
+    rq: axum::extract::Request,
+) -> axum::response::Response {
+    let (parts, body) = rq.into_parts();
+    let authorization = parts
+        .headers
+        .get(AUTHORIZATION)
+        .and_then(|v| v.to_str().ok());
+    let reply = if !server.auth.allows(authorization) {
         Reply::error(
             401,
             "a valid bearer token is required (Authorization: Bearer <token>)",
@@ -132,25 +160,37 @@ fn answer(server: &Server, mut rq: tiny_http::Request) {
         )
         .with_header("WWW-Authenticate", "Bearer")
     } else {
-        let method = rq.method().to_string();
-        let url = rq.url().to_string();
-        let length = rq.body_length();
-        catch_unwind(AssertUnwindSafe(|| {
-            routes::handle(server, &method, &url, rq.as_reader(), length)
-        }))
-        .unwrap_or_else(|_| Reply::error(500, "internal error (the request panicked)", None))
+        let method = parts.method.to_string();
+        let url = parts
+            .uri
+            .path_and_query()
+            .map_or("/", |p| p.as_str())
+            .to_string();
+        let body = if parts.method == axum::http::Method::POST {
+            read_body(&parts.headers, body, server.limits.max_body_bytes).await
+        } else {
+            Body::Complete(Vec::new())
+        };
+        let panicked = || Reply::error(500, "internal error (the request panicked)", None);
+        let s = server.clone();
+        tokio::task::spawn_blocking(move || {
+            catch_unwind(AssertUnwindSafe(|| routes::handle(&s, &method, &url, body)))
+                .unwrap_or_else(|_| panicked())
+        })
+        .await
+        .unwrap_or_else(|_| panicked())
     };
-    // The whole body is at hand: send it with a Content-Length, never chunked.
-    let mut response = tiny_http::Response::from_data(reply.body)
-        .with_status_code(reply.status)
-        .with_chunked_threshold(usize::MAX);
-    let headers =
-        std::iter::once(("Content-Type", reply.content_type.to_string())).chain(reply.headers);
-    for (name, value) in headers {
-        if let Ok(h) = tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes()) {
-            response.add_header(h);
-        }
+    let mut response = axum::response::Response::builder()
+        .status(reply.status)
+        .header(CONTENT_TYPE, reply.content_type);
+    for (name, value) in reply.headers {
+        response = response.header(name, value);
     }
-    // The client may have gone; nothing to do about it.
-    let _ = rq.respond(response);
+    response
+        .body(axum::body::Body::from(reply.body))
+        .unwrap_or_else(|e| {
+            let mut r = axum::response::Response::new(axum::body::Body::from(e.to_string()));
+            *r.status_mut() = axum::http::StatusCode::INTERNAL_SERVER_ERROR;
+            r
+        })
 }

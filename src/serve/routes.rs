@@ -1,14 +1,12 @@
 //! The routes (one table, which `docs/openapi.json` must match) and their handlers.
 
-use std::io::Read;
-
 use serde_json::json;
 use tune::TuneSpec;
 
 use super::jobs::{Jobs, Refusal};
 use super::reply::{FieldProblem, Reply};
 use super::status::State;
-use super::Server;
+use super::{Body, Server};
 use crate::config::parse_tune;
 
 /// What a route does.
@@ -91,13 +89,7 @@ pub fn resolve<'p>(method: &str, path: &'p str) -> Result<(Route, Option<&'p str
 }
 
 /// Answer one request (authorised already).
-pub fn handle(
-    server: &Server,
-    method: &str,
-    url: &str,
-    body: &mut dyn Read,
-    length: Option<usize>,
-) -> Reply {
+pub fn handle(server: &Server, method: &str, url: &str, body: Body) -> Reply {
     let (route, id) = match resolve(method, url) {
         Ok(r) => r,
         Err(reply) => return reply,
@@ -118,7 +110,7 @@ pub fn handle(
                 }),
             )
         }
-        (Route::Submit, _) => submit(server, body, length),
+        (Route::Submit, _) => submit(server, body),
         (Route::List, _) => Reply::json(200, &json!({ "jobs": jobs.list() })),
         (Route::Status, Some(id)) => match jobs.status(id) {
             Some(s) => Reply::json(200, &s),
@@ -196,26 +188,22 @@ fn result(jobs: &Jobs, id: &str) -> Reply {
     }
 }
 
-/// `POST /v1/jobs`: read at most the body limit, parse, apply the evaluation limit, validate, queue.
-fn submit(server: &Server, body: &mut dyn Read, length: Option<usize>) -> Reply {
-    let limit = server.limits.max_body_bytes;
-    let too_big = || {
-        Reply::error(
-            413,
-            format!("the body is larger than the limit of {limit} bytes"),
-            None,
-        )
+/// `POST /v1/jobs`: parse, apply the evaluation limit, validate, queue.
+fn submit(server: &Server, body: Body) -> Reply {
+    let bytes = match body {
+        Body::Complete(b) => b,
+        Body::TooLarge => {
+            return Reply::error(
+                413,
+                format!(
+                    "the body is larger than the limit of {} bytes",
+                    server.limits.max_body_bytes
+                ),
+                None,
+            )
+        }
+        Body::Broken(e) => return Reply::error(400, format!("cannot read the body: {e}"), None),
     };
-    if length.is_some_and(|n| n > limit) {
-        return too_big();
-    }
-    let mut bytes = Vec::new();
-    if let Err(e) = body.take(limit as u64 + 1).read_to_end(&mut bytes) {
-        return Reply::error(400, format!("cannot read the body: {e}"), None);
-    }
-    if bytes.len() > limit {
-        return too_big();
-    }
     let Ok(text) = std::str::from_utf8(&bytes) else {
         return Reply::error(400, "the body is not UTF-8", None);
     };
