@@ -547,3 +547,31 @@ fn a_hundred_concurrent_clients_get_no_error_but_the_documented_503() {
     assert_eq!(code, 200);
     assert_eq!(list["jobs"].as_array().unwrap().len(), accepted);
 }
+
+/// A job whose files vanish under it fails with the reason; the server goes on.
+#[test]
+fn a_failing_job_is_failed_and_the_server_goes_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let server = Serve::start(&data, &[], &[]);
+    let (code, job) = post(server.addr, &config(5000, 10, 1));
+    assert_eq!(code, 202, "{job}");
+    let id = job["id"].as_str().unwrap();
+    wait_for(server.addr, id, 60, |s| {
+        s["progress"]["iteration"].as_u64().unwrap() >= 1
+    });
+    // the next checkpoint cannot be written
+    std::fs::remove_dir_all(data.join("jobs").join(id)).unwrap();
+    let s = wait_for(server.addr, id, 60, ended);
+    assert_eq!(s["state"], "failed", "{s}");
+    assert!(
+        s["message"].as_str().unwrap().contains("cannot write"),
+        "{s}"
+    );
+    let (code, e) = get(server.addr, &format!("/v1/jobs/{id}/result"));
+    assert_eq!(code, 409, "{e}");
+    let (code, next) = post(server.addr, &config(2, 2, 1));
+    assert_eq!(code, 202, "{next}");
+    let s = wait_for(server.addr, next["id"].as_str().unwrap(), 60, ended);
+    assert_eq!(s["state"], "done", "{s}");
+}
