@@ -282,6 +282,18 @@ fn kill_9_during_a_run_then_a_restart_ends_where_an_uninterrupted_run_does() {
     assert_eq!(rec, cli_rec);
     assert_eq!(log, cli_log);
 
+    // a second server on the same data is refused while this one lives
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("in use by another sond serve"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // a second restart serves the finished job as it is
     drop(server);
     let server = Serve::start(&data, &[], &[]);

@@ -1,11 +1,12 @@
 //! The jobs on disk: `<data>/jobs/<id>/` holds `config.json` (the submitted tuning
 //! config), `state.json` (its [`Status`]), `log.ndjson`, `checkpoint.json` and
-//! `result.json` (the tuned record). Every file but the log (appended line by line, and
-//! cut back to the checkpoint on resume) is written atomically.
+//! `result.json` (the tuned record); `<data>/server.pid` names the server using it.
+//! Every file but the log (appended line by line, and cut back to the checkpoint on
+//! resume) is written atomically.
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use tune::TuneSpec;
 
 use super::status::Status;
@@ -27,10 +28,25 @@ pub struct Stored {
 }
 
 impl Store {
-    /// Open (creating) `<data>/jobs`.
+    /// Open (creating) `<data>/jobs`, and claim `<data>` for this process: a live
+    /// server's `<data>/server.pid` is refused (two servers would run the same jobs), a
+    /// dead one's (after a crash or `kill -9`) is taken over.
     pub fn open(data: &Path) -> Result<Self> {
         let jobs = data.join("jobs");
         ensure_dir(&jobs)?;
+        let pid_file = data.join("server.pid");
+        if let Some(pid) = std::fs::read_to_string(&pid_file)
+            .ok()
+            .and_then(|t| t.trim().parse::<u32>().ok())
+        {
+            if pid != std::process::id() && Path::new(&format!("/proc/{pid}")).exists() {
+                bail!(
+                    "{} is in use by another sond serve (pid {pid}); stop it or choose another --data",
+                    data.display()
+                );
+            }
+        }
+        write_atomic(&pid_file, std::process::id().to_string().as_bytes())?;
         Ok(Self { jobs })
     }
 
