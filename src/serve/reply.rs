@@ -35,7 +35,7 @@ impl Reply {
         }
     }
 
-    /// `status` with a body already in JSON.
+    /// `status` with a body already encoded as `content_type`.
     pub fn raw(status: u16, content_type: &'static str, body: Vec<u8>) -> Self {
         Self {
             status,
