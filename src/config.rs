@@ -9,6 +9,8 @@ use serde::de::DeserializeOwned;
 use serde_json::Value;
 use sim::spec::{Problems, ScenarioSpec};
 use sim::Scenario;
+use tune::objectives::differentiator::Weights;
+use tune::{NmSettings, PsoSettings, TuneSpec};
 
 /// One `--set path.to.field=value` override.
 #[derive(Debug, Clone)]
@@ -103,25 +105,108 @@ pub fn parse_json<T: DeserializeOwned>(
     text: &str,
     overrides: &[Override],
 ) -> Result<T> {
-    let mut doc: Value = serde_json::from_str(text).map_err(|e| {
-        anyhow!(
-            "{name}: malformed JSON at line {}, column {}: {}",
-            e.line(),
-            e.column(),
-            strip_position(&e.to_string())
-        )
-    })?;
+    parse_json_as(name, text, overrides, typed::<T>)
+}
+
+/// [`parse_json`] with `decode` turning the JSON document into the `T`.
+pub fn parse_json_as<T>(
+    name: &str,
+    text: &str,
+    overrides: &[Override],
+    decode: impl FnOnce(Value) -> Result<T, DocError>,
+) -> Result<T> {
+    let mut doc = document(text).map_err(|e| anyhow!("{name}: {}", e.message))?;
     for o in overrides {
         o.apply(&mut doc).with_context(|| name.to_string())?;
     }
+    decode(doc).map_err(|e| {
+        let field = e.field.unwrap_or_else(|| "(top level)".to_string());
+        anyhow!("{name}: {field}: {}", e.message)
+    })
+}
+
+/// A document that is not a `T`: the field path where it goes wrong (none for
+/// malformed JSON or a wrong top level) and the rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DocError {
+    /// Field path, e.g. `solver.pso.iterations`; an unknown field's path ends in its name.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Parse `text` as a tuning config, naming the field inside `solver` and `objective` too.
+///
+/// serde reads an internally tagged enum (`"kind": ...`) through a buffer, so the path of
+/// an error inside one stops at the enum (`solver`); this deserialises the tagged
+/// object's fields one by one as their own types to find the field below it.
+pub fn parse_tune(text: &str) -> Result<TuneSpec, DocError> {
+    tune_spec(document(text)?)
+}
+
+/// A JSON document as a tuning config (see [`parse_tune`]).
+pub fn tune_spec(doc: Value) -> Result<TuneSpec, DocError> {
+    typed(doc.clone()).map_err(|e| {
+        // The path stops at the enum, or at the enum plus an unknown field's name.
+        let top = e.field.as_deref().and_then(|f| f.split('.').next());
+        match top {
+            Some(f @ ("solver" | "objective")) => inside_tagged(&doc[f], f).unwrap_or(e),
+            _ => e,
+        }
+    })
+}
+
+/// The first field of the tagged object `v` (at `at`) that is not its own type.
+fn inside_tagged(v: &Value, at: &str) -> Option<DocError> {
+    fn probe<T: DeserializeOwned>(v: &Value, at: String) -> Option<DocError> {
+        typed::<T>(v.clone()).err().map(|e| DocError {
+            field: Some(e.field.map_or(at.clone(), |f| format!("{at}.{f}"))),
+            message: e.message,
+        })
+    }
+    v.as_object()?.iter().find_map(|(key, value)| {
+        let here = format!("{at}.{key}");
+        match (at, key.as_str()) {
+            ("solver", "pso") => probe::<PsoSettings>(value, here),
+            ("solver", "nm" | "polish") => probe::<NmSettings>(value, here),
+            ("solver", "starts") | ("objective", "method") => probe::<usize>(value, here),
+            ("objective", "scenario") => probe::<ScenarioSpec>(value, here),
+            ("objective", "weights") => probe::<Weights>(value, here),
+            ("objective", "max_step_wn") => probe::<Option<f64>>(value, here),
+            _ => None,
+        }
+    })
+}
+
+fn document(text: &str) -> Result<Value, DocError> {
+    serde_json::from_str(text).map_err(|e| DocError {
+        field: None,
+        message: format!(
+            "malformed JSON at line {}, column {}: {}",
+            e.line(),
+            e.column(),
+            strip_position(&e.to_string())
+        ),
+    })
+}
+
+fn typed<T: DeserializeOwned>(doc: Value) -> Result<T, DocError> {
     serde_path_to_error::deserialize(doc).map_err(|e| {
         let path = e.path().to_string();
-        let field = if path == "." {
-            "(top level)".to_string()
-        } else {
-            path
-        };
-        anyhow!("{name}: {field}: {}", e.into_inner())
+        let message = e.into_inner().to_string();
+        let mut field = (path != ".").then_some(path);
+        // serde names an unknown field in the message only; put it in the path too.
+        if let Some(name) = message
+            .strip_prefix("unknown field `")
+            .and_then(|m| m.split('`').next())
+        {
+            field = Some(match field {
+                Some(p) if !p.ends_with(name) => format!("{p}.{name}"),
+                Some(p) => p,
+                None => name.to_string(),
+            });
+        }
+        DocError { field, message }
     })
 }
 
@@ -147,4 +232,88 @@ pub fn invalid(name: &str, problems: &Problems) -> anyhow::Error {
         if list.len() == 1 { "" } else { "s" },
         list.join("\n")
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Outer {
+        #[allow(dead_code)]
+        inner: Inner,
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Inner {
+        #[allow(dead_code)]
+        n: u32,
+    }
+
+    fn parse_document<T: DeserializeOwned>(text: &str) -> Result<T, DocError> {
+        typed(document(text)?)
+    }
+
+    #[test]
+    fn document_errors_name_the_field() {
+        let e = parse_document::<Outer>(r#"{"inner": {"n": "x"}}"#).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("inner.n"));
+        let e = parse_document::<Outer>(r#"{"inner": {"n": 1, "m": 2}}"#).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("inner.m"), "{e:?}");
+        let e = parse_document::<Outer>(r#"{"inner": {"n": 1}, "zz": 0}"#).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("zz"), "{e:?}");
+        let e = parse_document::<Outer>(r#"{"inner": {"n": 1"#).unwrap_err();
+        assert_eq!(e.field, None);
+        assert!(
+            e.message.starts_with("malformed JSON at line 1"),
+            "{}",
+            e.message
+        );
+        assert!(parse_document::<Outer>(r#"{"inner": {"n": 1}}"#).is_ok());
+    }
+
+    #[test]
+    fn tune_config_errors_name_the_field_inside_tagged_enums() {
+        let good: Value =
+            serde_json::from_str(include_str!("../configs/tune/sond_paper_case1.json")).unwrap();
+        let field = |path: &[&str], value: Value| {
+            let mut doc = good.clone();
+            let mut node = &mut doc;
+            for p in &path[..path.len() - 1] {
+                node = &mut node[*p];
+            }
+            node[path[path.len() - 1]] = value;
+            parse_tune(&doc.to_string()).unwrap_err().field
+        };
+        let at = |s: &str| Some(s.to_string());
+        assert!(parse_tune(&good.to_string()).is_ok());
+        assert_eq!(
+            field(&["solver", "pso", "iterations"], (-3).into()),
+            at("solver.pso.iterations")
+        );
+        assert_eq!(
+            field(&["solver", "polish", "sd_tolerance"], "x".into()),
+            at("solver.polish.sd_tolerance")
+        );
+        assert_eq!(
+            field(&["solver", "pso", "bogus"], 1.into()),
+            at("solver.pso.bogus")
+        );
+        assert_eq!(field(&["solver", "bogus"], 1.into()), at("solver.bogus"));
+        assert_eq!(
+            field(&["objective", "method"], "first".into()),
+            at("objective.method")
+        );
+        assert_eq!(
+            field(&["objective", "weights", "itae"], "1".into()),
+            at("objective.weights.itae")
+        );
+        assert_eq!(
+            field(&["objective", "scenario", "step"], "fast".into()),
+            at("objective.scenario.step")
+        );
+        assert_eq!(field(&["seed"], (-1).into()), at("seed"));
+    }
 }

@@ -6,8 +6,10 @@ mod config;
 mod export;
 mod fsutil;
 mod plot;
+mod runner;
 mod schema;
 mod schema_check;
+mod serve;
 
 use clap::Parser;
 
