@@ -2,6 +2,7 @@
 //! streaming the indices only (no trace). Criterion prints evaluations per second.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use sim::measurement::Measurement;
 use sim::metrics::MetricWindow;
 use sim::noise::Noise;
 use sim::signal::Signal;
@@ -18,6 +19,7 @@ fn sond_case1(c: &mut Criterion) {
         frequency: 10.0,
         phase: 0.0,
     }];
+    let noise = Measurement::new(&noise, 1, 2.0, None);
     let grid = InputGrid::sample(&signal, &noise, Scheme::Rk4, 0.002, 1000);
     let window = MetricWindow {
         start: 0.0,

@@ -187,7 +187,7 @@ fn config_errors_name_file_field_and_rule() {
             "wrong_type.json",
             case1_with(|v| v["step"] = "fast".into()),
             vec![],
-            vec!["step", "invalid type: string \"fast\", expected f64"],
+            vec!["step", "invalid value: string \"fast\", expected a step in s (a number) or the string \"auto\""],
         ),
         (
             "bad_horizon.json",

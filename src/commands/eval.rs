@@ -23,7 +23,9 @@ fn objective_text(r: &TunedRecord) -> (String, f64, String) {
         .filter(|(_, w)| *w != 0.0)
         .map(|(n, w)| format!("{w}·{}", n.to_uppercase()))
         .collect();
-    (terms.join(" + "), scenario.step, scenario.name.clone())
+    // The step the scenario runs at (an `"auto"` step is resolved by validation).
+    let step = scenario.validate().map_or(f64::NAN, |s| s.step);
+    (terms.join(" + "), step, scenario.name.clone())
 }
 
 fn cost_text(c: Option<f64>) -> String {

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::adrc::{Controller, ControllerState, CONTROLLER_STATES};
 use crate::error::SimError;
 use crate::integrate::{step, Scheme, StageInputs};
-use crate::noise::Noise;
+use crate::measurement::Measurement;
 use crate::plant::{DtlHandling, Pmdc, PmdcInput, TorqueProfile};
 use crate::run::DIVERGENCE_LIMIT;
 use crate::System;
@@ -144,7 +144,7 @@ pub struct ClosedLoop {
     /// How dTL/dt enters.
     pub dtl: DtlHandling,
     /// Measurement noise on y.
-    pub noise: Vec<Noise>,
+    pub noise: Measurement,
     /// Continuous or sampled controller.
     pub mode: Mode,
     /// The plant's (and in continuous mode the whole loop's) integration scheme.
@@ -252,7 +252,7 @@ impl ClosedLoop {
     /// y as measured: y + Σ noise(t).
     #[inline]
     fn measure(&self, t: f64, y: f64) -> f64 {
-        y + self.noise.iter().map(|n| n.value(t)).sum::<f64>()
+        self.noise.measure(y, t)
     }
 
     /// The actual total disturbance f = ÿ − b0·u = −a1·y − a0·ẏ + b·d + (b − b0)·u.

@@ -12,7 +12,8 @@ use crate::control_scenario::ControlScenario;
 use crate::differentiator::{Sond, SondParams};
 use crate::error::ParamError;
 use crate::integrate::Scheme;
-use crate::noise::Noise;
+use crate::measurement::Measurement;
+use crate::noise::{Noise, SampleGrid};
 use crate::plant::{DtlHandling, Pmdc, PmdcParams, TorqueProfile, TorqueSpec};
 use crate::refine::RefinementSettings;
 use crate::spec::{Problem, Problems, MAX_FINEST_STEPS, SCHEMA_VERSION};
@@ -43,6 +44,9 @@ pub struct ControlScenarioSpec {
     /// Measurement noise added to y (default none).
     #[serde(default)]
     pub noise: Vec<Noise>,
+    /// Seed of every random noise component (default 1).
+    #[serde(default = "default_noise_seed")]
+    pub noise_seed: u64,
     /// The controller.
     pub controller: ControllerSpec,
     /// Continuous (default) or sampled controller.
@@ -69,6 +73,10 @@ pub struct ControlScenarioSpec {
 
 fn default_schema_version() -> u32 {
     SCHEMA_VERSION
+}
+
+fn default_noise_seed() -> u64 {
+    1
 }
 
 fn default_output_interval() -> f64 {
@@ -231,20 +239,12 @@ impl ControlScenarioSpec {
                 None
             }
         };
+        let mut noise_ok = true;
         for (i, n) in self.noise.iter().enumerate() {
-            let Noise::Tone {
-                amplitude,
-                frequency,
-                phase,
-            } = n;
-            c.number(&format!("noise[{i}].amplitude"), *amplitude, true, "");
-            c.number(
-                &format!("noise[{i}].frequency"),
-                *frequency,
-                *frequency > 0.0,
-                "must be > 0 Hz",
-            );
-            c.number(&format!("noise[{i}].phase"), *phase, true, "");
+            for (path, message) in n.problems(&format!("noise[{i}]")) {
+                noise_ok = false;
+                c.fail(&path, message);
+            }
         }
 
         let h = self.step;
@@ -289,11 +289,20 @@ impl ControlScenarioSpec {
                     }
                 }
             }
-            for (i, n) in self.noise.iter().enumerate() {
-                if let Some(a) = n.aliasing(i, self.integrator, h) {
+            if noise_ok && self.horizon > 0.0 && self.horizon.is_finite() {
+                let m = Measurement::new(&self.noise, self.noise_seed, self.horizon + h, None);
+                let grid = SampleGrid {
+                    rate: self.integrator.grid_points_per_step() as f64 / h,
+                    t0: 0.0,
+                    nyquist: 0.5 / h,
+                    sampled: false,
+                };
+                for a in m.aliasing(grid) {
+                    let step = self.noise[a.index]
+                        .largest_resolving_step(self.integrator.grid_points_per_step());
                     c.fail(
-                        format!("noise[{i}].frequency"),
-                        format!("{a}; use a step below {:e} s", 0.5 / a.frequency),
+                        format!("noise[{}].frequency", a.index),
+                        format!("{a}; use a step below {step:e} s"),
                     );
                 }
             }
@@ -362,7 +371,7 @@ impl ControlScenarioSpec {
                 setpoint: sp,
                 torque: torque.expect("checked"),
                 dtl: self.dtl_dt,
-                noise: self.noise.clone(),
+                noise: Measurement::new(&self.noise, self.noise_seed, self.horizon + h, None),
                 mode,
                 scheme: self.integrator,
             },

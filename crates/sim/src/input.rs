@@ -1,11 +1,18 @@
 //! The input of a scenario, sampled once at every time the stepper needs.
 
 use crate::integrate::{Scheme, StageInputs};
-use crate::noise::Noise;
+use crate::measurement::Measurement;
 use crate::signal::Signal;
 
-/// The measured input `r = clean + noise` on the stage grid of one step size, and
-/// the clean signal and its exact derivative at the sample times `t_k = k·h`.
+/// The measured input `r = Q(clean + noise)` at every time a run evaluates it, and
+/// the clean signal and its exact derivative at the sample times `t_k = t0 + k·h`.
+///
+/// Two layouts, one loop ([`crate::run`]):
+/// - continuous (`t0 = 0`): `r` on the stage grid of the scheme, so that each RK4
+///   stage sees the continuous signal at its own time;
+/// - held (sampled-data mode, `h = Ts`, `t0` the sampling phase): `r` at the sample
+///   times only, held over the sample period (zero-order hold), so that every stage of
+///   step k sees `r_k = r(t0 + k·Ts)`, as a target that reads one sample per period.
 ///
 /// Built once per scenario and step, then shared (immutably) by every evaluation:
 /// no candidate ever calls `sin` in its loop.
@@ -14,7 +21,10 @@ pub struct InputGrid {
     scheme: Scheme,
     step: f64,
     steps: usize,
-    /// `r` at `j·h/p`, `j = 0 … steps·p`, with `p` grid points per step.
+    t0: f64,
+    held: bool,
+    /// Continuous: `r` at `j·h/p`, `j = 0 … steps·p`, with `p` grid points per step.
+    /// Held: `r` at `t0 + k·h`, `k = 0 … steps`.
     measured: Vec<f64>,
     /// Clean signal at `t_k`, `k = 0 … steps − 1`.
     clean: Vec<f64>,
@@ -23,10 +33,11 @@ pub struct InputGrid {
 }
 
 impl InputGrid {
-    /// Sample `signal + Σ noise` for `steps` steps of length `step` under `scheme`.
+    /// Sample the measurement of `signal` on the stage grid of `steps` steps of length
+    /// `step` under `scheme` (continuous mode).
     pub fn sample(
         signal: &Signal,
-        noise: &[Noise],
+        noise: &Measurement,
         scheme: Scheme,
         step: f64,
         steps: usize,
@@ -36,14 +47,47 @@ impl InputGrid {
         let measured = (0..=steps * p)
             .map(|j| {
                 let t = j as f64 * dt;
-                signal.value(t) + noise.iter().map(|n| n.value(t)).sum::<f64>()
+                noise.measure(signal.value(t), t)
             })
             .collect();
-        let times = (0..steps).map(|k| k as f64 * step);
+        Self::with_measured(signal, scheme, step, steps, 0.0, false, measured)
+    }
+
+    /// Sample the measurement of `signal` at `t0 + k·ts`, `k = 0 … steps`, held over
+    /// each period (sampled-data mode): one step of length `ts` per sample.
+    pub fn sample_held(
+        signal: &Signal,
+        noise: &Measurement,
+        scheme: Scheme,
+        ts: f64,
+        t0: f64,
+        steps: usize,
+    ) -> Self {
+        let measured = (0..=steps)
+            .map(|k| {
+                let t = t0 + k as f64 * ts;
+                noise.measure(signal.value(t), t)
+            })
+            .collect();
+        Self::with_measured(signal, scheme, ts, steps, t0, true, measured)
+    }
+
+    fn with_measured(
+        signal: &Signal,
+        scheme: Scheme,
+        step: f64,
+        steps: usize,
+        t0: f64,
+        held: bool,
+        measured: Vec<f64>,
+    ) -> Self {
+        let times = (0..steps).map(|k| t0 + k as f64 * step);
         Self {
             scheme,
             step,
             steps,
+            t0,
+            held,
             measured,
             clean: times.clone().map(|t| signal.value(t)).collect(),
             truth: times.map(|t| signal.derivative(t)).collect(),
@@ -68,15 +112,35 @@ impl InputGrid {
         self.steps
     }
 
-    /// Sample time `t_k = k·h`.
+    /// Sample time `t_k = t0 + k·h`.
     #[inline]
     pub fn time(&self, k: usize) -> f64 {
-        k as f64 * self.step
+        self.t0 + k as f64 * self.step
+    }
+
+    /// Time of the first sample (the sampling phase; 0 in continuous mode).
+    #[inline]
+    pub fn start_time(&self) -> f64 {
+        self.t0
+    }
+
+    /// Whether the input is held over each step (sampled-data mode).
+    #[inline]
+    pub fn is_held(&self) -> bool {
+        self.held
     }
 
     /// The measured input at the stage times of step `k`.
     #[inline]
     pub fn stage_inputs(&self, k: usize) -> StageInputs<f64> {
+        if self.held {
+            let r = self.measured[k];
+            return StageInputs {
+                start: r,
+                mid: r,
+                end: r,
+            };
+        }
         match self.scheme {
             Scheme::Rk4 => StageInputs {
                 start: self.measured[2 * k],
@@ -97,7 +161,11 @@ impl InputGrid {
     /// The measured input at `t_k`.
     #[inline]
     pub fn measured(&self, k: usize) -> f64 {
-        self.measured[k * self.scheme.grid_points_per_step()]
+        if self.held {
+            self.measured[k]
+        } else {
+            self.measured[k * self.scheme.grid_points_per_step()]
+        }
     }
 
     /// The clean signal at `t_k`.
@@ -124,12 +192,29 @@ mod tests {
             frequency: 1.0,
             phase: 0.0,
         };
-        let g = InputGrid::sample(&s, &[], Scheme::Rk4, 0.01, 10);
+        let g = InputGrid::sample(&s, &Measurement::clean(), Scheme::Rk4, 0.01, 10);
         let u = g.stage_inputs(3);
         assert_eq!(u.start, s.value(0.03));
         assert_eq!(u.mid, s.value(0.035));
         assert_eq!(u.end, s.value(0.04));
         assert_eq!(g.stage_inputs(4).start, u.end);
         assert_eq!(g.truth(3), s.derivative(0.03));
+    }
+
+    #[test]
+    fn held_grid_holds_each_sample_over_its_period() {
+        let s = Signal::Sine {
+            amplitude: 1.0,
+            frequency: 1.0,
+            phase: 0.0,
+        };
+        let g = InputGrid::sample_held(&s, &Measurement::clean(), Scheme::Rk4, 0.01, 0.004, 10);
+        let u = g.stage_inputs(3);
+        assert_eq!(u.start, s.value(0.034));
+        assert_eq!(u.mid, u.start);
+        assert_eq!(u.end, u.start);
+        assert_eq!(g.time(3), 0.004 + 3.0 * 0.01);
+        assert_eq!(g.truth(3), s.derivative(0.034));
+        assert_eq!(g.measured(3), u.start);
     }
 }

@@ -14,16 +14,19 @@ pub mod error;
 pub mod input;
 pub mod integrate;
 pub mod linearised;
+pub mod measurement;
 pub mod metrics;
 pub mod noise;
 pub mod nonlinear;
 mod params;
 pub mod plant;
 pub mod refine;
+pub mod rng;
 pub mod run;
 pub mod scenario;
 pub mod signal;
 pub mod spec;
+pub mod stepping;
 mod system;
 
 pub use differentiator::{

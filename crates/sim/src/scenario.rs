@@ -9,11 +9,13 @@ use crate::error::SimError;
 use crate::input::InputGrid;
 use crate::integrate::Scheme;
 use crate::linearised::SecondOrder;
+use crate::measurement::Measurement;
 use crate::metrics::{MetricWindow, Metrics};
-use crate::noise::{AliasReport, Noise};
-use crate::refine::{refine, Refinement, RefinementSettings};
+use crate::noise::{AliasReport, Noise, SampleGrid};
+use crate::refine::{refine, Level, Refinement, RefinementSettings};
 use crate::run::{self, Observer};
 use crate::signal::Signal;
+use crate::stepping::{Mode, StepChoice};
 
 /// A validated differentiator, ready to run.
 #[derive(Debug, Clone, PartialEq)]
@@ -147,10 +149,20 @@ pub struct Scenario {
     pub signal: Signal,
     /// Noise added to it.
     pub noise: Vec<Noise>,
-    /// Integration scheme.
+    /// The seed every random noise component is drawn from.
+    pub noise_seed: u64,
+    /// Quantisation step of the measurement, if any.
+    pub quantisation: Option<f64>,
+    /// The noise realised from `noise_seed`, with the quantiser.
+    pub measurement: Measurement,
+    /// Continuous or sampled-data.
+    pub mode: Mode,
+    /// Integration scheme (in sampled-data mode: the scheme of the one step per sample).
     pub scheme: Scheme,
-    /// Base step h in s.
+    /// Base step h in s (in sampled-data mode the sample period Ts).
     pub step: f64,
+    /// How the step was fixed.
+    pub step_choice: StepChoice,
     /// Number of steps of length `step` (horizon / step).
     pub steps: usize,
     /// Samples the indices cover.
@@ -174,30 +186,96 @@ impl Scenario {
         self.step / f64::powi(2.0, halvings as i32)
     }
 
-    /// The input sampled for the base step halved `halvings` times.
-    pub fn grid(&self, halvings: u32) -> InputGrid {
-        InputGrid::sample(
-            &self.signal,
+    /// Whether the scenario runs in sampled-data mode.
+    pub fn is_sampled(&self) -> bool {
+        matches!(self.mode, Mode::Sampled { .. })
+    }
+
+    /// The noise realised from `seed` (the scenario's own seed gives `measurement`).
+    pub fn measurement_for(&self, seed: u64) -> Measurement {
+        if seed == self.noise_seed {
+            return self.measurement.clone();
+        }
+        Measurement::new(
             &self.noise,
-            self.scheme,
-            self.step_at(halvings),
-            self.steps << halvings,
+            seed,
+            self.horizon() + self.step,
+            self.quantisation,
         )
     }
 
-    /// The noise components a step cannot resolve, and what it sees of them.
+    /// The input sampled for the base step halved `halvings` times, with the noise of
+    /// the scenario's own seed.
+    pub fn grid(&self, halvings: u32) -> InputGrid {
+        self.grid_on(halvings, &self.measurement)
+    }
+
+    /// The input sampled for the base step halved `halvings` times, with the noise
+    /// drawn from `seed` instead (to average a figure over seeds).
+    pub fn grid_with_seed(&self, halvings: u32, seed: u64) -> InputGrid {
+        self.grid_on(halvings, &self.measurement_for(seed))
+    }
+
+    fn grid_on(&self, halvings: u32, m: &Measurement) -> InputGrid {
+        let (h, n) = (self.step_at(halvings), self.steps << halvings);
+        match self.mode {
+            Mode::Continuous => InputGrid::sample(&self.signal, m, self.scheme, h, n),
+            Mode::Sampled { phase, .. } => {
+                InputGrid::sample_held(&self.signal, m, self.scheme, h, phase, n)
+            }
+        }
+    }
+
+    /// The times a run at `step` evaluates the input at.
+    pub fn sample_grid(&self, step: f64) -> SampleGrid {
+        match self.mode {
+            Mode::Continuous => SampleGrid {
+                rate: self.scheme.grid_points_per_step() as f64 / step,
+                t0: 0.0,
+                nyquist: 0.5 / step,
+                sampled: false,
+            },
+            Mode::Sampled { phase, .. } => SampleGrid {
+                rate: 1.0 / step,
+                t0: phase,
+                nyquist: 0.5 / step,
+                sampled: true,
+            },
+        }
+    }
+
+    /// The noise components a step cannot resolve, and what it sees of them (in
+    /// sampled-data mode: each component's folded frequencies at the sample rate).
     pub fn aliasing(&self, step: f64) -> Vec<AliasReport> {
-        self.noise
-            .iter()
-            .enumerate()
-            .filter_map(|(i, n)| n.aliasing(i, self.scheme, step))
-            .collect()
+        self.measurement.aliasing(self.sample_grid(step))
     }
 
     /// Evaluate every method at the base step and its halvings.
     ///
-    /// The input of each level is sampled once and shared by all methods.
+    /// The input of each level is sampled once and shared by all methods. In
+    /// sampled-data mode the sample period is part of the system, not a numerical
+    /// step: each method is evaluated once, at Ts, and that level is its result
+    /// (`converged_level = Some(0)` with no finer level).
     pub fn assess(&self) -> Vec<Result<Refinement<Metrics>, SimError>> {
+        if self.is_sampled() {
+            let grid = self.grid(0);
+            return self
+                .methods
+                .iter()
+                .map(|entry| {
+                    Ok(Refinement {
+                        settings: self.refinement,
+                        levels: vec![Level {
+                            halvings: 0,
+                            step: self.step,
+                            result: entry.method.evaluate(&grid, self.window)?,
+                            change_to_finer: None,
+                        }],
+                        converged_level: Some(0),
+                    })
+                })
+                .collect();
+        }
         let mut grids: Vec<InputGrid> = Vec::new();
         self.methods
             .iter()

@@ -105,6 +105,15 @@ impl Signal {
         }
     }
 
+    /// The frequencies of its tones in Hz (none for a step).
+    pub fn frequencies(&self) -> Vec<f64> {
+        match self {
+            Signal::Sine { frequency, .. } => vec![*frequency],
+            Signal::Tones { tones } => tones.iter().map(|c| c.frequency).collect(),
+            Signal::Step { .. } => Vec::new(),
+        }
+    }
+
     /// A one-line description, e.g. `1·sin(2π·1·t)`.
     pub fn describe(&self) -> String {
         match self {

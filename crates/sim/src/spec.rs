@@ -11,11 +11,14 @@ use crate::differentiator::{
 };
 use crate::error::ParamError;
 use crate::integrate::Scheme;
+use crate::measurement::{Measurement, Quantisation};
 use crate::metrics::MetricWindow;
 use crate::noise::Noise;
 use crate::refine::RefinementSettings;
+use crate::rng::SplitMix64;
 use crate::scenario::{MethodEntry, PaperFigures, Scenario};
 use crate::signal::{Signal, Tone};
+use crate::stepping::{auto_step, Mode, ModeSpec, StepChoice, StepSpec};
 
 /// The config schema version this build reads.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -40,8 +43,19 @@ pub struct ScenarioSpec {
     /// Noise components added to the clean signal (default none).
     #[serde(default)]
     pub noise: Vec<Noise>,
-    /// Integration step h in s.
-    pub step: f64,
+    /// Seed of every random noise component (default 1).
+    #[serde(default = "default_noise_seed")]
+    pub noise_seed: u64,
+    /// Quantisation of the measurement (default none).
+    #[serde(default)]
+    pub quantisation: Option<Quantisation>,
+    /// Continuous (default) or sampled-data.
+    #[serde(default)]
+    pub mode: ModeSpec,
+    /// Integration step h in s, or `"auto"`; required in continuous mode, absent in
+    /// sampled-data mode.
+    #[serde(default)]
+    pub step: Option<StepSpec>,
     /// Simulated time in s; an integer multiple of `step`.
     pub horizon: f64,
     /// Integration scheme (default `rk4`).
@@ -62,6 +76,10 @@ pub struct ScenarioSpec {
 
 fn default_schema_version() -> u32 {
     SCHEMA_VERSION
+}
+
+fn default_noise_seed() -> u64 {
+    1
 }
 
 /// The metric window (all times in s).
@@ -252,103 +270,21 @@ impl ScenarioSpec {
                 c.number("signal.time", *time, *time >= 0.0, "must be ≥ 0 s");
             }
         }
+        let mut noise_ok = true;
         for (i, n) in self.noise.iter().enumerate() {
-            match n {
-                Noise::Tone {
-                    amplitude,
-                    frequency,
-                    phase,
-                } => c.tone(&format!("noise[{i}]"), *amplitude, *frequency, *phase),
+            for (path, message) in n.problems(&format!("noise[{i}]")) {
+                noise_ok = false;
+                c.fail(path, message);
             }
         }
-
-        let h = self.step;
-        c.number("step", h, h > 0.0, "must be > 0 s");
+        let mut quantisation = None;
+        if let Some(q) = self.quantisation {
+            c.number("quantisation.step", q.step, q.step > 0.0, "must be > 0");
+            quantisation = Some(q.step);
+        }
         c.number("horizon", self.horizon, self.horizon > 0.0, "must be > 0 s");
-        let mut steps = 0;
-        if h > 0.0 && self.horizon > 0.0 && h.is_finite() && self.horizon.is_finite() {
-            let n = (self.horizon / h).round();
-            if n < 1.0 || (n * h - self.horizon).abs() > 1e-9 * self.horizon {
-                c.fail(
-                    "horizon",
-                    format!(
-                        "{} s is not an integer multiple of step = {h} s",
-                        self.horizon
-                    ),
-                );
-            } else {
-                steps = n as usize;
-            }
-        }
 
-        let r = self.refinement;
-        if !(1..=16).contains(&r.max_halvings) {
-            c.fail(
-                "refinement.max_halvings",
-                format!("{}: must be from 1 to 16", r.max_halvings),
-            );
-        } else if steps
-            .checked_shl(r.max_halvings)
-            .map_or(true, |s| s > MAX_FINEST_STEPS)
-        {
-            c.fail(
-                "refinement.max_halvings",
-                format!(
-                    "{}: the finest level would take {steps}·2^{} steps, more than the limit \
-                     of {MAX_FINEST_STEPS}; lower it or the horizon/step ratio",
-                    r.max_halvings, r.max_halvings
-                ),
-            );
-        }
-        c.number(
-            "refinement.tolerance",
-            r.tolerance,
-            r.tolerance > 0.0 && r.tolerance < 1.0,
-            "must satisfy 0 < tolerance < 1",
-        );
-
-        let m = self.metrics;
-        let end = m.end.unwrap_or(self.horizon);
-        c.number("metrics.start", m.start, m.start >= 0.0, "must be ≥ 0 s");
-        c.number(
-            "metrics.end",
-            end,
-            end > m.start && end <= self.horizon * (1.0 + 1e-12),
-            "must satisfy metrics.start < end ≤ horizon",
-        );
-        c.number(
-            "metrics.settle_time",
-            m.settle_time,
-            m.settle_time >= 0.0,
-            "must be ≥ 0 s",
-        );
-        c.number(
-            "metrics.arrival_band",
-            m.arrival_band,
-            m.arrival_band > 0.0,
-            "must be > 0",
-        );
-
-        if !self.allow_aliasing && h > 0.0 && h.is_finite() {
-            for (i, n) in self.noise.iter().enumerate() {
-                if let Some(a) = n.aliasing(i, self.integrator, h) {
-                    c.fail(
-                        format!("noise[{i}].frequency"),
-                        format!(
-                            "{} Hz ({}) is at or above the Nyquist frequency 1/(2h) = {} Hz of \
-                             step = {h} s, so the integrator cannot resolve it (it would see {}); \
-                             use a step below {:e} s, or set allow_aliasing: true to run it anyway",
-                            a.frequency,
-                            a.description,
-                            a.nyquist,
-                            a.seen,
-                            0.5 / a.frequency
-                        ),
-                    );
-                }
-            }
-        }
-
+        // The methods first: `"step": "auto"` needs their linearisations.
         if self.methods.is_empty() {
             c.fail("methods", "must list at least one method");
         }
@@ -388,16 +324,197 @@ impl ScenarioSpec {
             }
         }
 
-        if !c.0.is_empty() {
-            return Err(Problems(c.0));
+        let horizon_ok = self.horizon > 0.0 && self.horizon.is_finite();
+        let (mut h, mut mode, mut step_choice) = (f64::NAN, Mode::Continuous, StepChoice::Explicit);
+        match (self.mode, self.step) {
+            (ModeSpec::Continuous, None) => c.fail(
+                "step",
+                "is required in continuous mode: a step in s, or \"auto\"",
+            ),
+            (ModeSpec::Continuous, Some(StepSpec::Seconds(v))) => {
+                c.number("step", v, v > 0.0, "must be > 0 s");
+                h = v;
+            }
+            (ModeSpec::Continuous, Some(StepSpec::Word(_))) => {
+                if noise_ok && horizon_ok && methods.len() == self.methods.len() {
+                    let (v, reason) = auto_step(
+                        &methods,
+                        &self.signal,
+                        &self.noise,
+                        self.integrator,
+                        self.horizon,
+                    );
+                    h = v;
+                    step_choice = StepChoice::Auto { reason };
+                }
+            }
+            (ModeSpec::Sampled { .. }, Some(_)) => c.fail(
+                "step",
+                "must be absent in sampled-data mode: the run takes one step per sample, of \
+                 length mode.ts",
+            ),
+            (
+                ModeSpec::Sampled {
+                    ts,
+                    phase,
+                    random_phase_seed,
+                },
+                None,
+            ) => {
+                c.number("mode.ts", ts, ts > 0.0, "must be > 0 s");
+                let drawn = match (phase, random_phase_seed) {
+                    (Some(_), Some(_)) => {
+                        c.fail(
+                            "mode.phase",
+                            "give at most one of phase and random_phase_seed",
+                        );
+                        0.0
+                    }
+                    (Some(p), None) => {
+                        c.number(
+                            "mode.phase",
+                            p,
+                            p >= 0.0 && p < ts,
+                            "must satisfy 0 ≤ phase < mode.ts",
+                        );
+                        p
+                    }
+                    (None, Some(seed)) => ts * SplitMix64::new(seed).uniform(),
+                    (None, None) => 0.0,
+                };
+                h = ts;
+                mode = Mode::Sampled { ts, phase: drawn };
+                step_choice = StepChoice::SamplePeriod;
+            }
         }
+        let mut steps = 0;
+        if h > 0.0 && h.is_finite() && horizon_ok {
+            let n = (self.horizon / h).round();
+            if n < 1.0 || (n * h - self.horizon).abs() > 1e-9 * self.horizon {
+                c.fail(
+                    "horizon",
+                    format!(
+                        "{} s is not an integer multiple of step = {h} s",
+                        self.horizon
+                    ),
+                );
+            } else {
+                steps = n as usize;
+            }
+        }
+
+        let r = self.refinement;
+        if !(1..=16).contains(&r.max_halvings) {
+            c.fail(
+                "refinement.max_halvings",
+                format!("{}: must be from 1 to 16", r.max_halvings),
+            );
+        } else if mode == Mode::Continuous
+            && steps
+                .checked_shl(r.max_halvings)
+                .map_or(true, |s| s > MAX_FINEST_STEPS)
+        {
+            c.fail(
+                "refinement.max_halvings",
+                format!(
+                    "{}: the finest level would take {steps}·2^{} steps, more than the limit \
+                     of {MAX_FINEST_STEPS}; lower it or the horizon/step ratio",
+                    r.max_halvings, r.max_halvings
+                ),
+            );
+        }
+        c.number(
+            "refinement.tolerance",
+            r.tolerance,
+            r.tolerance > 0.0 && r.tolerance < 1.0,
+            "must satisfy 0 < tolerance < 1",
+        );
+
+        let m = self.metrics;
+        let end = m.end.unwrap_or(self.horizon);
+        c.number("metrics.start", m.start, m.start >= 0.0, "must be ≥ 0 s");
+        c.number(
+            "metrics.end",
+            end,
+            end > m.start && end <= self.horizon * (1.0 + 1e-12),
+            "must satisfy metrics.start < end ≤ horizon",
+        );
+        c.number(
+            "metrics.settle_time",
+            m.settle_time,
+            m.settle_time >= 0.0,
+            "must be ≥ 0 s",
+        );
+        c.number(
+            "metrics.arrival_band",
+            m.arrival_band,
+            m.arrival_band > 0.0,
+            "must be > 0",
+        );
+
+        // The realised noise (tones and line frequencies do not depend on the seed).
+        let measurement = if noise_ok && horizon_ok && h > 0.0 && h.is_finite() {
+            Some(Measurement::new(
+                &self.noise,
+                self.noise_seed,
+                self.horizon + h,
+                quantisation,
+            ))
+        } else {
+            None
+        };
+        // In sampled-data mode aliasing is physical: it is reported, not refused.
+        if let (Some(m), Mode::Continuous, false) = (&measurement, mode, self.allow_aliasing) {
+            let grid = crate::noise::SampleGrid {
+                rate: self.integrator.grid_points_per_step() as f64 / h,
+                t0: 0.0,
+                nyquist: 0.5 / h,
+                sampled: false,
+            };
+            for a in m.aliasing(grid) {
+                let n = &self.noise[a.index];
+                let field = match n {
+                    Noise::Tone { .. } => "frequency",
+                    Noise::BandLimited { .. } => "f_high",
+                    Noise::Coloured { .. } => "psd",
+                    Noise::Outliers { .. } => "width",
+                };
+                c.fail(
+                    format!("noise[{}].{field}", a.index),
+                    format!(
+                        "{} ({} Hz) is not resolved by step = {h} s (Nyquist frequency 1/(2h) = \
+                         {} Hz, stage grid {} Hz): the integrator would see {}; use a step \
+                         below {:e} s or \"step\": \"auto\", run it in sampled-data mode, or \
+                         set allow_aliasing: true to run it anyway",
+                        a.description,
+                        a.frequency,
+                        a.nyquist,
+                        a.stage_rate,
+                        a.seen,
+                        n.largest_resolving_step(self.integrator.grid_points_per_step())
+                    ),
+                );
+            }
+        }
+
+        let Some(measurement) = measurement.filter(|_| c.0.is_empty()) else {
+            if c.0.is_empty() {
+                c.fail("step", "no valid step could be determined");
+            }
+            return Err(Problems(c.0));
+        };
         Ok(Scenario {
             name: self.name.clone(),
             description: self.description.clone(),
             signal: self.signal.clone(),
             noise: self.noise.clone(),
+            noise_seed: self.noise_seed,
+            quantisation,
+            measurement,
+            mode,
             scheme: self.integrator,
             step: h,
+            step_choice,
             steps,
             window: MetricWindow {
                 start: m.start,

@@ -58,7 +58,13 @@ fn linear_region_matches_the_transfer_function() {
             phase: 0.0,
         };
         let steps = (horizon / h).round() as usize;
-        let grid = InputGrid::sample(&signal, &[], Scheme::Rk4, h, steps);
+        let grid = InputGrid::sample(
+            &signal,
+            &sim::measurement::Measurement::clean(),
+            Scheme::Rk4,
+            h,
+            steps,
+        );
         let mut trace: Vec<Sample> = Vec::new();
         Method::Sond(Sond::new(p).unwrap())
             .run(&grid, &mut trace)
@@ -139,7 +145,13 @@ fn sond_depends_on_a_b_c_only_through_two_combinations() {
         frequency: 1.0,
         phase: 0.0,
     };
-    let grid = InputGrid::sample(&signal, &[], Scheme::Rk4, 1e-4, 20_000);
+    let grid = InputGrid::sample(
+        &signal,
+        &sim::measurement::Measurement::clean(),
+        Scheme::Rk4,
+        1e-4,
+        20_000,
+    );
     let trace = |p: SondParams| {
         let mut t: Vec<Sample> = Vec::new();
         Method::Sond(Sond::new(p).unwrap())

@@ -18,7 +18,13 @@ pub fn unit_sine() -> Signal {
 /// Every sample of `d` on `signal` (noise-free) with RK4 at step `h` up to `horizon`.
 pub fn trace<D: Differentiator>(d: &D, signal: &Signal, h: f64, horizon: f64) -> Vec<Sample> {
     let steps = (horizon / h).round() as usize;
-    let grid = InputGrid::sample(signal, &[], Scheme::Rk4, h, steps);
+    let grid = InputGrid::sample(
+        signal,
+        &crate::measurement::Measurement::clean(),
+        Scheme::Rk4,
+        h,
+        steps,
+    );
     let mut samples = Vec::new();
     run(d, &grid, &mut samples).expect("the run stays bounded");
     samples
