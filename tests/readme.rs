@@ -41,3 +41,24 @@ fn tuning_table_is_the_output_of_sond_eval() {
         "README.md is stale: paste the output of the command above it"
     );
 }
+
+#[test]
+fn honest_case2_tables_are_the_output_of_sond_compare() {
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args([
+            "compare",
+            "--markdown",
+            "configs/honest/case2_resolved.json",
+            "configs/honest/case2_sampled_500hz.json",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(
+        section(&readme(), "honest-case2"),
+        table,
+        "README.md is stale: paste the output of the command above it"
+    );
+}

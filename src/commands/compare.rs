@@ -243,7 +243,15 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
             pct(Some(tol))
         ),
     };
-    verdict.push_str(&format!("; largest change per halving: {sequence}"));
+    if s.is_sampled() {
+        verdict = format!(
+            "sampled-data mode: the discrete algorithm at Ts = {} s is the system run, so no \
+             step refinement applies (its figures are exact for that target)",
+            s.step
+        );
+    } else {
+        verdict.push_str(&format!("; largest change per halving: {sequence}"));
+    }
     // A finer step that samples the noise differently changes the input, not the method.
     let seen = |step: f64| {
         s.aliasing(step)
@@ -260,7 +268,10 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
             l.step
         ));
     }
-    let checked_to = r.converged_level.map_or(r.levels.len() - 1, |i| i + 1);
+    let checked_to = r
+        .converged_level
+        .map_or(r.levels.len() - 1, |i| i + 1)
+        .min(r.levels.len() - 1);
     if !s.aliasing(r.levels[checked_to].step).is_empty() {
         verdict.push_str(
             "; WARNING: the noise is aliased at every step checked, so this speaks of the \

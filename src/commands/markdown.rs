@@ -8,6 +8,7 @@ use sim::refine::TrendKind;
 use sim::Scenario;
 
 use super::compare::{indices, Row};
+use super::table;
 
 /// Six decimals, as the paper prints them.
 fn f6(v: f64) -> String {
@@ -38,11 +39,18 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
             s.step,
             s.horizon(),
         );
-        let _ = writeln!(
-            out,
-            "At the paper's step (h = {} s), ours | paper:\n",
-            s.step
-        );
+        match table::stepping_text(s) {
+            Some(text) => {
+                let _ = writeln!(out, "{}. Ours | paper:\n", capitalise(&text));
+            }
+            None => {
+                let _ = writeln!(
+                    out,
+                    "At the paper's step (h = {} s), ours | paper:\n",
+                    s.step
+                );
+            }
+        }
         let _ = writeln!(
             out,
             "| method | MSE | paper | IAE | paper | ITAE | paper | ITSE | paper |"
@@ -66,53 +74,14 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 }
             }
         }
-        let tol = mine
-            .iter()
-            .find_map(|r| r.refinement.as_ref().map(|rf| rf.tolerance))
-            .unwrap_or(s.refinement.tolerance);
-        let _ = writeln!(
-            out,
-            "\nConverged (the step halved until every index changes by at most {} % on a \
-             further halving; up to {} halvings):\n",
-            100.0 * tol,
-            s.refinement.max_halvings
-        );
-        let _ = writeln!(
-            out,
-            "| method | h [s] | MSE | IAE | ITAE | ITSE | step halving |"
-        );
-        let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---|");
-        for r in &mine {
-            let Some(rf) = &r.refinement else { continue };
-            let (step, figs) = match (rf.converged_step, &rf.converged_figures) {
-                (Some(h), Some(f)) => (format!("{h}"), indices(f)),
-                _ => {
-                    let last = rf.levels.last().expect("a refinement has levels");
-                    (format!("{} (finest)", last.step), indices(&last.figures))
-                }
-            };
-            let verdict = match rf.trend_kind {
-                TrendKind::ConvergedAtBase => "converged at the paper's step".to_string(),
-                TrendKind::ConvergedFiner => "converged; the paper's step is not".to_string(),
-                TrendKind::ShrinkingNotYetConverged => {
-                    "not converged; changes still shrink with h".to_string()
-                }
-                TrendKind::NotShrinking => {
-                    "no classical convergence: changes do not shrink with h".to_string()
-                }
-                TrendKind::Undetermined => "undetermined".to_string(),
-            };
+        if s.is_sampled() {
             let _ = writeln!(
                 out,
-                "| {} | {} | {} | {} | {} | {} | {} |",
-                escape(&r.method),
-                step,
-                f6(figs[0]),
-                f6(figs[1]),
-                f6(figs[2]),
-                f6(figs[3]),
-                verdict
+                "\nSampled-data mode: the discrete algorithm at Ts is the system, so no step \
+                 refinement applies; the figures above are the target's."
             );
+        } else {
+            converged_table(&mut out, s, &mine);
         }
         let mut notes = Vec::new();
         for r in mine.iter().filter(|r| r.approximation) {
@@ -122,7 +91,14 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 r.approximation_note.unwrap_or("")
             ));
         }
-        if !s.aliasing(s.step).is_empty() {
+        if s.is_sampled() {
+            for a in s.aliasing(s.step) {
+                notes.push(format!(
+                    "- Folded by the sampling (physical): {}.",
+                    escape(&a.to_string())
+                ));
+            }
+        } else if !s.aliasing(s.step).is_empty() {
             notes.push(
                 "- The noise is not resolved by the base step (it is aliased): the figures at \
                  that step speak of the sampled input only, and the finest steps begin to \
@@ -141,4 +117,62 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
 /// Keep a cell from breaking the table.
 fn escape(s: &str) -> String {
     s.replace('|', "\\|").replace('*', "\\*")
+}
+
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next().map_or(String::new(), |f| {
+        f.to_uppercase().collect::<String>() + c.as_str()
+    })
+}
+
+fn converged_table(out: &mut String, s: &Scenario, mine: &[&Row]) {
+    let tol = mine
+        .iter()
+        .find_map(|r| r.refinement.as_ref().map(|rf| rf.tolerance))
+        .unwrap_or(s.refinement.tolerance);
+    let _ = writeln!(
+        out,
+        "\nConverged (the step halved until every index changes by at most {} % on a \
+             further halving; up to {} halvings):\n",
+        100.0 * tol,
+        s.refinement.max_halvings
+    );
+    let _ = writeln!(
+        out,
+        "| method | h [s] | MSE | IAE | ITAE | ITSE | step halving |"
+    );
+    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---|");
+    for r in mine {
+        let Some(rf) = &r.refinement else { continue };
+        let (step, figs) = match (rf.converged_step, &rf.converged_figures) {
+            (Some(h), Some(f)) => (format!("{h}"), indices(f)),
+            _ => {
+                let last = rf.levels.last().expect("a refinement has levels");
+                (format!("{} (finest)", last.step), indices(&last.figures))
+            }
+        };
+        let verdict = match rf.trend_kind {
+            TrendKind::ConvergedAtBase => "converged at the paper's step".to_string(),
+            TrendKind::ConvergedFiner => "converged; the paper's step is not".to_string(),
+            TrendKind::ShrinkingNotYetConverged => {
+                "not converged; changes still shrink with h".to_string()
+            }
+            TrendKind::NotShrinking => {
+                "no classical convergence: changes do not shrink with h".to_string()
+            }
+            TrendKind::Undetermined => "undetermined".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            escape(&r.method),
+            step,
+            f6(figs[0]),
+            f6(figs[1]),
+            f6(figs[2]),
+            f6(figs[3]),
+            verdict
+        );
+    }
 }

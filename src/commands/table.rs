@@ -3,9 +3,28 @@
 
 use std::path::Path;
 
+use sim::stepping::{Mode, StepChoice};
 use sim::Scenario;
 
 use super::compare::{indices, Row};
+
+/// How the step was chosen, when it was not given as a number: the `auto` rule's
+/// deciding bound, or the sampled-data mode's period, phase and semantics.
+pub(super) fn stepping_text(s: &Scenario) -> Option<String> {
+    match (&s.mode, &s.step_choice) {
+        (Mode::Sampled { ts, phase }, _) => Some(format!(
+            "sampled-data mode: Ts = {ts} s, first sample at t0 = {phase:.9} s; each sample \
+             r_k = r(t0 + k·Ts) is held over its period and the ODE methods take one {} step \
+             per sample (Han TD its own update); indices at t0 + k·Ts",
+            s.scheme.name()
+        )),
+        (_, StepChoice::Auto { reason }) => Some(format!(
+            "step \"auto\": h = {} s, decided by {reason}",
+            s.step
+        )),
+        _ => None,
+    }
+}
 
 /// The table for every scenario, in the order given.
 pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
@@ -31,12 +50,19 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
             s.window.start,
             s.window.end,
         );
+        if let Some(text) = stepping_text(s) {
+            let _ = writeln!(out, "  {text}");
+        }
         let mine: Vec<&Row> = rows
             .iter()
             .filter(|r| r.config == path.display().to_string())
             .collect();
         for w in mine.first().map_or(&[][..], |r| &r.warnings[..]) {
-            let _ = writeln!(out, "  WARNING (allow_aliasing): {w}");
+            if s.is_sampled() {
+                let _ = writeln!(out, "  FOLDED (sampled-data, physical): {w}");
+            } else {
+                let _ = writeln!(out, "  WARNING (allow_aliasing): {w}");
+            }
         }
         let _ = writeln!(
             out,
