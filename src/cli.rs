@@ -31,6 +31,35 @@ pub enum Command {
     /// Run each controller config (ADRC on the PMDC motor) with the step-halving check,
     /// write its time series (CSV) and metrics (JSON), print the figures side by side.
     Simulate(SimulateArgs),
+    /// Frequency response of each method of a scenario config: the closed form of its
+    /// linearisation (SOND, HGTD, linear TD) and the empirical response of every method
+    /// by sine-stream simulation; CSV, JSON and Bode plots (SVG and PNG).
+    Freq(FreqArgs),
+}
+
+/// `sond freq`.
+#[derive(Debug, Args)]
+pub struct FreqArgs {
+    /// Scenario config (JSON): its methods are analysed; its signal and noise are not used.
+    #[arg(value_name = "CONFIG")]
+    pub config: PathBuf,
+    #[command(flatten)]
+    pub overrides: ConfigArgs,
+    /// Directory for freq.csv, freq.json and the Bode plots.
+    #[arg(long, default_value = "freq", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Lowest frequency in Hz.
+    #[arg(long, default_value_t = 0.5)]
+    pub f_min: f64,
+    /// Highest frequency in Hz.
+    #[arg(long, default_value_t = 500.0)]
+    pub f_max: f64,
+    /// Number of log-spaced frequencies.
+    #[arg(long, default_value_t = 25)]
+    pub points: usize,
+    /// Input amplitudes of the sine streams (the nonlinear methods depend on it).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1.0])]
+    pub amplitudes: Vec<f64>,
 }
 
 /// Options shared by every command that reads configs.

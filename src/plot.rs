@@ -210,8 +210,18 @@ fn draw_panel<DB: DrawingBackend>(
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let pts = || p.series.iter().flat_map(|s| s.points.iter());
     let (x0, x1) = if p.log_x {
-        let (a, b) = bounds(pts().map(|q| q.0).filter(|x| *x > 0.0));
-        (a.max(1e-12), b)
+        // the data's own decade span: a linear padding would reach towards 0
+        let (lo, hi) = pts()
+            .map(|q| q.0)
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(x), h.max(x))
+            });
+        if lo < hi {
+            (lo, hi)
+        } else {
+            (1e-12, 1.0)
+        }
     } else {
         let (a, b) = bounds(pts().map(|q| q.0));
         // no padding on a time axis

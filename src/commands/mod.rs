@@ -4,6 +4,7 @@ mod compare;
 mod control_figures;
 mod eval;
 mod figures;
+mod freq;
 mod markdown;
 mod plot_log;
 mod simulate;
@@ -24,5 +25,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval(args) => eval::run(&args),
         Command::PlotLog(args) => plot_log::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Freq(args) => freq::run(&args),
     }
 }

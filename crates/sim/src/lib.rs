@@ -11,6 +11,7 @@ pub mod control_scenario;
 pub mod control_spec;
 pub mod differentiator;
 pub mod error;
+pub mod frequency;
 pub mod input;
 pub mod integrate;
 pub mod linearised;

@@ -1,0 +1,250 @@
+//! `sond freq`: the frequency response of each method's derivative estimate against
+//! the true derivative, as CSV, JSON (frequency-response data for python-control's
+//! `frd` and MATLAB's `frd`) and Bode plots.
+
+use std::f64::consts::TAU;
+use std::fmt::Write;
+use std::process::ExitCode;
+
+use anyhow::{bail, Result};
+use serde::Serialize;
+use sim::frequency::{self, EmpiricalPoint, SineStream};
+use sim::linearised::SecondOrder;
+
+use crate::cli::FreqArgs;
+use crate::config::load_scenario;
+use crate::fsutil::{ensure_dir, write_atomic};
+use crate::plot::{self, Figure, Panel, Series};
+
+#[derive(Debug, Serialize)]
+struct Report {
+    scenario: String,
+    /// How to load: `frd(re + 1j·im, omega_rad_s)`.
+    note: &'static str,
+    methods: Vec<MethodReport>,
+}
+
+#[derive(Debug, Serialize)]
+struct Linearisation {
+    wn_rad_s: f64,
+    zeta: f64,
+    bandwidth_rad_s: f64,
+    bandwidth_hz: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Frd {
+    amplitude: Option<f64>,
+    frequency_hz: Vec<f64>,
+    omega_rad_s: Vec<f64>,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    gain_db: Vec<f64>,
+    phase_deg: Vec<f64>,
+    thd: Option<Vec<f64>>,
+    error: Option<String>,
+}
+
+#[derive(Debug, Serialize)]
+struct MethodReport {
+    label: String,
+    linearisation: Option<Linearisation>,
+    analytic: Option<Frd>,
+    empirical: Vec<Frd>,
+}
+
+const NOTE: &str = "Each response is the derivative estimate over the true derivative. \
+python-control: control.frd(np.array(re) + 1j*np.array(im), np.array(omega_rad_s)); \
+MATLAB: frd(re + 1i*im, omega_rad_s) (rad/s).";
+
+fn frd(amplitude: Option<f64>, f: &[f64], z: &[(f64, f64)], thd: Option<Vec<f64>>) -> Frd {
+    Frd {
+        amplitude,
+        frequency_hz: f.to_vec(),
+        omega_rad_s: f.iter().map(|f| TAU * f).collect(),
+        re: z.iter().map(|z| z.0).collect(),
+        im: z.iter().map(|z| z.1).collect(),
+        gain_db: z.iter().map(|z| 20.0 * z.0.hypot(z.1).log10()).collect(),
+        phase_deg: z.iter().map(|z| z.1.atan2(z.0).to_degrees()).collect(),
+        thd,
+        error: None,
+    }
+}
+
+fn linearisation(l: &SecondOrder) -> Linearisation {
+    let b = frequency::bandwidth(l);
+    Linearisation {
+        wn_rad_s: l.wn,
+        zeta: l.zeta,
+        bandwidth_rad_s: b,
+        bandwidth_hz: b / TAU,
+    }
+}
+
+pub fn run(args: &FreqArgs) -> Result<ExitCode> {
+    let s = load_scenario(&args.config, &args.overrides.overrides)?;
+    if !(args.f_min > 0.0 && args.f_max > args.f_min && args.f_max.is_finite()) {
+        bail!(
+            "--f-min and --f-max: need 0 < f-min < f-max (got {} and {})",
+            args.f_min,
+            args.f_max
+        );
+    }
+    if args.points < 2 {
+        bail!("--points: need at least 2 (got {})", args.points);
+    }
+    if let Some(a) = args
+        .amplitudes
+        .iter()
+        .find(|a| !(a.is_finite() && **a > 0.0))
+    {
+        bail!("--amplitudes: each must be > 0 (got {a})");
+    }
+    let n = args.points;
+    let freqs: Vec<f64> = (0..n)
+        .map(|i| args.f_min * (args.f_max / args.f_min).powf(i as f64 / (n - 1) as f64))
+        .collect();
+    let mut methods = Vec::new();
+    for entry in &s.methods {
+        let m = &entry.method;
+        let lin = m.linearisation();
+        let analytic = lin.map(|l| {
+            let z: Vec<_> = freqs
+                .iter()
+                .map(|f| frequency::analytic(&l, TAU * f))
+                .collect();
+            frd(None, &freqs, &z, None)
+        });
+        let mut empirical = Vec::new();
+        for &a in &args.amplitudes {
+            let points: Result<Vec<EmpiricalPoint>, _> = freqs
+                .iter()
+                .map(|f| frequency::empirical(m, a, *f, SineStream::for_method(m)))
+                .collect();
+            empirical.push(match points {
+                Ok(p) => {
+                    let z: Vec<_> = p.iter().map(|p| (p.re, p.im)).collect();
+                    frd(Some(a), &freqs, &z, Some(p.iter().map(|p| p.thd).collect()))
+                }
+                Err(e) => {
+                    let mut f = frd(Some(a), &[], &[], None);
+                    f.error = Some(e.to_string());
+                    f
+                }
+            });
+        }
+        methods.push(MethodReport {
+            label: entry.label.clone(),
+            linearisation: lin.as_ref().map(linearisation),
+            analytic,
+            empirical,
+        });
+    }
+    let report = Report {
+        scenario: s.name.clone(),
+        note: NOTE,
+        methods,
+    };
+    ensure_dir(&args.out)?;
+    let json = args.out.join("freq.json");
+    write_atomic(&json, serde_json::to_string_pretty(&report)?.as_bytes())?;
+    let csv = args.out.join("freq.csv");
+    write_atomic(&csv, render_csv(&report).as_bytes())?;
+    let [svg, png] = plot::save(&bode(&report), &args.out, "bode")?;
+    for p in [&csv, &json, &svg, &png] {
+        eprintln!("wrote {}", p.display());
+    }
+    for m in &report.methods {
+        match &m.linearisation {
+            Some(l) => println!(
+                "{}: ωn = {:.4} rad/s, ξ = {:.5}, bandwidth {:.4} rad/s ({:.4} Hz)",
+                m.label, l.wn_rad_s, l.zeta, l.bandwidth_rad_s, l.bandwidth_hz
+            ),
+            None => println!("{}: no linearisation (empirical response only)", m.label),
+        }
+        for e in m.empirical.iter().filter_map(|e| e.error.as_ref()) {
+            println!("  sine stream failed: {e}");
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn render_csv(r: &Report) -> String {
+    let mut out =
+        "method,kind,amplitude,frequency_hz,omega_rad_s,re,im,gain_db,phase_deg,thd\n".to_string();
+    for m in &r.methods {
+        let rows = m
+            .analytic
+            .iter()
+            .map(|f| ("analytic", f))
+            .chain(m.empirical.iter().map(|f| ("empirical", f)));
+        for (kind, f) in rows {
+            for i in 0..f.frequency_hz.len() {
+                let _ = writeln!(
+                    out,
+                    "{},{kind},{},{},{},{},{},{},{},{}",
+                    m.label,
+                    f.amplitude.map_or(String::new(), |a| a.to_string()),
+                    f.frequency_hz[i],
+                    f.omega_rad_s[i],
+                    f.re[i],
+                    f.im[i],
+                    f.gain_db[i],
+                    f.phase_deg[i],
+                    f.thd.as_ref().map_or(String::new(), |t| t[i].to_string()),
+                );
+            }
+        }
+    }
+    out
+}
+
+fn bode(r: &Report) -> Figure {
+    let mut mag = Vec::new();
+    let mut phase = Vec::new();
+    for m in &r.methods {
+        if let Some(a) = &m.analytic {
+            let name = format!("{} (linearisation)", m.label);
+            mag.push(Series::dashed(
+                name.clone(),
+                zip(&a.frequency_hz, &a.gain_db),
+            ));
+            phase.push(Series::dashed(name, zip(&a.frequency_hz, &a.phase_deg)));
+        }
+        for e in &m.empirical {
+            let name = format!("{} (A = {})", m.label, e.amplitude.unwrap_or(0.0));
+            mag.push(Series::line(name.clone(), zip(&e.frequency_hz, &e.gain_db)));
+            phase.push(Series::line(name, zip(&e.frequency_hz, &e.phase_deg)));
+        }
+    }
+    let mut pm = Panel::new(
+        "Magnitude of estimate / true derivative",
+        "frequency [Hz]",
+        "gain [dB]",
+        mag,
+    );
+    pm.log_x = true;
+    let mut pp = Panel::new(
+        "Phase of estimate / true derivative",
+        "frequency [Hz]",
+        "phase [deg]",
+        phase,
+    );
+    pp.log_x = true;
+    Figure {
+        title: format!(
+            "{}: frequency response (sine stream and linearisation)",
+            r.scenario
+        ),
+        panels: vec![pm, pp],
+        columns: 1,
+    }
+}
+
+fn zip(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    x.iter()
+        .copied()
+        .zip(y.iter().copied())
+        .filter(|(_, y)| y.is_finite())
+        .collect()
+}
