@@ -1,6 +1,6 @@
 //! Sampled-data mode against truth computed independently: the one-step matrices of
-//! the linear TD under RK4 and Euler with the input held, built with nalgebra, and
-//! the discrete-time transfer function `C·(zI − Φ)⁻¹·Γ` they give.
+//! the linear TD and the HGTD under RK4 and Euler with the input held, built with
+//! nalgebra, and the discrete-time transfer function `C·(zI − Φ)⁻¹·Γ` they give.
 
 use std::f64::consts::TAU;
 
@@ -12,21 +12,51 @@ const WN: f64 = 200.0;
 const ZETA: f64 = 0.7;
 const TS: f64 = 0.002;
 
-fn scenario(scheme: &str, frequency: f64, phase: f64) -> sim::Scenario {
+/// The HGTD of Table I: x1' = x2 − (a1/τ)(x1 − r), x2' = −(a2/τ)(x1 − r).
+const HGTD: (f64, f64, f64) = (1.599, 280.8875, 0.0111);
+
+fn scenario_of(method: &str, scheme: &str, frequency: f64, phase: f64) -> sim::Scenario {
     let spec: ScenarioSpec = serde_json::from_str(&format!(
         r#"{{ "name": "sampled", "signal": {{ "kind": "sine", "amplitude": 1, "frequency": {frequency} }},
              "mode": {{ "kind": "sampled", "ts": {TS}, "phase": {phase} }},
              "integrator": "{scheme}", "horizon": 1.0,
-             "methods": [{{ "method": {{ "kind": "linear_td", "wn": {WN}, "zeta": {ZETA} }} }}] }}"#
+             "methods": [{{ "method": {method} }}] }}"#
     ))
     .expect("parses");
     spec.validate().expect("valid")
 }
 
-/// Φ and Γ of one step of `scheme` for x' = A·x + B·r with r held over the step.
+fn scenario(scheme: &str, frequency: f64, phase: f64) -> sim::Scenario {
+    let m = format!(r#"{{ "kind": "linear_td", "wn": {WN}, "zeta": {ZETA} }}"#);
+    scenario_of(&m, scheme, frequency, phase)
+}
+
+/// A and B of the linear TD.
+fn linear_td() -> (Matrix2<f64>, Vector2<f64>) {
+    (
+        Matrix2::new(0.0, 1.0, -WN * WN, -2.0 * ZETA * WN),
+        Vector2::new(0.0, WN * WN),
+    )
+}
+
+/// A and B of the HGTD.
+fn hgtd() -> (Matrix2<f64>, Vector2<f64>) {
+    let (a1, a2, tau) = HGTD;
+    let (g1, g2) = (a1 / tau, a2 / tau);
+    (Matrix2::new(-g1, 1.0, -g2, 0.0), Vector2::new(g1, g2))
+}
+
+/// Φ and Γ of one step of `scheme` for the linear TD with r held over the step.
 fn one_step(scheme: &str, h: f64) -> (Matrix2<f64>, Vector2<f64>) {
-    let a = Matrix2::new(0.0, 1.0, -WN * WN, -2.0 * ZETA * WN);
-    let b = Vector2::new(0.0, WN * WN);
+    one_step_of(linear_td(), scheme, h)
+}
+
+/// Φ and Γ of one step of `scheme` for x' = A·x + B·r with r held over the step.
+fn one_step_of(
+    (a, b): (Matrix2<f64>, Vector2<f64>),
+    scheme: &str,
+    h: f64,
+) -> (Matrix2<f64>, Vector2<f64>) {
     let i = Matrix2::identity();
     let ha = a * h;
     match scheme {
@@ -50,6 +80,28 @@ fn run(s: &sim::Scenario) -> Vec<Sample> {
         .run(&s.grid(0), &mut out)
         .expect("bounded");
     out
+}
+
+#[test]
+fn the_sampled_hgtd_is_the_recursion_of_its_one_step_matrices() {
+    let (a1, a2, tau) = HGTD;
+    let m = format!(r#"{{ "kind": "hgtd", "a1": {a1}, "a2": {a2}, "tau": {tau} }}"#);
+    for scheme in ["rk4", "euler"] {
+        let t0 = 1.1e-3;
+        let s = scenario_of(&m, scheme, 3.0, t0);
+        let (phi, gamma) = one_step_of(hgtd(), scheme, TS);
+        let mut x: Vector2<f64> = Vector2::zeros();
+        for q in &run(&s) {
+            let tk = t0 + q.k as f64 * TS;
+            assert!(
+                (q.estimate - x[1]).abs() < 1e-9 * a2 / tau,
+                "{scheme} k = {}",
+                q.k
+            );
+            assert!((q.tracked - x[0]).abs() < 1e-9, "{scheme} k = {}", q.k);
+            x = phi * x + gamma * (TAU * 3.0 * tk).sin();
+        }
+    }
 }
 
 #[test]
