@@ -35,6 +35,10 @@ pub(super) struct Row {
     source: &'static str,
     integrator: &'static str,
     step: f64,
+    /// How the step was fixed: explicit, auto (with the deciding bound) or the sample period.
+    step_choice: sim::stepping::StepChoice,
+    /// Continuous, or sampled-data with its period and sampling phase.
+    mode: sim::stepping::Mode,
     mse: Option<f64>,
     iae: Option<f64>,
     itae: Option<f64>,
@@ -149,6 +153,8 @@ fn assess(path: &Path, s: &Scenario) -> Vec<Row> {
                 source: provenance.source,
                 integrator: entry.method.stepping(s.scheme),
                 step: s.step,
+                step_choice: s.step_choice.clone(),
+                mode: s.mode,
                 mse: None,
                 iae: None,
                 itae: None,

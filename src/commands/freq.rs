@@ -199,45 +199,60 @@ fn render_csv(r: &Report) -> String {
     out
 }
 
+/// One row per method: magnitude and phase of its linearisation (dashed) and of its
+/// sine streams, one line per amplitude.
 fn bode(r: &Report) -> Figure {
-    let mut mag = Vec::new();
-    let mut phase = Vec::new();
+    let mut panels = Vec::new();
     for m in &r.methods {
+        let mut mag = Vec::new();
+        let mut phase = Vec::new();
         if let Some(a) = &m.analytic {
-            let name = format!("{} (linearisation)", m.label);
             mag.push(Series::dashed(
-                name.clone(),
+                "linearisation",
                 zip(&a.frequency_hz, &a.gain_db),
             ));
-            phase.push(Series::dashed(name, zip(&a.frequency_hz, &a.phase_deg)));
+            phase.push(Series::dashed(
+                "linearisation",
+                zip(&a.frequency_hz, &a.phase_deg),
+            ));
         }
         for e in &m.empirical {
-            let name = format!("{} (A = {})", m.label, e.amplitude.unwrap_or(0.0));
+            let name = format!("sine stream, A = {}", e.amplitude.unwrap_or(0.0));
             mag.push(Series::line(name.clone(), zip(&e.frequency_hz, &e.gain_db)));
             phase.push(Series::line(name, zip(&e.frequency_hz, &e.phase_deg)));
         }
+        let title = match &m.linearisation {
+            Some(l) => format!(
+                "{}: ωn = {:.1} rad/s, ξ = {:.4}, bandwidth {:.1} Hz",
+                m.label, l.wn_rad_s, l.zeta, l.bandwidth_hz
+            ),
+            None => format!("{}: no linearisation", m.label),
+        };
+        let mut pm = Panel::new(
+            format!("{title} — magnitude"),
+            "frequency [Hz]",
+            "gain [dB]",
+            mag,
+        );
+        pm.log_x = true;
+        let mut pp = Panel::new(
+            format!("{} — phase", m.label),
+            "frequency [Hz]",
+            "phase [deg]",
+            phase,
+        );
+        pp.log_x = true;
+        pp.y_range = Some((-190.0, 190.0));
+        panels.push(pm);
+        panels.push(pp);
     }
-    let mut pm = Panel::new(
-        "Magnitude of estimate / true derivative",
-        "frequency [Hz]",
-        "gain [dB]",
-        mag,
-    );
-    pm.log_x = true;
-    let mut pp = Panel::new(
-        "Phase of estimate / true derivative",
-        "frequency [Hz]",
-        "phase [deg]",
-        phase,
-    );
-    pp.log_x = true;
     Figure {
         title: format!(
-            "{}: frequency response (sine stream and linearisation)",
+            "{}: derivative estimate / true derivative (sine streams and linearisations)",
             r.scenario
         ),
-        panels: vec![pm, pp],
-        columns: 1,
+        panels,
+        columns: 2,
     }
 }
 
