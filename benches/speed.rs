@@ -40,7 +40,13 @@ fn case1() -> (InputGrid, MetricWindow) {
         frequency: 10.0,
         phase: 0.0,
     }];
-    let grid = InputGrid::sample(&signal, &noise, Scheme::Rk4, 0.002, 1000);
+    let grid = InputGrid::sample(
+        &signal,
+        &sim::measurement::Measurement::new(&noise, 1, 2.0, None),
+        Scheme::Rk4,
+        0.002,
+        1000,
+    );
     let window = MetricWindow {
         start: 0.0,
         end: 2.0,

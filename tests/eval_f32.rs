@@ -50,7 +50,7 @@ fn f32_parity_reports_every_index_against_the_sampled_reference() {
     let mut x = [0.0; 2];
     for k in 0..4000 {
         let t = k as f64 * ts;
-        let r = sc.signal.value(t) + sc.noise.iter().map(|z| z.value(t)).sum::<f64>();
+        let r = sc.measurement.measure(sc.signal.value(t), t);
         acc.push(t, sc.signal.derivative(t) - law.estimate(&x));
         x = sampled_step(&m, sc.scheme, t, &x, r, ts);
     }

@@ -35,6 +35,10 @@ pub(super) struct Row {
     source: &'static str,
     integrator: &'static str,
     step: f64,
+    /// How the step was fixed: explicit, auto (with the deciding bound) or the sample period.
+    step_choice: sim::stepping::StepChoice,
+    /// Continuous, or sampled-data with its period and sampling phase.
+    mode: sim::stepping::Mode,
     mse: Option<f64>,
     iae: Option<f64>,
     itae: Option<f64>,
@@ -149,6 +153,8 @@ fn assess(path: &Path, s: &Scenario) -> Vec<Row> {
                 source: provenance.source,
                 integrator: entry.method.stepping(s.scheme),
                 step: s.step,
+                step_choice: s.step_choice.clone(),
+                mode: s.mode,
                 mse: None,
                 iae: None,
                 itae: None,
@@ -243,7 +249,15 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
             pct(Some(tol))
         ),
     };
-    verdict.push_str(&format!("; largest change per halving: {sequence}"));
+    if s.is_sampled() {
+        verdict = format!(
+            "sampled-data mode: the discrete algorithm at Ts = {} s is the system run, so no \
+             step refinement applies (its figures are exact for that target)",
+            s.step
+        );
+    } else {
+        verdict.push_str(&format!("; largest change per halving: {sequence}"));
+    }
     // A finer step that samples the noise differently changes the input, not the method.
     let seen = |step: f64| {
         s.aliasing(step)
@@ -260,7 +274,10 @@ fn refinement_report(s: &Scenario, r: &Refinement<Metrics>) -> RefinementReport 
             l.step
         ));
     }
-    let checked_to = r.converged_level.map_or(r.levels.len() - 1, |i| i + 1);
+    let checked_to = r
+        .converged_level
+        .map_or(r.levels.len() - 1, |i| i + 1)
+        .min(r.levels.len() - 1);
     if !s.aliasing(r.levels[checked_to].step).is_empty() {
         verdict.push_str(
             "; WARNING: the noise is aliased at every step checked, so this speaks of the \

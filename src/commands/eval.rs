@@ -23,11 +23,12 @@ fn objective_text(r: &TunedRecord) -> (String, f64, String) {
             .join(" + ")
     }
     match &r.config.objective {
+        // The step the scenario runs at (an `"auto"` step is resolved by validation).
         ObjectiveSpec::Differentiator {
             scenario, weights, ..
         } => (
             terms(&weights.pairs()),
-            scenario.step,
+            scenario.validate().map_or(f64::NAN, |s| s.step),
             scenario.name.clone(),
         ),
         ObjectiveSpec::Controller {

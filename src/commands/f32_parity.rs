@@ -83,7 +83,7 @@ pub fn parity(r: &TunedRecord, name: &str, ts: Option<f64>) -> Result<Parity> {
     let times: Vec<f64> = (0..n).map(|k| k as f64 * set.ts).collect();
     let input: Vec<f64> = times
         .iter()
-        .map(|&t| sc.signal.value(t) + sc.noise.iter().map(|z| z.value(t)).sum::<f64>())
+        .map(|&t| sc.measurement.measure(sc.signal.value(t), t))
         .collect();
     let truth: Vec<f64> = times.iter().map(|&t| sc.signal.derivative(t)).collect();
     let law: &Law<f64> = &set.law;

@@ -6,6 +6,7 @@ mod eval;
 mod export;
 mod f32_parity;
 mod figures;
+mod freq;
 mod markdown;
 mod plot_log;
 mod schema;
@@ -32,5 +33,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Export(args) => export::run(&args),
         Command::Schema(args) => schema::run(&args),
         Command::Serve(args) => crate::serve::run(&args),
+        Command::Freq(args) => freq::run(&args),
     }
 }

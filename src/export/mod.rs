@@ -98,7 +98,11 @@ impl ExportSet {
                  (differentiator sets only)"
             );
         };
-        let ts = ts.unwrap_or(scenario.step);
+        let step = scenario
+            .validate()
+            .map_err(|p| anyhow!("config.objective.scenario: {p}"))?
+            .step;
+        let ts = ts.unwrap_or(step);
         if !(ts.is_finite() && ts > 0.0) {
             bail!("--ts {ts}: the sample period must be a finite number > 0 s");
         }

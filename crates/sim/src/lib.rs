@@ -13,20 +13,24 @@ pub mod control_spec;
 pub mod differentiator;
 pub mod error;
 pub mod fast_tanh;
+pub mod frequency;
 pub mod input;
 pub mod integrate;
 pub mod linearised;
+pub mod measurement;
 pub mod metrics;
 pub mod noise;
 pub mod nonlinear;
 mod params;
 pub mod plant;
 pub mod refine;
+pub mod rng;
 pub mod run;
 pub mod sampled;
 pub mod scenario;
 pub mod signal;
 pub mod spec;
+pub mod stepping;
 mod system;
 
 pub use differentiator::{

@@ -57,7 +57,13 @@ fn evaluations_allocate_nothing_per_step() {
     let sonds = vec![sond; 16];
     for steps in [1000, 8000] {
         // the input buffer is built once per scenario, outside the evaluations
-        let grid = InputGrid::sample(&signal, &noise, Scheme::Rk4, 2.0 / steps as f64, steps);
+        let grid = InputGrid::sample(
+            &signal,
+            &sim::measurement::Measurement::new(&noise, 1, 2.0, None),
+            Scheme::Rk4,
+            2.0 / steps as f64,
+            steps,
+        );
         let scalar = allocations(|| {
             method.evaluate(&grid, window).unwrap();
         });

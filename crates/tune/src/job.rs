@@ -245,9 +245,13 @@ impl Job {
 
     /// The configured step of the objective's scenario, in s.
     pub fn base_step(&self) -> f64 {
-        match &self.spec.objective {
-            ObjectiveSpec::Differentiator { scenario, .. } => scenario.step,
-            ObjectiveSpec::Controller { scenario, .. } => scenario.step,
+        match (&self.objective, &self.spec.objective) {
+            // validated: an `"auto"` step is resolved
+            (JobObjective::Differentiator(o), _) => o.scenario().step,
+            (_, ObjectiveSpec::Controller { scenario, .. }) => scenario.step,
+            (JobObjective::Controller(_), ObjectiveSpec::Differentiator { .. }) => {
+                unreachable!("a job's objective is built from its spec")
+            }
         }
     }
 

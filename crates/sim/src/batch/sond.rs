@@ -205,7 +205,13 @@ mod tests {
             frequency: 10.0,
             phase: 0.0,
         }];
-        InputGrid::sample(&signal, &noise, Scheme::Rk4, 0.002, 1000)
+        InputGrid::sample(
+            &signal,
+            &crate::measurement::Measurement::new(&noise, 1, 2.0, None),
+            Scheme::Rk4,
+            0.002,
+            1000,
+        )
     }
 
     fn window() -> MetricWindow {
