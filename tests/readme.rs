@@ -28,6 +28,7 @@ fn tuning_table_is_the_output_of_sond_eval() {
             "eval",
             "tuned/sond_paper_case1.json",
             "tuned/sond_converged_case1.json",
+            "tuned/sond_noise_spectrum.json",
             "tuned/iadrc_pmdc.json",
             "tuned/iadrc_pmdc_robust.json",
             "--markdown",

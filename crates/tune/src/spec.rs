@@ -4,7 +4,9 @@ use serde::{Deserialize, Serialize};
 use sim::spec::{MethodParams, Problem, Problems, ScenarioSpec};
 
 use crate::job::{Job, JobObjective};
-use crate::objectives::controller::{get_path, ControlWeights, ControllerObjective, RobustSpec};
+use crate::objectives::controller::{
+    get_path, Aggregate, ControlWeights, ControllerObjective, RobustSpec,
+};
 use crate::objectives::differentiator::{DifferentiatorObjective, Weights};
 use crate::settings::{SolverSettings, StopRules};
 use crate::space::{FreeParam, Space};
@@ -69,6 +71,12 @@ pub enum ObjectiveSpec {
         /// Refuse candidates whose linearised ωn·h exceeds this (default: no limit).
         #[serde(default)]
         max_step_wn: Option<f64>,
+        /// Noise seeds the cost is taken over (default: the scenario's own `noise_seed`).
+        #[serde(default)]
+        noise_seeds: Vec<u64>,
+        /// How the seeds' costs combine: `mean` (default) or `worst`.
+        #[serde(default)]
+        aggregate: Aggregate,
     },
     /// A controller's weighted closed-loop figures on its plant (`sond simulate` configs);
     /// free parameters are named by their path in it, e.g. `controller.law.k11`.
@@ -199,7 +207,16 @@ impl TuneSpec {
                 method,
                 weights,
                 max_step_wn,
-            } => self.differentiator(&mut c, scenario, *method, weights, *max_step_wn),
+                noise_seeds,
+                aggregate,
+            } => self.differentiator(
+                &mut c,
+                scenario,
+                *method,
+                weights,
+                *max_step_wn,
+                (noise_seeds, *aggregate),
+            ),
             ObjectiveSpec::Controller {
                 scenario,
                 weights,
@@ -225,7 +242,20 @@ impl TuneSpec {
         method: usize,
         weights: &Weights,
         max_step_wn: Option<f64>,
+        (seeds, aggregate): (&[u64], Aggregate),
     ) -> Option<(JobObjective, Vec<f64>, String)> {
+        if seeds.len() > 1000 {
+            c.fail(
+                "objective.noise_seeds",
+                format!("{} seeds: at most 1000", seeds.len()),
+            );
+        }
+        if let Some(i) = (1..seeds.len()).find(|&i| seeds[..i].contains(&seeds[i])) {
+            c.fail(
+                format!("objective.noise_seeds[{i}]"),
+                format!("{} is listed twice", seeds[i]),
+            );
+        }
         if let Some(m) = max_step_wn {
             if !(m.is_finite() && m > 0.0) {
                 c.fail("objective.max_step_wn", format!("{m}: must be > 0"));
@@ -266,8 +296,15 @@ impl TuneSpec {
             .map(|n| template.get(n))
             .collect::<Option<Vec<f64>>>()?;
         let label = scenario.methods[method].label.clone();
-        let objective =
-            DifferentiatorObjective::new(scenario, template, names, *weights, max_step_wn);
+        let objective = DifferentiatorObjective::new(
+            scenario,
+            template,
+            names,
+            *weights,
+            max_step_wn,
+            seeds,
+            aggregate,
+        );
         Some((JobObjective::Differentiator(objective), reference, label))
     }
 

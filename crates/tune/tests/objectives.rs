@@ -119,3 +119,36 @@ fn batch_costs_equal_scalar_costs() {
     );
     assert!(batch.iter().filter(|c| c.is_finite()).count() > 10);
 }
+
+/// Over several noise seeds the cost is the mean (or the worst) of the single-seed costs.
+#[test]
+fn noise_seeds_average_or_take_the_worst() {
+    use tune::Objective;
+    let spec = load("sond_noise_spectrum.json");
+    let job = spec.validate().unwrap();
+    let x = job.reference.clone();
+    let single = |seed: u64| {
+        let mut s = spec.clone();
+        if let tune::spec::ObjectiveSpec::Differentiator { noise_seeds, .. } = &mut s.objective {
+            *noise_seeds = vec![seed];
+        }
+        s.validate().unwrap().objective.cost(&x)
+    };
+    let costs: Vec<f64> = [1, 2, 3, 4].into_iter().map(single).collect();
+    assert!(
+        costs.windows(2).any(|w| w[0] != w[1]),
+        "seeds give different noise"
+    );
+    let mean = costs.iter().sum::<f64>() / 4.0;
+    let got = job.objective.cost(&x);
+    assert!((got - mean).abs() <= 1e-12 * mean, "{got} vs {mean}");
+    let mut worst = spec.clone();
+    if let tune::spec::ObjectiveSpec::Differentiator { aggregate, .. } = &mut worst.objective {
+        *aggregate = tune::objectives::controller::Aggregate::Worst;
+    }
+    let w = worst.validate().unwrap().objective.cost(&x);
+    assert_eq!(w, costs.iter().copied().fold(f64::MIN, f64::max));
+    // and the batch path agrees with the one-by-one path over the seeds
+    let refs: Vec<&[f64]> = vec![&x, &x];
+    assert_eq!(job.objective.cost_many(&refs), vec![got, got]);
+}

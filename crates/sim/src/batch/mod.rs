@@ -9,6 +9,8 @@ mod sond;
 
 pub use sond::sond_batch;
 
-/// The widest batch: candidates stepped in lockstep by one kernel call. Narrower kernels
-/// (8 and 4 lanes) take the remainder, so a batch of any size wastes at most 3 lanes.
-pub const LANES: usize = 16;
+/// The widest batch: candidates stepped in lockstep by one kernel call; a 4-lane kernel
+/// takes a remainder of up to 4. Measured here (AMD EPYC, AVX2): 4 lanes take about as
+/// long as 1 (the RK4 stages are a latency chain), 8 lanes 1.6× as long, 16 lanes 3.8×
+/// (register spills), so 8 gives the most evaluations per second.
+pub const LANES: usize = 8;

@@ -27,16 +27,12 @@ pub fn sond_batch(
     let mut out = Vec::with_capacity(sonds.len());
     let mut rest = sonds;
     while !rest.is_empty() {
-        let n = match rest.len() {
-            n if n > 8 => 16,
-            n if n > 4 => 8,
-            _ => 4,
-        };
+        let n = if rest.len() > 4 { 8 } else { 4 };
         let (chunk, tail) = rest.split_at(rest.len().min(n));
-        match n {
-            16 => out.extend(padded::<16>(chunk, grid, window)),
-            8 => out.extend(padded::<8>(chunk, grid, window)),
-            _ => out.extend(padded::<4>(chunk, grid, window)),
+        if n == 8 {
+            out.extend(padded::<8>(chunk, grid, window));
+        } else {
+            out.extend(padded::<4>(chunk, grid, window));
         }
         rest = tail;
     }
@@ -223,7 +219,7 @@ mod tests {
         }
     }
 
-    /// 27 candidates (16-, 8- and padded 4-lane kernels) around Table I, the last ones
+    /// 27 candidates (8-lane and padded 4-lane kernels) around Table I, the last ones
     /// beyond RK4's linear stability at this step (bounded by the tanh, chaotic, so any
     /// difference in the arithmetic would show): bit-identical to the scalar path.
     #[test]

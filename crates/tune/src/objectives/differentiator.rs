@@ -3,7 +3,10 @@
 use serde::{Deserialize, Serialize};
 use sim::batch::sond_batch;
 use sim::spec::MethodParams;
+use sim::stepping::Mode;
 use sim::{InputGrid, Method, Metrics, Scenario, Scheme, Sond};
+
+use super::controller::Aggregate;
 
 use crate::objective::{Evaluation, Objective};
 
@@ -73,7 +76,9 @@ pub struct DifferentiatorObjective {
     scenario: Scenario,
     template: MethodParams,
     names: Vec<String>,
-    grid: InputGrid,
+    /// The input of each noise seed, sampled once and shared by every evaluation.
+    grids: Vec<InputGrid>,
+    aggregate: Aggregate,
     weights: Weights,
     max_step_wn: Option<f64>,
 }
@@ -82,23 +87,41 @@ impl DifferentiatorObjective {
     /// `template` holds every parameter; `names` are the free ones, in the space's order.
     /// With `max_step_wn`, a candidate whose linearised ωn times the step exceeds it is
     /// refused (penalised): the step would not resolve its dynamics.
+    ///
+    /// `seeds` are the noise seeds the cost is taken over (empty: the scenario's own), and
+    /// `aggregate` how the costs of the seeds combine.
     pub fn new(
         scenario: Scenario,
         template: MethodParams,
         names: Vec<String>,
         weights: Weights,
         max_step_wn: Option<f64>,
+        seeds: &[u64],
+        aggregate: Aggregate,
     ) -> Self {
-        // The input is sampled once, here, and shared by every evaluation.
-        let grid = scenario.grid(0);
+        // The inputs are sampled once, here, and shared by every evaluation.
+        let grids = if seeds.is_empty() {
+            vec![scenario.grid(0)]
+        } else {
+            seeds
+                .iter()
+                .map(|s| scenario.grid_with_seed(0, *s))
+                .collect()
+        };
         Self {
             scenario,
             template,
             names,
-            grid,
+            grids,
+            aggregate,
             weights,
             max_step_wn,
         }
+    }
+
+    /// Number of noise realisations each candidate runs on.
+    pub fn seeds(&self) -> usize {
+        self.grids.len()
     }
 
     /// The method's parameters with the free ones set to `x`.
@@ -115,7 +138,7 @@ impl DifferentiatorObjective {
     fn method(&self, x: &[f64]) -> Result<Method, String> {
         let method = self.params(x).build().map_err(|e| e.to_string())?;
         if let (Some(limit), Some(lin)) = (self.max_step_wn, method.linearisation()) {
-            let hw = lin.wn * self.grid.step();
+            let hw = lin.wn * self.grids[0].step();
             if hw > limit {
                 return Err(format!(
                     "h·ωn = {hw:.4} exceeds max_step_wn = {limit}: the step does not resolve this candidate"
@@ -125,10 +148,25 @@ impl DifferentiatorObjective {
         Ok(method)
     }
 
-    fn metrics(&self, x: &[f64]) -> Result<Metrics, String> {
-        self.method(x)?
-            .evaluate(&self.grid, self.scenario.window)
-            .map_err(|e| e.to_string())
+    /// The indices on every seed's input.
+    fn metrics(&self, x: &[f64]) -> Result<Vec<Metrics>, String> {
+        let m = self.method(x)?;
+        self.grids
+            .iter()
+            .map(|g| {
+                m.evaluate(g, self.scenario.window)
+                    .map_err(|e| e.to_string())
+            })
+            .collect()
+    }
+
+    /// The costs of the seeds, combined.
+    fn combine(&self, costs: impl Iterator<Item = f64>) -> f64 {
+        let v: Vec<f64> = costs.collect();
+        match self.aggregate {
+            Aggregate::Mean => v.iter().sum::<f64>() / v.len() as f64,
+            Aggregate::Worst => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
     }
 
     /// The cost weights.
@@ -144,13 +182,18 @@ impl DifferentiatorObjective {
 
 impl Objective for DifferentiatorObjective {
     fn cost(&self, x: &[f64]) -> f64 {
-        self.metrics(x).map_or(f64::NAN, |m| self.weights.cost(&m))
+        self.metrics(x).map_or(f64::NAN, |ms| {
+            self.combine(ms.iter().map(|m| self.weights.cost(m)))
+        })
     }
 
-    /// SONDs on an RK4 grid go through the batch path (`sim::batch`, bit-identical to
-    /// the scalar one); everything else one by one.
+    /// SONDs on a continuous RK4 input go through the batch path (`sim::batch`,
+    /// bit-identical to the scalar one); everything else one by one.
     fn cost_many(&self, xs: &[&[f64]]) -> Vec<f64> {
-        if !matches!(self.template, MethodParams::Sond(_)) || self.grid.scheme() != Scheme::Rk4 {
+        let batchable = matches!(self.template, MethodParams::Sond(_))
+            && matches!(self.scenario.mode, Mode::Continuous)
+            && self.grids[0].scheme() == Scheme::Rk4;
+        if !batchable {
             return xs.iter().map(|x| self.cost(x)).collect();
         }
         let methods: Vec<Option<Sond>> = xs
@@ -161,29 +204,63 @@ impl Objective for DifferentiatorObjective {
             })
             .collect();
         let valid: Vec<Sond> = methods.iter().flatten().copied().collect();
-        let mut results = sond_batch(&valid, &self.grid, self.scenario.window).into_iter();
+        // costs[seed][candidate] over the valid candidates
+        let per_seed: Vec<Vec<f64>> = self
+            .grids
+            .iter()
+            .map(|g| {
+                sond_batch(&valid, g, self.scenario.window)
+                    .into_iter()
+                    .map(|r| r.map_or(f64::NAN, |m| self.weights.cost(&m)))
+                    .collect()
+            })
+            .collect();
+        let mut next = 0;
         methods
             .iter()
             .map(|m| match m {
-                Some(_) => results
-                    .next()
-                    .expect("one result per valid candidate")
-                    .map_or(f64::NAN, |r| self.weights.cost(&r)),
+                Some(_) => {
+                    let i = next;
+                    next += 1;
+                    let costs: Vec<f64> = per_seed.iter().map(|c| c[i]).collect();
+                    if costs.iter().any(|c| c.is_nan()) {
+                        f64::NAN
+                    } else {
+                        self.combine(costs.into_iter())
+                    }
+                }
                 None => f64::NAN,
             })
             .collect()
     }
 
+    /// The breakdown is the mean of the indices over the seeds (for a worst-case
+    /// objective: the worst seed's indices).
     fn evaluate(&self, x: &[f64]) -> Evaluation {
         match self.metrics(x) {
-            Ok(m) => Evaluation {
-                cost: self.weights.cost(&m),
-                breakdown: Weights::terms(&m)
-                    .iter()
-                    .map(|(n, v)| (n.to_string(), *v))
-                    .collect(),
-                failure: None,
-            },
+            Ok(ms) => {
+                let costs: Vec<f64> = ms.iter().map(|m| self.weights.cost(m)).collect();
+                let terms: Vec<[(&str, f64); 5]> = ms.iter().map(Weights::terms).collect();
+                let breakdown = match self.aggregate {
+                    Aggregate::Mean => (0..5)
+                        .map(|j| {
+                            let mean =
+                                terms.iter().map(|t| t[j].1).sum::<f64>() / terms.len() as f64;
+                            (terms[0][j].0.to_string(), mean)
+                        })
+                        .collect(),
+                    Aggregate::Worst => {
+                        let w = (0..costs.len())
+                            .fold(0, |b, i| if costs[i] > costs[b] { i } else { b });
+                        terms[w].iter().map(|(n, v)| (n.to_string(), *v)).collect()
+                    }
+                };
+                Evaluation {
+                    cost: self.combine(costs.into_iter()),
+                    breakdown,
+                    failure: None,
+                }
+            }
             Err(e) => Evaluation {
                 cost: f64::NAN,
                 breakdown: vec![],
