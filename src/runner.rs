@@ -27,7 +27,7 @@ struct FileMonitor<'a> {
     log: BufWriter<File>,
     log_path: &'a Path,
     checkpoint: &'a Path,
-    watch: &'a mut dyn FnMut(&LogRecord) -> Flow,
+    watch: &'a mut (dyn FnMut(&LogRecord) -> Flow + Send),
     error: Option<String>,
 }
 
@@ -86,7 +86,7 @@ pub fn run_job(
     files: &JobFiles,
     threads: usize,
     resume: Option<Checkpoint>,
-    watch: &mut dyn FnMut(&LogRecord) -> Flow,
+    watch: &mut (dyn FnMut(&LogRecord) -> Flow + Send),
 ) -> Result<TunedRecord> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -194,7 +194,7 @@ impl Run<'_> {
     pub fn start(
         &self,
         pool: &rayon::ThreadPool,
-        monitor: &mut dyn Monitor,
+        monitor: &mut (dyn Monitor + Send),
     ) -> Result<Outcome, TuneError> {
         self.go(pool, monitor, None)
     }
@@ -204,7 +204,7 @@ impl Run<'_> {
         &self,
         ck: Checkpoint,
         pool: &rayon::ThreadPool,
-        monitor: &mut dyn Monitor,
+        monitor: &mut (dyn Monitor + Send),
     ) -> Result<Outcome, TuneError> {
         if ck.version != CHECKPOINT_VERSION {
             return Err(TuneError::Checkpoint(format!(
@@ -230,10 +230,19 @@ impl Run<'_> {
     fn go(
         &self,
         pool: &rayon::ThreadPool,
-        monitor: &mut dyn Monitor,
+        monitor: &mut (dyn Monitor + Send),
         resume: Option<Checkpoint>,
     ) -> Result<Outcome, TuneError> {
-        // Only the evaluations run on the pool; the loop and the monitor stay here.
+        // The whole loop runs on one of the pool's threads, so that handing the
+        // evaluations to the others costs no cross-pool wake-up every iteration.
+        pool.install(|| self.go_on_pool(monitor, resume))
+    }
+
+    fn go_on_pool(
+        &self,
+        monitor: &mut (dyn Monitor + Send),
+        resume: Option<Checkpoint>,
+    ) -> Result<Outcome, TuneError> {
         let clock = Instant::now();
         let evaluations = AtomicU64::new(0);
         let ctx = Ctx {
@@ -252,7 +261,7 @@ impl Run<'_> {
                 (ck, before)
             }
             None => {
-                let stage = pool.install(|| self.init_stage(&ctx, 0, &self.reference_unit()))?;
+                let stage = self.init_stage(&ctx, 0, &self.reference_unit())?;
                 let (best_unit, best_cost) = stage.best();
                 (
                     Checkpoint {
@@ -276,7 +285,7 @@ impl Run<'_> {
         let elapsed = |clock: &Instant| before + clock.elapsed().as_secs_f64();
         let stop = self.stop;
         loop {
-            let converged = pool.install(|| ck.stage.step(&ctx))?;
+            let converged = ck.stage.step(&ctx)?;
             ck.iteration += 1;
             ck.stage_iteration += 1;
             let (unit, cost) = ck.stage.best();
@@ -345,7 +354,7 @@ impl Run<'_> {
                 ck.stage_index += 1;
                 ck.stage_iteration = 0;
                 let (index, best) = (ck.stage_index, ck.best_unit.clone());
-                ck.stage = pool.install(|| self.init_stage(&ctx, index, &best))?;
+                ck.stage = self.init_stage(&ctx, index, &best)?;
                 let (unit, cost) = ck.stage.best();
                 if cost < ck.best_cost {
                     ck.best_cost = cost;
