@@ -7,16 +7,16 @@ use crate::adrc::{
     Controller, HanTdParams, Inlsef, InlsefParams, Law, Leso, LesoParams, Nlsef, NlsefParams,
     Observer, PdParams, Smeso, SmesoParams, Tracking,
 };
+use crate::checker::Checker;
 use crate::closed_loop::{ClosedLoop, Mode, Setpoint};
 use crate::control_scenario::ControlScenario;
 use crate::differentiator::{Sond, SondParams};
-use crate::error::ParamError;
 use crate::integrate::Scheme;
 use crate::measurement::Measurement;
 use crate::noise::{Noise, SampleGrid};
 use crate::plant::{DtlHandling, Pmdc, PmdcParams, TorqueProfile, TorqueSpec};
 use crate::refine::RefinementSettings;
-use crate::spec::{Problem, Problems, MAX_FINEST_STEPS, SCHEMA_VERSION};
+use crate::spec::{Problems, MAX_FINEST_STEPS, SCHEMA_VERSION};
 
 /// A controller scenario as written in a config file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -163,66 +163,11 @@ fn default_controller_scheme() -> Scheme {
     Scheme::Euler
 }
 
-/// Collects problems with their field paths.
-#[derive(Default)]
-struct Checker(Vec<Problem>);
-
-impl Checker {
-    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
-        self.0.push(Problem {
-            path: path.into(),
-            message: message.into(),
-        });
-    }
-
-    fn number(&mut self, path: &str, value: f64, ok: bool, rule: &str) {
-        if !value.is_finite() {
-            self.fail(path, format!("{value} is not a finite number"));
-        } else if !ok {
-            self.fail(path, format!("{value}: {rule}"));
-        }
-    }
-
-    fn params(&mut self, prefix: &str, errors: Vec<ParamError>) {
-        for e in errors {
-            self.fail(
-                format!("{prefix}.{}", e.name),
-                format!("{}: {}", e.value, e.rule),
-            );
-        }
-    }
-
-    /// `value / step` must be a whole number ≥ 1; returns it.
-    fn multiple(&mut self, path: &str, value: f64, step: f64) -> Option<usize> {
-        let n = (value / step).round();
-        if n < 1.0 || (n * step - value).abs() > 1e-9 * value.abs() {
-            self.fail(
-                path,
-                format!("{value} s is not an integer multiple of step = {step} s"),
-            );
-            None
-        } else {
-            Some(n as usize)
-        }
-    }
-}
-
 impl ControlScenarioSpec {
     /// Check every rule and build the scenario, or list every problem found.
     pub fn validate(&self) -> Result<ControlScenario, Problems> {
         let mut c = Checker::default();
-        if self.schema_version != SCHEMA_VERSION {
-            c.fail(
-                "schema_version",
-                format!(
-                    "{} is not supported: this build reads version {SCHEMA_VERSION}",
-                    self.schema_version
-                ),
-            );
-        }
-        if self.name.trim().is_empty() {
-            c.fail("name", "must not be empty");
-        }
+        c.header(self.schema_version, &self.name);
         c.params("plant", Pmdc::problems(&self.plant));
         let sp = self.setpoint;
         c.number(

@@ -6,6 +6,7 @@
 
 pub mod adrc;
 pub mod batch;
+pub mod checker;
 pub mod closed_loop;
 pub mod control_metrics;
 pub mod control_scenario;

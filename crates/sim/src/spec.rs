@@ -5,11 +5,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::checker::Checker;
 use crate::differentiator::{
     HanTdParams, HcndParams, HgtdParams, LinearTdParams, RcndParams, RedParams, ReucaodParams,
     SondParams,
 };
-use crate::error::ParamError;
 use crate::integrate::Scheme;
 use crate::measurement::{Measurement, Quantisation};
 use crate::metrics::MetricWindow;
@@ -182,62 +182,11 @@ impl std::fmt::Display for Problem {
 #[error("{}", self.0.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("; "))]
 pub struct Problems(pub Vec<Problem>);
 
-/// Collects problems while a spec is checked.
-#[derive(Default)]
-struct Checker(Vec<Problem>);
-
-impl Checker {
-    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
-        self.0.push(Problem {
-            path: path.into(),
-            message: message.into(),
-        });
-    }
-
-    /// `value` must be finite and satisfy `ok`.
-    fn number(&mut self, path: impl Into<String>, value: f64, ok: bool, rule: &str) {
-        if !value.is_finite() {
-            self.fail(path, format!("{value} is not a finite number"));
-        } else if !ok {
-            self.fail(path, format!("{value}: {rule}"));
-        }
-    }
-
-    fn param(&mut self, prefix: &str, e: ParamError) {
-        self.fail(
-            format!("{prefix}.{}", e.name),
-            format!("{}: {}", e.value, e.rule),
-        );
-    }
-
-    fn tone(&mut self, path: &str, amplitude: f64, frequency: f64, phase: f64) {
-        self.number(format!("{path}.amplitude"), amplitude, true, "");
-        self.number(
-            format!("{path}.frequency"),
-            frequency,
-            frequency > 0.0,
-            "must be > 0 Hz",
-        );
-        self.number(format!("{path}.phase"), phase, true, "");
-    }
-}
-
 impl ScenarioSpec {
     /// Check every rule and build the scenario, or list every problem found.
     pub fn validate(&self) -> Result<Scenario, Problems> {
         let mut c = Checker::default();
-        if self.schema_version != SCHEMA_VERSION {
-            c.fail(
-                "schema_version",
-                format!(
-                    "{} is not supported: this build reads version {SCHEMA_VERSION}",
-                    self.schema_version
-                ),
-            );
-        }
-        if self.name.trim().is_empty() {
-            c.fail("name", "must not be empty");
-        }
+        c.header(self.schema_version, &self.name);
         match &self.signal {
             Signal::Sine {
                 amplitude,
