@@ -1,4 +1,4 @@
-//! `sond`: simulate, compare and (later) tune tracking differentiators and ADRC.
+//! `sond`: simulate, compare, tune, export and serve tracking differentiators and ADRC.
 
 mod cli;
 mod commands;
