@@ -399,3 +399,16 @@ fn a_bad_record_or_period_is_refused_with_its_field() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--ts"));
 }
+
+/// A controller set is refused with a message that says so (its export is not written yet).
+#[test]
+fn controller_sets_are_refused_plainly() {
+    let o = sond(&["export", "tuned/iadrc_pmdc.json", "--format", "c"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("tuned/iadrc_pmdc.json") && err.contains("config.objective.kind"),
+        "{err}"
+    );
+    assert!(err.contains("not supported yet"), "{err}");
+}

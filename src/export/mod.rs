@@ -61,6 +61,13 @@ pub struct ExportSet {
 impl ExportSet {
     /// The tuned set of `record` at sample period `ts` (default: the scenario's step).
     pub fn from_record(record: &TunedRecord, ts: Option<f64>) -> Result<Self> {
+        if let ObjectiveSpec::Controller { .. } = record.config.objective {
+            bail!(
+                "config.objective.kind: `controller`: exporting controller sets ({}) is not \
+                 supported yet; differentiator sets only",
+                record.method
+            );
+        }
         let mut obj = serde_json::Map::new();
         obj.insert("kind".into(), record.method.clone().into());
         for (k, v) in &record.tuned.parameters {
@@ -93,10 +100,7 @@ impl ExportSet {
         }
         let law = Law::new(&params).map_err(|e| anyhow!("tuned.parameters.{e}"))?;
         let ObjectiveSpec::Differentiator { scenario, .. } = &record.config.objective else {
-            bail!(
-                "objective.kind: `controller`: exporting controller sets is not supported yet \
-                 (differentiator sets only)"
-            );
+            unreachable!("controller records are refused above");
         };
         let step = scenario
             .validate()
