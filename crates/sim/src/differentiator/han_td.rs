@@ -102,16 +102,6 @@ impl Differentiator for HanTd {
     ) -> [f64; 2] {
         self.update(x, u.start, h)
     }
-
-    #[inline]
-    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
-        x[1]
-    }
-
-    #[inline]
-    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
-        x[0]
-    }
 }
 
 #[cfg(test)]

@@ -118,16 +118,6 @@ impl Differentiator for Hcnd {
     };
 
     continuous_advance!();
-
-    #[inline]
-    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
-        x[1]
-    }
-
-    #[inline]
-    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
-        x[0]
-    }
 }
 
 #[cfg(test)]

@@ -101,16 +101,6 @@ impl Differentiator for Hgtd {
 
     continuous_advance!();
 
-    #[inline]
-    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
-        x[1]
-    }
-
-    #[inline]
-    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
-        x[0]
-    }
-
     /// Linear already: `s² + (a1/τ)·s + a2/τ`.
     fn linearisation(&self) -> Option<SecondOrder> {
         Some(SecondOrder::from_polynomial(self.g1, self.g2))

@@ -91,16 +91,6 @@ impl Differentiator for LinearTd {
 
     continuous_advance!();
 
-    #[inline]
-    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
-        x[1]
-    }
-
-    #[inline]
-    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
-        x[0]
-    }
-
     fn linearisation(&self) -> Option<SecondOrder> {
         Some(SecondOrder::from_polynomial(self.two_zeta_wn, self.wn2))
     }

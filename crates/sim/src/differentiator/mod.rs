@@ -73,11 +73,17 @@ pub trait Differentiator {
         u: StageInputs<f64>,
     ) -> [f64; 2];
 
-    /// The estimate of the input's derivative held in state `x`.
-    fn derivative_estimate(&self, x: &[f64; 2]) -> f64;
+    /// The estimate of the input's derivative held in state `x` (default: `x[1]`).
+    #[inline]
+    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
+        x[1]
+    }
 
-    /// The tracked (filtered) input held in state `x`.
-    fn tracked_signal(&self, x: &[f64; 2]) -> f64;
+    /// The tracked (filtered) input held in state `x` (default: `x[0]`).
+    #[inline]
+    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
+        x[0]
+    }
 
     /// The linear second-order system the method reduces to near zero error, if any.
     fn linearisation(&self) -> Option<SecondOrder> {

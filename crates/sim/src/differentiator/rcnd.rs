@@ -125,16 +125,6 @@ impl Differentiator for Rcnd {
     };
 
     continuous_advance!();
-
-    #[inline]
-    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
-        x[1]
-    }
-
-    #[inline]
-    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
-        x[0]
-    }
 }
 
 #[cfg(test)]
