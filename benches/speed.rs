@@ -203,6 +203,23 @@ fn main() {
             window,
         ));
     });
+    // per-lane throughput of the kernels of each width, on 240 candidates (a multiple
+    // of every width)
+    let many = vec![sond; 240];
+    let widths: Vec<(usize, f64)> = [4, 8, 12, 16, 20, 24]
+        .into_iter()
+        .map(|w| {
+            let r = rate(budget / 2, many.len(), || {
+                std::hint::black_box(sim::batch::sond_batch_width(
+                    std::hint::black_box(&many),
+                    &grid,
+                    window,
+                    w,
+                ));
+            });
+            (w, r)
+        })
+        .collect();
     let libm = rate(budget, 1, || {
         std::hint::black_box(libm_loop(std::hint::black_box(&grid), SondParams::PAPER));
     });
@@ -264,6 +281,12 @@ fn main() {
         Err(e) => {
             println!("| peak resident memory of `sond tune` | not measured: {e} | ≤ 30 MB | – |")
         }
+    }
+    println!();
+    println!("| kernel width (lanes) | evaluations/s per core |");
+    println!("|---:|---:|");
+    for (w, r) in &widths {
+        println!("| {w} | {r:.0} |");
     }
     println!();
     println!("Measured on {cores} core(s); each rate over about {budget:?}, PSO times the median of 3 runs.");

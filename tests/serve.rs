@@ -572,8 +572,15 @@ fn a_failing_job_is_failed_and_the_server_goes_on() {
     wait_for(server.addr, id, 60, |s| {
         s["progress"]["iteration"].as_u64().unwrap() >= 1
     });
-    // the next checkpoint cannot be written
-    std::fs::remove_dir_all(data.join("jobs").join(id)).unwrap();
+    // the next checkpoint cannot be written (the job writes one every few milliseconds,
+    // so a removal can meet a file created under it: try again)
+    let dir = data.join("jobs").join(id);
+    let mut tries = 0;
+    while let Err(e) = std::fs::remove_dir_all(&dir) {
+        tries += 1;
+        assert!(tries < 100, "cannot remove {}: {e}", dir.display());
+        std::thread::sleep(Duration::from_millis(1));
+    }
     let s = wait_for(server.addr, id, 60, ended);
     assert_eq!(s["state"], "failed", "{s}");
     assert!(

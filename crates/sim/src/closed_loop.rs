@@ -124,7 +124,7 @@ pub struct Trace {
 
 impl ControlObserver for Trace {
     fn observe(&mut self, s: &ControlSample) {
-        if s.k % self.every.max(1) == 0 {
+        if s.k.is_multiple_of(self.every.max(1)) {
             self.samples.push(*s);
         }
     }

@@ -1,50 +1,77 @@
-//! A branch-free, vectorisable `tanh` (and the `expm1` it rests on).
+//! A branch-free, vectorisable `tanh`, written once for every [`Lane`] type, so that the
+//! scalar SOND (`Sond::deriv`) and the batch kernel compute the same bits.
 //!
-//! `tanh(x) = sign(x)·e/(e + 2)` with `e = expm1(2|x|)`, `|x|` clamped to 20 (where
-//! tanh is 1 in f64). `expm1(y) = 2^k·p + (2^k − 1)` with `y = k·ln 2 + r`,
-//! `|r| ≤ ln2/2` (Cody–Waite split of ln 2) and `p = expm1(r)` by its Taylor series to
-//! r¹³ (truncation < 5e-18 relative), evaluated by Estrin's scheme. Rounding to k uses the 1.5·2⁵² trick and 2^k is
-//! built from its bits, so no step needs a libm call or an f64→int conversion.
+//! With `v = 2|x|·log₂e` (|x| clamped to 20, where tanh is 1 in f64), `v = k + f`,
+//! `k` an integer and `|f| ≤ ½`:
+//!
+//! ```text
+//! e^(2|x|) − 1 = 2^k·p + (2^k − 1),   e^(2|x|) + 1 = 2^k·p + (2^k + 1),   p = 2^f − 1
+//! tanh|x| = (2^k·p + 2^k − 1) / (2^k·p + 2^k + 1)
+//! ```
+//!
+//! `k` comes from rounding `|x|·2log₂e` with the 1.5·2⁵² trick inside one fused
+//! multiply-add, `f = |x|·2log₂e − k` from a second one (rounded once, so no Cody–Waite
+//! split is needed: an error in `f` moves tanh by a factor `2e^(2|x|)/(e^(2|x|)+1)²` less,
+//! which is small where `f` is large), and `p = f·q(f)` from the Taylor series of 2^f − 1
+//! to f¹³ (truncation below 1e-17 relative) by Estrin's scheme: short dependency chains,
+//! which is what an RK4 stage of the SOND waits for. Numerator and denominator are two
+//! independent fused multiply-adds; one division.
 //!
 //! Error bound, checked by the tests against libm's `tanh` on a dense grid and random
 //! points: at most [`MAX_ULP`] units in the last place.
 
+use crate::lanes::{Lane, ROUND_MAGIC};
+
 /// Largest difference from libm's `tanh`, in units in the last place of the result.
 pub const MAX_ULP: f64 = 4.0;
 
-const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²
-const LOG2E: f64 = std::f64::consts::LOG2_E;
-const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // ln 2, upper 32 bits (fdlibm)
-const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76); // ln 2 − LN2_HI
+/// 2·log₂e.
+const TWO_LOG2E: f64 = 2.0 * std::f64::consts::LOG2_E;
 
-/// `expm1(y)` for `0 ≤ y ≤ 40`.
+/// Beyond this |x|, tanh x is ±1 in f64 (1 − tanh 20 = 8.5e-18).
+const SATURATION: f64 = 20.0;
+
+/// `ln2ⁿ⁺¹/(n+1)!`, n = 0 … 12: 2^f − 1 = f·Σ Q[n]·fⁿ.
+const Q: [f64; 13] = {
+    let ln2 = std::f64::consts::LN_2;
+    let mut q = [0.0; 13];
+    let mut term = 1.0;
+    let mut n = 0;
+    while n < 13 {
+        term = term * ln2 / (n + 1) as f64;
+        q[n] = term;
+        n += 1;
+    }
+    q
+};
+
+/// `tanh x` lane by lane, within [`MAX_ULP`] of libm's; tanh(±0) = ±0, tanh(NaN) = NaN.
 #[inline(always)]
-pub fn expm1_nonneg(y: f64) -> f64 {
-    let shifted = y * LOG2E + MAGIC;
-    let kf = shifted - MAGIC; // round(y·log2 e), exact
-    let k = shifted.to_bits().wrapping_sub(MAGIC.to_bits()); // the same integer
-    let r = (y - kf * LN2_HI) - kf * LN2_LO;
-    // Taylor series of expm1(r) = r·q(r), q(r) = Σ rⁿ/(n+1)!, n = 0 … 12, by Estrin's
-    // scheme: a third of Horner's latency, which is what one SOND stage waits for.
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    let a0 = 1.0 + r * 0.5;
-    let a1 = 1.0 / 6.0 + r * (1.0 / 24.0);
-    let a2 = 1.0 / 120.0 + r * (1.0 / 720.0);
-    let a3 = 1.0 / 5_040.0 + r * (1.0 / 40_320.0);
-    let a4 = 1.0 / 362_880.0 + r * (1.0 / 3_628_800.0);
-    let a5 = 1.0 / 39_916_800.0 + r * (1.0 / 479_001_600.0);
-    let a6 = 1.0 / 6_227_020_800.0;
-    let b0 = a0 + r2 * a1;
-    let b1 = a2 + r2 * a3;
-    let b2 = a4 + r2 * a5;
-    let c0 = b0 + r4 * b1;
-    let c1 = b2 + r4 * a6;
-    let q = c0 + r8 * c1;
-    let p = r * q;
-    let pow2 = f64::from_bits(k.wrapping_add(1023) << 52);
-    pow2 * p + (pow2 - 1.0)
+pub fn tanh_lanes<T: Lane>(x: T) -> T {
+    let c = T::splat;
+    // min(20, |x|): a NaN |x| is kept
+    let ax = c(SATURATION).min(x.abs());
+    let rounded = ax.mul_add(c(TWO_LOG2E), c(ROUND_MAGIC)); // k + 1.5·2⁵²
+    let k = rounded - c(ROUND_MAGIC);
+    let f = ax.mul_add(c(TWO_LOG2E), c(0.0) - k); // |f| ≤ ½
+    let f2 = f * f;
+    let f4 = f2 * f2;
+    let f8 = f4 * f4;
+    let a0 = f.mul_add(c(Q[1]), c(Q[0]));
+    let a1 = f.mul_add(c(Q[3]), c(Q[2]));
+    let a2 = f.mul_add(c(Q[5]), c(Q[4]));
+    let a3 = f.mul_add(c(Q[7]), c(Q[6]));
+    let a4 = f.mul_add(c(Q[9]), c(Q[8]));
+    let a5 = f.mul_add(c(Q[11]), c(Q[10]));
+    let b0 = f2.mul_add(a1, a0);
+    let b1 = f2.mul_add(a3, a2);
+    let b2 = f2.mul_add(a5, a4);
+    let c0 = f4.mul_add(b1, b0);
+    let c1 = f4.mul_add(c(Q[12]), b2);
+    let p = f * f8.mul_add(c1, c0);
+    let pow2 = rounded.pow2_of_rounded();
+    let t = pow2.mul_add(p, pow2 - c(1.0)) / pow2.mul_add(p, pow2 + c(1.0));
+    t.or_sign_of(x) // t ≥ 0
 }
 
 /// `tanh(x)`, within [`MAX_ULP`] of libm's.
@@ -55,14 +82,7 @@ pub fn expm1_nonneg(y: f64) -> f64 {
 /// ```
 #[inline(always)]
 pub fn tanh(x: f64) -> f64 {
-    let e = expm1_nonneg(2.0 * x.abs().min(20.0));
-    let t = (e / (e + 2.0)).copysign(x);
-    // `min` drops a NaN; keep it (a select, branch-free)
-    if x.is_nan() {
-        x
-    } else {
-        t
-    }
+    tanh_lanes(x)
 }
 
 #[cfg(test)]
@@ -110,11 +130,11 @@ mod tests {
     }
 
     #[test]
-    fn expm1_matches_libm() {
-        for i in 0..=40_000 {
-            let y = i as f64 * 1e-3;
-            let u = ulps(expm1_nonneg(y), y.exp_m1());
-            assert!(u <= 3.0, "y = {y}: {u} ulp");
-        }
+    fn signed_zero_infinities_and_nan() {
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(tanh(f64::INFINITY), 1.0);
+        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
+        assert!(tanh(-f64::NAN).is_nan());
+        assert_eq!(tanh(f64::MIN_POSITIVE), f64::MIN_POSITIVE);
     }
 }

@@ -69,7 +69,7 @@ fn axpy<const N: usize>(x: &[f64; N], a: f64, d: &[f64; N]) -> [f64; N] {
 /// At a discontinuity of the right-hand side (a `sign` in a sliding-mode method)
 /// each of the four stages evaluates the function where it stands; nothing is
 /// located or smoothed.
-#[inline]
+#[inline(always)]
 pub fn rk4_step<S: System<N>, const N: usize>(
     sys: &S,
     t: f64,
@@ -87,7 +87,7 @@ pub fn rk4_step<S: System<N>, const N: usize>(
 }
 
 /// One forward-Euler step of length `h` from `(t, x)`.
-#[inline]
+#[inline(always)]
 pub fn euler_step<S: System<N>, const N: usize>(
     sys: &S,
     t: f64,
@@ -99,7 +99,7 @@ pub fn euler_step<S: System<N>, const N: usize>(
 }
 
 /// One step of `scheme`.
-#[inline]
+#[inline(always)]
 pub fn step<S: System<N>, const N: usize>(
     scheme: Scheme,
     sys: &S,

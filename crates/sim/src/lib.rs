@@ -17,6 +17,7 @@ pub mod fast_tanh;
 pub mod frequency;
 pub mod input;
 pub mod integrate;
+pub mod lanes;
 pub mod linearised;
 pub mod measurement;
 pub mod metrics;

@@ -68,12 +68,17 @@ pub trait Real:
     fn powf(self, p: Self) -> Self;
     /// Absolute value.
     fn abs(self) -> Self;
+    /// `self·a + b`: in f64 rounded once, as `Sond::deriv` computes it (the platform's
+    /// `fma` where the CPU has none); in f32 rounded twice, as the exported float C
+    /// writes it (`a*b + c`; a float target that contracts it to an FMA differs by
+    /// float rounding, which `sond eval --f32` shows the size of).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// Square root (correctly rounded).
     fn sqrt(self) -> Self;
 }
 
 macro_rules! real {
-    ($t:ty, $tanh:path) => {
+    ($t:ty, $tanh:path, $mul_add:expr) => {
         impl Real for $t {
             #[inline]
             fn of(v: f64) -> Self {
@@ -96,14 +101,18 @@ macro_rules! real {
                 <$t>::abs(self)
             }
             #[inline]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                $mul_add(self, a, b)
+            }
+            #[inline]
             fn sqrt(self) -> Self {
                 <$t>::sqrt(self)
             }
         }
     };
 }
-real!(f32, f32::tanh);
-real!(f64, crate::fast_tanh::tanh);
+real!(f32, f32::tanh, |x: f32, a: f32, b: f32| x * a + b);
+real!(f64, crate::fast_tanh::tanh, f64::mul_add);
 
 #[inline]
 fn sign<T: Real>(z: T) -> T {
@@ -126,7 +135,8 @@ fn sig<T: Real>(z: T, p: T) -> T {
 /// derives them (in `f64`, then rounded to `T`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Law<T> {
-    /// SOND: `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2`, estimate `scale·x2`.
+    /// SOND: `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2` (as `Sond::deriv` computes it,
+    /// with two fused multiply-adds), estimate `scale·x2`.
     Sond {
         /// `b`.
         b: T,
@@ -480,8 +490,9 @@ impl<T: Real> Law<T> {
                 rho,
                 ..
             } => {
-                let s = (b * x[0] - one_minus_a * r) * inv_c;
-                [x[1], -rho2 * s.tanh() - rho * x[1]]
+                // as `Sond::deriv`: two multiply-adds (fused in f64)
+                let s = b.mul_add(x[0], -one_minus_a * r) * inv_c;
+                [x[1], (-rho2).mul_add(s.tanh(), -rho * x[1])]
             }
             Law::Hgtd { g1, g2 } => {
                 let e = x[0] - r;

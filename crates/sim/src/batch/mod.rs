@@ -7,7 +7,7 @@
 
 mod sond;
 
-pub use sond::sond_batch;
+pub use sond::{sond_batch, sond_batch_width};
 
 /// The widest batch: candidates stepped in lockstep by one kernel call; a 4-lane kernel
 /// takes a remainder of up to 4. Measured here (AMD EPYC, AVX2): 4 lanes take about as

@@ -1,16 +1,21 @@
 //! The SOND stepped in lockstep: up to [`super::LANES`] candidates, one input, RK4.
 
+use crate::differentiator::sond::{LaneConstants, SondConstants};
 use crate::error::SimError;
-use crate::fast_tanh;
 use crate::input::InputGrid;
 use crate::integrate::Scheme;
+use crate::lanes::Lane;
 use crate::metrics::{MetricWindow, Metrics};
 use crate::run::DIVERGENCE_LIMIT;
-use crate::Sond;
+use crate::{Method, Sond};
 
 /// Evaluate SONDs on an RK4 grid, up to [`super::LANES`] at a time; the result `i` belongs to
 /// `sonds[i]`. Per lane, the same operations in the same order as `run::evaluate`
 /// (the SOND's `deriv`, RK4's stages, the indices' sums): the results are bit-identical.
+///
+/// On x86-64 the lanes are AVX-512 (8 lanes in one register) or AVX2 (two registers of 4)
+/// vectors, picked at run time; elsewhere, and on CPUs with neither, the candidates go one
+/// by one through the scalar path.
 ///
 /// # Panics
 /// If the grid is not an RK4 grid (callers fall back to the scalar path otherwise).
@@ -19,150 +24,171 @@ pub fn sond_batch(
     grid: &InputGrid,
     window: MetricWindow,
 ) -> Vec<Result<Metrics, SimError>> {
+    sond_batch_width(sonds, grid, window, super::LANES)
+}
+
+/// [`sond_batch`] with kernels of up to `widest` lanes (rounded to 4 … 24), to measure.
+#[doc(hidden)]
+pub fn sond_batch_width(
+    sonds: &[Sond],
+    grid: &InputGrid,
+    window: MetricWindow,
+    widest: usize,
+) -> Vec<Result<Metrics, SimError>> {
     assert_eq!(
         grid.scheme(),
         Scheme::Rk4,
         "the batch path integrates by RK4 only"
     );
-    let mut out = Vec::with_capacity(sonds.len());
-    let mut rest = sonds;
-    while !rest.is_empty() {
-        let n = if rest.len() > 4 { 8 } else { 4 };
-        let (chunk, tail) = rest.split_at(rest.len().min(n));
-        if n == 8 {
-            out.extend(padded::<8>(chunk, grid, window));
-        } else {
-            out.extend(padded::<4>(chunk, grid, window));
-        }
-        rest = tail;
-    }
-    out
-}
-
-/// One kernel call on `chunk` padded to `L` lanes with copies of its first candidate
-/// (lanes are independent, so the padding changes no other lane's result).
-fn padded<const L: usize>(
-    chunk: &[Sond],
-    grid: &InputGrid,
-    w: MetricWindow,
-) -> impl Iterator<Item = Result<Metrics, SimError>> {
-    let lanes: [Sond; L] = std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]));
-    kernel::<L>(&lanes, grid, w).into_iter().take(chunk.len())
-}
-
-fn kernel<const L: usize>(
-    s: &[Sond; L],
-    grid: &InputGrid,
-    w: MetricWindow,
-) -> [Result<Metrics, SimError>; L] {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, the only feature the function enables.
-        return unsafe { kernel_avx2::<L>(s, grid, w) };
+    {
+        let avx512 = std::is_x86_feature_detected!("avx512f");
+        if avx512 || (std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"))
+        {
+            return x86::batch(sonds, grid, window, avx512, widest);
+        }
     }
-    kernel_generic::<L>(s, grid, w)
+    sonds
+        .iter()
+        .map(|s| Method::Sond(*s).evaluate(grid, window))
+        .collect()
 }
 
-/// The same code compiled for AVX2 (4 f64 lanes per instruction). No FMA is enabled, so
-/// the results are bit-identical to the generic version on any CPU.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn kernel_avx2<const L: usize>(
-    s: &[Sond; L],
-    grid: &InputGrid,
-    w: MetricWindow,
-) -> [Result<Metrics, SimError>; L] {
-    kernel_generic::<L>(s, grid, w)
-}
+mod x86 {
+    use super::*;
+    use crate::lanes::x86::{Pair, F4, F8};
 
-#[inline(always)]
-fn lanes<const L: usize>(f: impl FnMut(usize) -> f64) -> [f64; L] {
-    std::array::from_fn(f)
-}
+    type F12 = Pair<F8, F4>;
+    type F16 = Pair<F8, F8>;
+    type F20 = Pair<F16, F4>;
+    type F24 = Pair<F16, F8>;
+    type A8 = Pair<F4, F4>;
+    type A12 = Pair<A8, F4>;
+    type A16 = Pair<A8, A8>;
 
-#[inline(always)]
-fn kernel_generic<const L: usize>(
-    s: &[Sond; L],
-    grid: &InputGrid,
-    w: MetricWindow,
-) -> [Result<Metrics, SimError>; L] {
-    let c: [[f64; 5]; L] = std::array::from_fn(|i| s[i].constants());
-    let b: [f64; L] = lanes(|i| c[i][0]);
-    let g: [f64; L] = lanes(|i| c[i][1]);
-    let inv_c: [f64; L] = lanes(|i| c[i][2]);
-    let rho2: [f64; L] = lanes(|i| c[i][3]);
-    let rho: [f64; L] = lanes(|i| c[i][4]);
-    let scale: [f64; L] = lanes(|i| s[i].scale());
-    // x2' of the SOND, lane by lane, as Sond::deriv: −ρ²·tanh((b·x1 − (1−a)·r)/c) − ρ·x2
-    let f = |x1: &[f64; L], x2: &[f64; L], r: f64| -> [f64; L] {
-        lanes(|i| -rho2[i] * fast_tanh::tanh((b[i] * x1[i] - g[i] * r) * inv_c[i]) - rho[i] * x2[i])
-    };
-
-    let h = grid.step();
-    let half = 0.5 * h;
-    let sixth = h / 6.0;
-    let eps = 1e-9 * h;
-    let (mut x1, mut x2) = ([0.0; L], [0.0; L]);
-    // the indices' accumulators (as metrics::Accumulator, in structure-of-arrays form)
-    let (mut se2, mut sa, mut sta, mut ste2, mut peak) =
-        ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
-    let mut inside = [f64::NAN; L]; // NaN = not inside the band
-    let mut n = 0usize;
-    let mut diverged = [f64::NAN; L];
-    for k in 0..grid.steps() {
-        let t = grid.time(k);
-        if t >= w.start - eps && t < w.end - eps {
-            let truth = grid.truth(k);
-            let settled = t >= w.settle_time - eps;
-            for i in 0..L {
-                let e = truth - scale[i] * x2[i];
-                let a = e.abs();
-                let e2 = e * e;
-                se2[i] += e2;
-                sa[i] += a;
-                sta[i] += t * a;
-                ste2[i] += t * e2;
-                if settled && a > peak[i] {
-                    peak[i] = a;
+    /// Pieces of up to `widest` lanes (a multiple of 4, at most [`MAX_LANES`]), each run by
+    /// the kernel of its size rounded up to 4 and padded with copies of its first
+    /// candidate (lanes are independent, so the padding changes no other lane's result).
+    pub(in crate::batch) fn batch(
+        sonds: &[Sond],
+        grid: &InputGrid,
+        w: MetricWindow,
+        avx512: bool,
+        widest: usize,
+    ) -> Vec<Result<Metrics, SimError>> {
+        let mut out = Vec::with_capacity(sonds.len());
+        for piece in sonds.chunks(widest.clamp(4, MAX_LANES)) {
+            let mut lanes = [piece[0]; MAX_LANES];
+            lanes[..piece.len()].copy_from_slice(piece);
+            let width = piece.len().div_ceil(4) * 4;
+            let l = &lanes[..width];
+            // SAFETY: `sond_batch` checked the CPU for each kernel's features.
+            let r = unsafe {
+                match (avx512, width) {
+                    (_, 4) => on_avx2::<F4>(l, grid, w),
+                    (true, 8) => on_avx512::<F8>(l, grid, w),
+                    (true, 12) => on_avx512::<F12>(l, grid, w),
+                    (true, 16) => on_avx512::<F16>(l, grid, w),
+                    (true, 20) => on_avx512::<F20>(l, grid, w),
+                    (true, _) => on_avx512::<F24>(l, grid, w),
+                    (false, 8) => on_avx2::<A8>(l, grid, w),
+                    (false, 12) => on_avx2::<A12>(l, grid, w),
+                    (false, _) => on_avx2::<A16>(l, grid, w),
                 }
-                inside[i] = if a > w.arrival_band {
-                    f64::NAN
-                } else if inside[i].is_nan() {
-                    t
-                } else {
-                    inside[i]
-                };
+            };
+            out.extend(r.into_iter().take(piece.len()));
+        }
+        out
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn on_avx2<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
+        kernel::<T>(s, grid, w)
+    }
+
+    #[target_feature(enable = "avx512f,fma")]
+    unsafe fn on_avx512<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
+        kernel::<T>(s, grid, w)
+    }
+}
+
+/// One kernel call's results (the first `T::LANES` are the lanes').
+type Lanes = [Result<Metrics, SimError>; MAX_LANES];
+
+/// The widest kernel.
+const MAX_LANES: usize = 24;
+
+/// `T::LANES` SONDs (`s.len()`) over the grid, lane `i` computing exactly what
+/// `run::evaluate` computes for `s[i]`.
+#[inline(always)]
+fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
+    debug_assert!(s.len() == T::LANES && T::LANES <= MAX_LANES);
+    let k = LaneConstants::<T>::gather(&std::array::from_fn::<_, MAX_LANES, _>(|i| {
+        s[i.min(s.len() - 1)].constants()
+    }));
+    let scale = T::load(&std::array::from_fn::<_, MAX_LANES, _>(|i| {
+        s[i.min(s.len() - 1)].scale()
+    }));
+    let c = T::splat;
+    let h = grid.step();
+    let (half, sixth) = (c(0.5 * h), c(h / 6.0));
+    let (two, hv) = (c(2.0), c(h));
+    let eps = 1e-9 * h;
+    let (mut x1, mut x2) = (c(0.0), c(0.0));
+    // the indices' accumulators (as metrics::Accumulator, lane by lane)
+    let (mut se2, mut sa, mut sta, mut ste2, mut peak) = (c(0.0), c(0.0), c(0.0), c(0.0), c(0.0));
+    let mut inside = c(f64::NAN); // NaN = not inside the band
+    let mut diverged = c(f64::NAN); // NaN = not diverged
+    let (band, limit, nan) = (c(w.arrival_band), c(DIVERGENCE_LIMIT), c(f64::NAN));
+    let mut n = 0usize;
+    // (a macro, not a closure: a closure would be compiled without the kernel's SIMD
+    // features, and its vector operations would become calls)
+    macro_rules! f {
+        ($x1:expr, $x2:expr, $r:expr) => {
+            SondConstants::accel_lanes(&k, $x1, $x2, c($r))
+        };
+    }
+    for step in 0..grid.steps() {
+        let t = grid.time(step);
+        if t >= w.start - eps && t < w.end - eps {
+            let tv = c(t);
+            let e = c(grid.truth(step)) - scale * x2;
+            let a = e.abs();
+            let e2 = e * e;
+            se2 = se2 + e2;
+            sa = sa + a;
+            sta = sta + tv * a;
+            ste2 = ste2 + tv * e2;
+            if t >= w.settle_time - eps {
+                peak = T::select(a.gt(peak), a, peak);
             }
+            inside = T::select(a.gt(band), nan, T::select(inside.is_nan(), tv, inside));
             n += 1;
         }
-        let u = grid.stage_inputs(k);
-        let k1 = (x2, f(&x1, &x2, u.start));
-        let y: ([f64; L], [f64; L]) = (
-            lanes(|i| x1[i] + half * k1.0[i]),
-            lanes(|i| x2[i] + half * k1.1[i]),
-        );
-        let k2 = (y.1, f(&y.0, &y.1, u.mid));
-        let y: ([f64; L], [f64; L]) = (
-            lanes(|i| x1[i] + half * k2.0[i]),
-            lanes(|i| x2[i] + half * k2.1[i]),
-        );
-        let k3 = (y.1, f(&y.0, &y.1, u.mid));
-        let y: ([f64; L], [f64; L]) = (
-            lanes(|i| x1[i] + h * k3.0[i]),
-            lanes(|i| x2[i] + h * k3.1[i]),
-        );
-        let k4 = (y.1, f(&y.0, &y.1, u.end));
-        x1 = lanes(|i| x1[i] + sixth * (k1.0[i] + 2.0 * k2.0[i] + 2.0 * k3.0[i] + k4.0[i]));
-        x2 = lanes(|i| x2[i] + sixth * (k1.1[i] + 2.0 * k2.1[i] + 2.0 * k3.1[i] + k4.1[i]));
-        let t1 = grid.time(k + 1);
-        for i in 0..L {
-            if !(x1[i].abs() < DIVERGENCE_LIMIT && x2[i].abs() < DIVERGENCE_LIMIT)
-                && diverged[i].is_nan()
-            {
-                diverged[i] = t1;
-            }
-        }
+        let u = grid.stage_inputs(step);
+        // RK4 as integrate::rk4_step: k = (x2-part, x2'-part) of each stage
+        let (k1a, k1b) = (x2, f!(x1, x2, u.start));
+        let (y1, y2) = (x1 + half * k1a, x2 + half * k1b);
+        let (k2a, k2b) = (y2, f!(y1, y2, u.mid));
+        let (y1, y2) = (x1 + half * k2a, x2 + half * k2b);
+        let (k3a, k3b) = (y2, f!(y1, y2, u.mid));
+        let (y1, y2) = (x1 + hv * k3a, x2 + hv * k3b);
+        let (k4a, k4b) = (y2, f!(y1, y2, u.end));
+        x1 = x1 + sixth * (k1a + two * k2a + two * k3a + k4a);
+        x2 = x2 + sixth * (k1b + two * k2b + two * k3b + k4b);
+        // `!(|x| < L)` is also true for NaN
+        let bad = !(x1.abs().lt(limit) & x2.abs().lt(limit)) & diverged.is_nan();
+        diverged = T::select(bad, c(grid.time(step + 1)), diverged);
     }
+    let mut out = [[0.0; MAX_LANES]; 7];
+    for (v, o) in [se2, sa, sta, ste2, peak, inside, diverged]
+        .into_iter()
+        .zip(&mut out)
+    {
+        v.store(o);
+    }
+    let [se2, sa, sta, ste2, peak, inside, diverged] = out;
     std::array::from_fn(|i| {
         if !diverged[i].is_nan() {
             return Err(SimError::Diverged {
@@ -238,11 +264,28 @@ mod tests {
             })
             .collect();
         let g = grid();
-        let batch = sond_batch(&sonds, &g, window());
-        assert_eq!(batch.len(), sonds.len());
-        for (s, b) in sonds.iter().zip(batch) {
-            let scalar = Method::Sond(*s).evaluate(&g, window());
-            assert_eq!(scalar, b, "{:?}", s.params());
+        let mut paths: Vec<_> = [4, 8, 12, 16, 20, 24]
+            .into_iter()
+            .map(|widest| {
+                (
+                    "as dispatched",
+                    sond_batch_width(&sonds, &g, window(), widest),
+                )
+            })
+            .collect();
+        // the AVX2 kernels too, on a CPU that would pick AVX-512
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            for widest in [8, 12, 16] {
+                paths.push(("AVX2", x86::batch(&sonds, &g, window(), false, widest)));
+            }
+        }
+        for (path, batch) in paths {
+            assert_eq!(batch.len(), sonds.len());
+            for (s, b) in sonds.iter().zip(batch) {
+                let scalar = Method::Sond(*s).evaluate(&g, window());
+                assert_eq!(scalar, b, "{path}: {:?}", s.params());
+            }
         }
     }
 

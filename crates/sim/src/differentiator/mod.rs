@@ -18,7 +18,7 @@ mod linear_td;
 mod rcnd;
 mod red;
 mod reucaod;
-mod sond;
+pub(crate) mod sond;
 
 pub use han_td::{HanTd, HanTdParams};
 pub use hcnd::{Hcnd, HcndParams};
@@ -94,7 +94,9 @@ pub trait Differentiator {
 /// The `advance` of a continuous method: one step of the scenario's scheme.
 macro_rules! continuous_advance {
     () => {
-        #[inline]
+        // always: so that it is compiled with the features of the loop that calls it
+        // (`run::run` enables FMA where the CPU has it)
+        #[inline(always)]
         fn advance(
             &self,
             scheme: $crate::integrate::Scheme,

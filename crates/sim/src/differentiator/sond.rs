@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, ParamError};
 use crate::fast_tanh;
+use crate::lanes::Lane;
 use crate::linearised::SecondOrder;
 use crate::System;
 
@@ -58,10 +59,24 @@ impl SondParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sond {
     params: SondParams,
-    one_minus_a: f64,
     scale: f64,
-    rho2: f64,
-    inv_c: f64,
+    k: SondConstants,
+}
+
+/// The constants of [`Sond::deriv`], with the signs folded in:
+/// `x2' = fma(−ρ², tanh(fma(b, x1, (−(1−a))·r)·(1/c)), (−ρ)·x2)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SondConstants {
+    /// b.
+    pub b: f64,
+    /// −(1 − a).
+    pub neg_g: f64,
+    /// 1/c.
+    pub inv_c: f64,
+    /// −ρ².
+    pub neg_rho2: f64,
+    /// −ρ.
+    pub neg_rho: f64,
 }
 
 impl Sond {
@@ -72,12 +87,17 @@ impl Sond {
         check("c", p.c, p.c > 0.0, "must be > 0")?;
         check("rho", p.rho, p.rho > 0.0, "must be > 0")?;
         let one_minus_a = 1.0 - p.a;
+        let inv_c = 1.0 / p.c;
         Ok(Self {
             params: p,
-            one_minus_a,
             scale: p.b / one_minus_a,
-            rho2: p.rho * p.rho,
-            inv_c: 1.0 / p.c,
+            k: SondConstants {
+                b: p.b,
+                neg_g: -one_minus_a,
+                inv_c,
+                neg_rho2: -(p.rho * p.rho),
+                neg_rho: -p.rho,
+            },
         })
     }
 
@@ -91,30 +111,73 @@ impl Sond {
         self.scale
     }
 
-    /// The constants of `deriv`, for the batch path: (b, 1 − a, 1/c, ρ², ρ).
-    pub(crate) fn constants(&self) -> [f64; 5] {
-        [
-            self.params.b,
-            self.one_minus_a,
-            self.inv_c,
-            self.rho2,
-            self.params.rho,
-        ]
+    /// The constants of `deriv`, for the batch path.
+    pub(crate) fn constants(&self) -> SondConstants {
+        self.k
+    }
+}
+
+impl SondConstants {
+    /// x2' = −ρ²·tanh((b·x1 − (1−a)·r)/c) − ρ·x2, lane by lane, with two fused
+    /// multiply-adds (the chain from x1 to x2' is what an RK4 stage waits for). The tanh
+    /// is [`fast_tanh::tanh_lanes`] (within 4 ulp of libm's), so that the scalar path and
+    /// the batch path (`crate::batch`) compute the same bits. (`b·x1 − (1−a)·r` nearly
+    /// cancels, so it is formed before the division by c, as the exported code does.)
+    #[inline(always)]
+    pub(crate) fn accel_lanes<T: Lane>(k: &LaneConstants<T>, x1: T, x2: T, r: T) -> T {
+        let s = k.b.mul_add(x1, k.neg_g * r) * k.inv_c;
+        k.neg_rho2.mul_add(fast_tanh::tanh_lanes(s), k.neg_rho * x2)
+    }
+
+    #[inline(always)]
+    fn accel(&self, x1: f64, x2: f64, r: f64) -> f64 {
+        Self::accel_lanes(&self.lanes(), x1, x2, r)
+    }
+
+    /// The constants broadcast to lane type `T` (or, with [`LaneConstants::gather`], one
+    /// SOND per lane).
+    #[inline(always)]
+    pub(crate) fn lanes<T: Lane>(&self) -> LaneConstants<T> {
+        LaneConstants {
+            b: T::splat(self.b),
+            neg_g: T::splat(self.neg_g),
+            inv_c: T::splat(self.inv_c),
+            neg_rho2: T::splat(self.neg_rho2),
+            neg_rho: T::splat(self.neg_rho),
+        }
+    }
+}
+
+/// [`SondConstants`] in lanes.
+#[derive(Clone, Copy)]
+pub(crate) struct LaneConstants<T> {
+    pub b: T,
+    pub neg_g: T,
+    pub inv_c: T,
+    pub neg_rho2: T,
+    pub neg_rho: T,
+}
+
+impl<T: Lane> LaneConstants<T> {
+    /// Lane `i` from `k[i]` (`T::LANES` ≤ `N`).
+    #[inline(always)]
+    pub(crate) fn gather<const N: usize>(k: &[SondConstants; N]) -> Self {
+        LaneConstants {
+            b: T::load(&k.map(|k| k.b)),
+            neg_g: T::load(&k.map(|k| k.neg_g)),
+            inv_c: T::load(&k.map(|k| k.inv_c)),
+            neg_rho2: T::load(&k.map(|k| k.neg_rho2)),
+            neg_rho: T::load(&k.map(|k| k.neg_rho)),
+        }
     }
 }
 
 impl System<2> for Sond {
     type Input = f64;
 
-    #[inline]
+    #[inline(always)]
     fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
-        let s = (self.params.b * x[0] - self.one_minus_a * r) * self.inv_c;
-        // fast_tanh: within 4 ulp of libm's tanh, and vectorisable, so that the batch
-        // path (crate::batch) computes exactly what this does
-        [
-            x[1],
-            -self.rho2 * fast_tanh::tanh(s) - self.params.rho * x[1],
-        ]
+        [x[1], self.k.accel(x[0], x[1], r)]
     }
 }
 
@@ -142,7 +205,10 @@ impl Differentiator for Sond {
     /// Near zero tanh argument: `s² + ρ·s + ρ²·b/c`, so ωn = ρ√(b/c), ξ = ½√(c/b).
     fn linearisation(&self) -> Option<SecondOrder> {
         let p = self.params;
-        Some(SecondOrder::from_polynomial(p.rho, self.rho2 * p.b / p.c))
+        Some(SecondOrder::from_polynomial(
+            p.rho,
+            p.rho * p.rho * p.b / p.c,
+        ))
     }
 }
 

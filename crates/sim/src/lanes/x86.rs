@@ -1,0 +1,349 @@
+//! x86-64 vectors of [`Lane`]s: 4 lanes in an AVX2 register ([`F4`], with FMA), 8 in an
+//! AVX-512 register ([`F8`]), and two of either side by side ([`Pair`]).
+//!
+//! The methods are safe to call only on a CPU with the features named on each type: the
+//! types are crate-private and built only inside the batch kernels, which check the
+//! CPU first and are compiled with those features.
+
+use std::arch::x86_64::*;
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+use super::{Lane, ROUND_MAGIC};
+
+macro_rules! ops {
+    ($t:ident: $add:ident, $sub:ident, $mul:ident, $div:ident) => {
+        impl Add for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn add(self, o: $t) -> $t {
+                unsafe { $t($add(self.0, o.0)) }
+            }
+        }
+        impl Sub for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn sub(self, o: $t) -> $t {
+                unsafe { $t($sub(self.0, o.0)) }
+            }
+        }
+        impl Mul for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn mul(self, o: $t) -> $t {
+                unsafe { $t($mul(self.0, o.0)) }
+            }
+        }
+        impl Div for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn div(self, o: $t) -> $t {
+                unsafe { $t($div(self.0, o.0)) }
+            }
+        }
+    };
+}
+
+/// Four lanes in an AVX2 register; needs AVX2 and FMA.
+#[derive(Clone, Copy)]
+pub(crate) struct F4(__m256d);
+
+/// The lanes' comparison results (all-ones or all-zeros per lane).
+#[derive(Clone, Copy)]
+pub(crate) struct M4(__m256d);
+
+ops!(F4: _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
+
+impl BitAnd for M4 {
+    type Output = M4;
+    #[inline(always)]
+    fn bitand(self, o: M4) -> M4 {
+        unsafe { M4(_mm256_and_pd(self.0, o.0)) }
+    }
+}
+impl BitOr for M4 {
+    type Output = M4;
+    #[inline(always)]
+    fn bitor(self, o: M4) -> M4 {
+        unsafe { M4(_mm256_or_pd(self.0, o.0)) }
+    }
+}
+impl Not for M4 {
+    type Output = M4;
+    #[inline(always)]
+    fn not(self) -> M4 {
+        unsafe {
+            M4(_mm256_xor_pd(
+                self.0,
+                _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
+            ))
+        }
+    }
+}
+
+impl Lane for F4 {
+    type Mask = M4;
+    const LANES: usize = 4;
+
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        unsafe { F4(_mm256_set1_pd(v)) }
+    }
+    #[inline(always)]
+    fn load(v: &[f64]) -> Self {
+        assert!(v.len() >= 4);
+        unsafe { F4(_mm256_loadu_pd(v.as_ptr())) }
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f64]) {
+        assert!(out.len() >= 4);
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        unsafe { F4(_mm256_fmadd_pd(self.0, a.0, b.0)) }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        unsafe { F4(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        unsafe { F4(_mm256_min_pd(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn or_sign_of(self, x: Self) -> Self {
+        unsafe {
+            F4(_mm256_or_pd(
+                self.0,
+                _mm256_and_pd(x.0, _mm256_set1_pd(-0.0)),
+            ))
+        }
+    }
+    #[inline(always)]
+    fn pow2_of_rounded(self) -> Self {
+        unsafe {
+            let magic = _mm256_castpd_si256(_mm256_set1_pd(ROUND_MAGIC));
+            let k = _mm256_sub_epi64(_mm256_castpd_si256(self.0), magic);
+            let e = _mm256_add_epi64(k, _mm256_set1_epi64x(1023));
+            F4(_mm256_castsi256_pd(_mm256_slli_epi64::<52>(e)))
+        }
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M4 {
+        unsafe { M4(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> M4 {
+        unsafe { M4(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn is_nan(self) -> M4 {
+        unsafe { M4(_mm256_cmp_pd::<_CMP_UNORD_Q>(self.0, self.0)) }
+    }
+    #[inline(always)]
+    fn select(m: M4, a: Self, b: Self) -> Self {
+        unsafe { F4(_mm256_blendv_pd(b.0, a.0, m.0)) }
+    }
+}
+
+/// Eight lanes in an AVX-512 register; needs AVX-512F (and FMA, which every AVX-512
+/// CPU has).
+#[derive(Clone, Copy)]
+pub(crate) struct F8(__m512d);
+
+/// One bit per lane.
+#[derive(Clone, Copy)]
+pub(crate) struct M8(__mmask8);
+
+ops!(F8: _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd);
+
+impl BitAnd for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn bitand(self, o: M8) -> M8 {
+        M8(self.0 & o.0)
+    }
+}
+impl BitOr for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn bitor(self, o: M8) -> M8 {
+        M8(self.0 | o.0)
+    }
+}
+impl Not for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn not(self) -> M8 {
+        M8(!self.0)
+    }
+}
+
+impl Lane for F8 {
+    type Mask = M8;
+    const LANES: usize = 8;
+
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        unsafe { F8(_mm512_set1_pd(v)) }
+    }
+    #[inline(always)]
+    fn load(v: &[f64]) -> Self {
+        assert!(v.len() >= 8);
+        unsafe { F8(_mm512_loadu_pd(v.as_ptr())) }
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f64]) {
+        assert!(out.len() >= 8);
+        unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        unsafe { F8(_mm512_fmadd_pd(self.0, a.0, b.0)) }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        unsafe { F8(_mm512_abs_pd(self.0)) }
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        unsafe { F8(_mm512_min_pd(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn or_sign_of(self, x: Self) -> Self {
+        unsafe {
+            let sign = _mm512_and_si512(_mm512_castpd_si512(x.0), _mm512_set1_epi64(i64::MIN));
+            F8(_mm512_castsi512_pd(_mm512_or_si512(
+                _mm512_castpd_si512(self.0),
+                sign,
+            )))
+        }
+    }
+    #[inline(always)]
+    fn pow2_of_rounded(self) -> Self {
+        unsafe {
+            let magic = _mm512_castpd_si512(_mm512_set1_pd(ROUND_MAGIC));
+            let k = _mm512_sub_epi64(_mm512_castpd_si512(self.0), magic);
+            let e = _mm512_add_epi64(k, _mm512_set1_epi64(1023));
+            F8(_mm512_castsi512_pd(_mm512_slli_epi64::<52>(e)))
+        }
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M8 {
+        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> M8 {
+        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn is_nan(self) -> M8 {
+        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_UNORD_Q>(self.0, self.0)) }
+    }
+    #[inline(always)]
+    fn select(m: M8, a: Self, b: Self) -> Self {
+        unsafe { F8(_mm512_mask_blend_pd(m.0, b.0, a.0)) }
+    }
+}
+
+/// Two lane types side by side (8 lanes from two AVX2 registers, 12 from an AVX-512 and
+/// an AVX2 one, …): independent chains, which the CPU overlaps.
+#[derive(Clone, Copy)]
+pub(crate) struct Pair<A, B>(A, B);
+
+macro_rules! pair_op {
+    ($tr:ident, $f:ident) => {
+        impl<A: Lane, B: Lane> $tr for Pair<A, B> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                Pair(self.0.$f(o.0), self.1.$f(o.1))
+            }
+        }
+    };
+}
+pair_op!(Add, add);
+pair_op!(Sub, sub);
+pair_op!(Mul, mul);
+pair_op!(Div, div);
+
+/// The masks of a [`Pair`].
+#[derive(Clone, Copy)]
+pub(crate) struct PairMask<M, N>(M, N);
+
+impl<M: BitAnd<Output = M>, N: BitAnd<Output = N>> BitAnd for PairMask<M, N> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        PairMask(self.0 & o.0, self.1 & o.1)
+    }
+}
+impl<M: BitOr<Output = M>, N: BitOr<Output = N>> BitOr for PairMask<M, N> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        PairMask(self.0 | o.0, self.1 | o.1)
+    }
+}
+impl<M: Not<Output = M>, N: Not<Output = N>> Not for PairMask<M, N> {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        PairMask(!self.0, !self.1)
+    }
+}
+
+impl<A: Lane, B: Lane> Lane for Pair<A, B> {
+    type Mask = PairMask<A::Mask, B::Mask>;
+    const LANES: usize = A::LANES + B::LANES;
+
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Pair(A::splat(v), B::splat(v))
+    }
+    #[inline(always)]
+    fn load(v: &[f64]) -> Self {
+        Pair(A::load(v), B::load(&v[A::LANES..]))
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f64]) {
+        self.0.store(out);
+        self.1.store(&mut out[A::LANES..]);
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        Pair(self.0.mul_add(a.0, b.0), self.1.mul_add(a.1, b.1))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Pair(self.0.abs(), self.1.abs())
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Pair(self.0.min(o.0), self.1.min(o.1))
+    }
+    #[inline(always)]
+    fn or_sign_of(self, x: Self) -> Self {
+        Pair(self.0.or_sign_of(x.0), self.1.or_sign_of(x.1))
+    }
+    #[inline(always)]
+    fn pow2_of_rounded(self) -> Self {
+        Pair(self.0.pow2_of_rounded(), self.1.pow2_of_rounded())
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> Self::Mask {
+        PairMask(self.0.lt(o.0), self.1.lt(o.1))
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self::Mask {
+        PairMask(self.0.gt(o.0), self.1.gt(o.1))
+    }
+    #[inline(always)]
+    fn is_nan(self) -> Self::Mask {
+        PairMask(self.0.is_nan(), self.1.is_nan())
+    }
+    #[inline(always)]
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self {
+        Pair(A::select(m.0, a.0, b.0), B::select(m.1, a.1, b.1))
+    }
+}
