@@ -35,8 +35,8 @@ fn sond_case1(c: &mut Criterion) {
     });
     g.finish();
 
-    // the batch path: LANES candidates per call, reported per evaluation
-    let lanes = sim::batch::LANES;
+    // the batch path: one call of its widest kernel, reported per evaluation
+    let lanes = sim::batch::Simd::Auto.widest();
     let sonds = vec![sond; lanes];
     let mut g = c.benchmark_group("sond_case1_batch");
     g.throughput(Throughput::Elements(lanes as u64));

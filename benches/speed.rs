@@ -11,6 +11,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+use sim::batch::Simd;
 use sim::metrics::MetricWindow;
 use sim::noise::Noise;
 use sim::signal::Signal;
@@ -56,8 +57,8 @@ fn case1() -> (InputGrid, MetricWindow) {
     (grid, window)
 }
 
-/// The C reference: built with the system compiler, its printed rate parsed.
-fn c_reference() -> Result<f64, String> {
+/// The C reference, built with the system compiler.
+fn c_reference() -> Result<std::path::PathBuf, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let src = root.join("../shared/bench/sond_limit.c");
     let out_dir = root.join("target/speed");
@@ -73,7 +74,12 @@ fn c_reference() -> Result<f64, String> {
     if !built.success() {
         return Err(format!("cc could not build {}", src.display()));
     }
-    let o = Command::new(&exe).output().map_err(|e| e.to_string())?;
+    Ok(exe)
+}
+
+/// One run of the C reference (about a second): its printed rate.
+fn c_rate(exe: &Path) -> Result<f64, String> {
+    let o = Command::new(exe).output().map_err(|e| e.to_string())?;
     let text = String::from_utf8_lossy(&o.stdout);
     // "C -O3 scalar limit: 16134 evals/s per core (...)"
     text.split("limit:")
@@ -126,8 +132,8 @@ impl Monitor for Quiet {
     }
 }
 
-/// Median wall time of `runs` PSO runs (40 particles × 200 iterations, no early stop).
-fn pso_seconds(j: &tune::Job, threads: usize, runs: usize) -> f64 {
+/// Median wall time of `runs` PSO runs (`particles` × 200 iterations, no early stop).
+fn pso_seconds(j: &tune::Job, particles: usize, threads: usize, runs: usize) -> f64 {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -137,7 +143,7 @@ fn pso_seconds(j: &tune::Job, threads: usize, runs: usize) -> f64 {
             let mut run = j.run();
             run.solver = SolverSettings::Pso {
                 pso: PsoSettings {
-                    particles: 40,
+                    particles,
                     iterations: 200,
                     ..PsoSettings::default()
                 },
@@ -183,52 +189,82 @@ fn yes(ok: bool) -> &'static str {
 
 fn main() {
     // `cargo bench` passes --bench; a plain run needs no arguments either.
-    let budget = Duration::from_secs(2);
     let (grid, window) = case1();
     let sond = Sond::new(SondParams::PAPER).unwrap();
     let method = Method::Sond(sond);
-    let c = c_reference();
-    let scalar = rate(budget, 1, || {
-        std::hint::black_box(
-            method
-                .evaluate(std::hint::black_box(&grid), window)
-                .unwrap(),
-        );
-    });
-    let sonds = vec![sond; sim::batch::LANES];
-    let batch = rate(budget, sonds.len(), || {
-        std::hint::black_box(sim::batch::sond_batch(
-            std::hint::black_box(&sonds),
-            &grid,
-            window,
-        ));
-    });
-    // per-lane throughput of the kernels of each width, on 240 candidates (a multiple
-    // of every width)
+    let simd = Simd::Auto.resolve();
+    let widest = simd.widest();
+    let eight = vec![sond; 8];
+    let full = vec![sond; widest];
+
+    // The C reference and the SOND rates, measured in turns (best of 5 rounds each), so
+    // that a load on the machine that comes and goes meets them alike.
+    let exe = c_reference();
+    let (mut c, mut scalar, mut batch8, mut batch, mut libm) = (None, 0f64, 0f64, 0f64, 0f64);
+    let budget = Duration::from_millis(800);
+    for _ in 0..5 {
+        if let Ok(exe) = &exe {
+            match c_rate(exe) {
+                Ok(r) => c = Some(c.map_or(r, |b: f64| b.max(r))),
+                Err(e) => eprintln!("C reference: {e}"),
+            }
+        }
+        scalar = scalar.max(rate(budget, 1, || {
+            std::hint::black_box(
+                method
+                    .evaluate(std::hint::black_box(&grid), window)
+                    .unwrap(),
+            );
+        }));
+        batch8 = batch8.max(rate(budget, 8, || {
+            std::hint::black_box(sim::batch::sond_batch_with(
+                std::hint::black_box(&eight),
+                &grid,
+                window,
+                Simd::Auto,
+                8,
+            ));
+        }));
+        batch = batch.max(rate(budget, widest, || {
+            std::hint::black_box(sim::batch::sond_batch(
+                std::hint::black_box(&full),
+                &grid,
+                window,
+            ));
+        }));
+        libm = libm.max(rate(budget / 2, 1, || {
+            std::hint::black_box(libm_loop(std::hint::black_box(&grid), SondParams::PAPER));
+        }));
+    }
+    let c = c.ok_or_else(|| exe.err().unwrap_or_else(|| "no run succeeded".into()));
+
+    // every kernel, on 240 candidates (a multiple of every width)
     let many = vec![sond; 240];
-    let widths: Vec<(usize, f64)> = [4, 8, 12, 16, 20, 24]
-        .into_iter()
-        .map(|w| {
-            let r = rate(budget / 2, many.len(), || {
-                std::hint::black_box(sim::batch::sond_batch_width(
+    let mut widths: Vec<(Simd, usize, f64)> = vec![];
+    for isa in [Simd::Avx512, Simd::Avx2] {
+        if isa.resolve() != isa {
+            continue;
+        }
+        for &w in isa.widths() {
+            let r = rate(budget, many.len(), || {
+                std::hint::black_box(sim::batch::sond_batch_with(
                     std::hint::black_box(&many),
                     &grid,
                     window,
+                    isa,
                     w,
                 ));
             });
-            (w, r)
-        })
-        .collect();
-    let libm = rate(budget, 1, || {
-        std::hint::black_box(libm_loop(std::hint::black_box(&grid), SondParams::PAPER));
-    });
+            widths.push((isa, w, r));
+        }
+    }
 
     let iadrc = job("iadrc_pmdc");
     let spec = match &iadrc.spec.objective {
         tune::spec::ObjectiveSpec::Controller { scenario, .. } => scenario.validate().unwrap(),
         _ => unreachable!("iadrc_pmdc is a controller objective"),
     };
+    let budget = Duration::from_secs(2);
     let iadrc_direct = rate(budget, 1, || {
         std::hint::black_box(spec.evaluate(0).unwrap());
     });
@@ -237,7 +273,13 @@ fn main() {
     });
 
     let sj = job("sond_paper_case1");
-    let (t1, t2) = (pso_seconds(&sj, 1, 3), pso_seconds(&sj, 2, 3));
+    let pso = |particles| {
+        (
+            pso_seconds(&sj, particles, 1, 5),
+            pso_seconds(&sj, particles, 2, 5),
+        )
+    };
+    let ((t1, t2), (u1, u2)) = (pso(40), pso(48));
     let peak = tune_peak_mb();
 
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -252,8 +294,12 @@ fn main() {
                 yes(scalar >= c)
             );
             println!(
-                "| SOND case 1, batch path ({} lanes), evaluations/s per core | {batch:.0} ({:.2}× C) | ≥ 5× C | {} |",
-                sim::batch::LANES,
+                "| SOND case 1, batch path, one kernel of 8 lanes ({simd:?}), evaluations/s per core | {batch8:.0} ({:.2}× C) | ≥ 5× C | {} |",
+                batch8 / c,
+                yes(batch8 >= 5.0 * c)
+            );
+            println!(
+                "| SOND case 1, batch path, its widest kernel ({widest} lanes), evaluations/s per core | {batch:.0} ({:.2}× C) | ≥ 5× C | {} |",
                 batch / c,
                 yes(batch >= 5.0 * c)
             );
@@ -273,6 +319,10 @@ fn main() {
         t2 / t1,
         yes(t2 <= 0.55 * t1)
     );
+    println!(
+        "| the same with 48 particles (for reference) | {u1:.3} s / {u2:.3} s ({:.2}×) | – | – |",
+        u2 / u1
+    );
     match peak {
         Ok(mb) => println!(
             "| peak resident memory of `sond tune` (default) | {mb:.1} MB | ≤ 30 MB | {} |",
@@ -283,11 +333,14 @@ fn main() {
         }
     }
     println!();
-    println!("| kernel width (lanes) | evaluations/s per core |");
-    println!("|---:|---:|");
-    for (w, r) in &widths {
-        println!("| {w} | {r:.0} |");
+    println!("| batch kernel | lanes | evaluations/s per core |");
+    println!("|---|---:|---:|");
+    for (isa, w, r) in &widths {
+        println!("| {isa:?} | {w} | {r:.0} |");
     }
     println!();
-    println!("Measured on {cores} core(s); each rate over about {budget:?}, PSO times the median of 3 runs.");
+    println!(
+        "Measured on {cores} core(s); the SOND rates and the C reference the best of 5 \
+         rounds taken in turns, PSO times the median of 5 runs."
+    );
 }

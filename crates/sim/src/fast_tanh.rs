@@ -122,6 +122,10 @@ mod tests {
             s ^= s << 17;
             check(((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 50.0);
         }
+        eprintln!(
+            "largest difference from libm: {} ulp at x = {}",
+            worst.0, worst.1
+        );
         assert!(worst.0 <= MAX_ULP, "{} ulp at x = {}", worst.0, worst.1);
         assert_eq!(tanh(0.0), 0.0);
         assert_eq!(tanh(25.0), 1.0);

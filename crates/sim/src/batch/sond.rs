@@ -1,4 +1,4 @@
-//! The SOND stepped in lockstep: up to [`super::LANES`] candidates, one input, RK4.
+//! The SOND stepped in lockstep: several candidates, one input, RK4.
 
 use crate::differentiator::sond::{LaneConstants, SondConstants};
 use crate::error::SimError;
@@ -9,13 +9,61 @@ use crate::metrics::{MetricWindow, Metrics};
 use crate::run::DIVERGENCE_LIMIT;
 use crate::{Method, Sond};
 
-/// Evaluate SONDs on an RK4 grid, up to [`super::LANES`] at a time; the result `i` belongs to
-/// `sonds[i]`. Per lane, the same operations in the same order as `run::evaluate`
-/// (the SOND's `deriv`, RK4's stages, the indices' sums): the results are bit-identical.
+/// The vector instructions a batch runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Simd {
+    /// The best the CPU has (detected at run time).
+    Auto,
+    /// AVX-512F: 8 lanes per register (x86-64).
+    Avx512,
+    /// AVX2 with FMA: 4 lanes per register (x86-64).
+    Avx2,
+    /// None: the candidates one by one through the scalar path.
+    Scalar,
+}
+
+impl Simd {
+    /// What `self` resolves to on this CPU (a set the CPU lacks falls back to the next).
+    pub fn resolve(self) -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let avx2 =
+                std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+            let avx512 = avx2 && std::is_x86_feature_detected!("avx512f");
+            match self {
+                Simd::Auto | Simd::Avx512 if avx512 => return Simd::Avx512,
+                Simd::Auto | Simd::Avx512 | Simd::Avx2 if avx2 => return Simd::Avx2,
+                _ => {}
+            }
+        }
+        Simd::Scalar
+    }
+
+    /// The lane counts of its kernels, narrowest first. The widest is the one with the
+    /// most evaluations per second (measured by `cargo bench --bench speed` on an AMD EPYC:
+    /// AVX-512 1.28× faster at 24 lanes, three registers, than at 8; AVX2 no faster at
+    /// 12 or 16 lanes than at 8, two registers).
+    pub fn widths(self) -> &'static [usize] {
+        match self.resolve() {
+            Simd::Avx512 => &[4, 8, 16, 24],
+            Simd::Avx2 => &[4, 8],
+            _ => &[1],
+        }
+    }
+
+    /// The lane count of its widest kernel.
+    pub fn widest(self) -> usize {
+        *self.widths().last().expect("every set has a kernel")
+    }
+}
+
+/// Evaluate SONDs on an RK4 grid; the result `i` belongs to `sonds[i]`. Per lane, the same
+/// operations in the same order as `run::evaluate` (the SOND's `deriv`, RK4's stages, the
+/// indices' sums): the results are bit-identical to the scalar path's.
 ///
-/// On x86-64 the lanes are AVX-512 (8 lanes in one register) or AVX2 (two registers of 4)
-/// vectors, picked at run time; elsewhere, and on CPUs with neither, the candidates go one
-/// by one through the scalar path.
+/// The candidates go in pieces through the widest kernel the CPU has (AVX-512: 24 lanes,
+/// three registers of 8; AVX2: 8 lanes, two registers of 4), a remainder through the
+/// narrowest that holds it; elsewhere one by one through the scalar path.
 ///
 /// # Panics
 /// If the grid is not an RK4 grid (callers fall back to the scalar path otherwise).
@@ -24,15 +72,18 @@ pub fn sond_batch(
     grid: &InputGrid,
     window: MetricWindow,
 ) -> Vec<Result<Metrics, SimError>> {
-    sond_batch_width(sonds, grid, window, super::LANES)
+    sond_batch_with(sonds, grid, window, Simd::Auto, usize::MAX)
 }
 
-/// [`sond_batch`] with kernels of up to `widest` lanes (rounded to 4 … 24), to measure.
-#[doc(hidden)]
-pub fn sond_batch_width(
+/// [`sond_batch`] on `simd`'s kernels, in pieces of at most `widest` lanes, each piece
+/// padded to the narrowest kernel that holds it with copies of its first candidate (lanes
+/// are independent, so the padding changes no other lane's result). For measuring and
+/// testing the kernels; the results are the same for every choice.
+pub fn sond_batch_with(
     sonds: &[Sond],
     grid: &InputGrid,
     window: MetricWindow,
+    simd: Simd,
     widest: usize,
 ) -> Vec<Result<Metrics, SimError>> {
     assert_eq!(
@@ -40,18 +91,14 @@ pub fn sond_batch_width(
         Scheme::Rk4,
         "the batch path integrates by RK4 only"
     );
-    #[cfg(target_arch = "x86_64")]
-    {
-        let avx512 = std::is_x86_feature_detected!("avx512f");
-        if avx512 || (std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"))
-        {
-            return x86::batch(sonds, grid, window, avx512, widest);
-        }
+    match simd.resolve() {
+        #[cfg(target_arch = "x86_64")]
+        isa @ (Simd::Avx512 | Simd::Avx2) => x86::batch(sonds, grid, window, isa, widest),
+        _ => sonds
+            .iter()
+            .map(|s| Method::Sond(*s).evaluate(grid, window))
+            .collect(),
     }
-    sonds
-        .iter()
-        .map(|s| Method::Sond(*s).evaluate(grid, window))
-        .collect()
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -59,42 +106,42 @@ mod x86 {
     use super::*;
     use crate::lanes::x86::{Pair, F4, F8};
 
-    type F12 = Pair<F8, F4>;
     type F16 = Pair<F8, F8>;
-    type F20 = Pair<F16, F4>;
     type F24 = Pair<F16, F8>;
     type A8 = Pair<F4, F4>;
-    type A12 = Pair<A8, F4>;
-    type A16 = Pair<A8, A8>;
 
-    /// Pieces of up to `widest` lanes (a multiple of 4, at most [`MAX_LANES`]), each run by
-    /// the kernel of its size rounded up to 4 and padded with copies of its first
-    /// candidate (lanes are independent, so the padding changes no other lane's result).
-    pub(in crate::batch) fn batch(
+    pub(super) fn batch(
         sonds: &[Sond],
         grid: &InputGrid,
         w: MetricWindow,
-        avx512: bool,
+        isa: Simd,
         widest: usize,
     ) -> Vec<Result<Metrics, SimError>> {
+        let widths = isa.widths();
+        let widest = widths
+            .iter()
+            .copied()
+            .filter(|&n| n <= widest)
+            .max()
+            .unwrap_or(widths[0]);
         let mut out = Vec::with_capacity(sonds.len());
-        for piece in sonds.chunks(widest.clamp(4, MAX_LANES)) {
+        for piece in sonds.chunks(widest) {
+            let width = widths
+                .iter()
+                .copied()
+                .find(|&n| n >= piece.len())
+                .unwrap_or(widest);
             let mut lanes = [piece[0]; MAX_LANES];
             lanes[..piece.len()].copy_from_slice(piece);
-            let width = piece.len().div_ceil(4) * 4;
             let l = &lanes[..width];
-            // SAFETY: `sond_batch` checked the CPU for each kernel's features.
+            // SAFETY: `Simd::resolve` checked the CPU for each kernel's features.
             let r = unsafe {
-                match (avx512, width) {
+                match (isa, width) {
                     (_, 4) => on_avx2::<F4>(l, grid, w),
-                    (true, 8) => on_avx512::<F8>(l, grid, w),
-                    (true, 12) => on_avx512::<F12>(l, grid, w),
-                    (true, 16) => on_avx512::<F16>(l, grid, w),
-                    (true, 20) => on_avx512::<F20>(l, grid, w),
-                    (true, _) => on_avx512::<F24>(l, grid, w),
-                    (false, 8) => on_avx2::<A8>(l, grid, w),
-                    (false, 12) => on_avx2::<A12>(l, grid, w),
-                    (false, _) => on_avx2::<A16>(l, grid, w),
+                    (Simd::Avx512, 8) => on_avx512::<F8>(l, grid, w),
+                    (Simd::Avx512, 16) => on_avx512::<F16>(l, grid, w),
+                    (Simd::Avx512, _) => on_avx512::<F24>(l, grid, w),
+                    _ => on_avx2::<A8>(l, grid, w),
                 }
             };
             out.extend(r.into_iter().take(piece.len()));
@@ -264,20 +311,13 @@ mod tests {
             })
             .collect();
         let g = grid();
-        let mut paths: Vec<_> = [4, 8, 12, 16, 20, 24]
-            .into_iter()
-            .map(|widest| {
-                (
-                    "as dispatched",
-                    sond_batch_width(&sonds, &g, window(), widest),
-                )
-            })
-            .collect();
-        // the AVX2 kernels too, on a CPU that would pick AVX-512
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            for widest in [8, 12, 16] {
-                paths.push(("AVX2", x86::batch(&sonds, &g, window(), false, widest)));
+        // every kernel of every instruction set the CPU has (27 candidates: full pieces
+        // and a padded remainder for each width)
+        let mut paths = vec![];
+        for simd in [Simd::Avx512, Simd::Avx2, Simd::Scalar] {
+            for &widest in simd.widths() {
+                let b = sond_batch_with(&sonds, &g, window(), simd, widest);
+                paths.push((format!("{:?} ≤ {widest}", simd.resolve()), b));
             }
         }
         for (path, batch) in paths {

@@ -347,3 +347,128 @@ impl<A: Lane, B: Lane> Lane for Pair<A, B> {
         Pair(A::select(m.0, a.0, b.0), B::select(m.1, a.1, b.1))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Awkward values: signed zeros, subnormals, infinities, NaN, near-ties, big and small.
+    fn values() -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE / 3.0,
+            -f64::MIN_POSITIVE,
+            1.0,
+            -1.5,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e300,
+            -1e-300,
+            ROUND_MAGIC + 3.0,
+            ROUND_MAGIC - 7.0,
+            0.1,
+            2.5,
+            -3.75,
+        ];
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..48 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            v.push(((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 60.0);
+        }
+        v
+    }
+
+    /// The f64 operation a lane operation is checked against.
+    type Scalar3 = fn(f64, f64, f64) -> f64;
+
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    /// Every operation of lane type `T` equals the f64 operation, lane by lane, bit for bit.
+    fn check<T: Lane>() {
+        let v = values();
+        let n = T::LANES;
+        for i in 0..v.len() - 2 * n {
+            let (a, b, c) = (&v[i..i + n], &v[i + 1..i + 1 + n], &v[i + 2..i + 2 + n]);
+            let (va, vb, vc) = (T::load(a), T::load(b), T::load(c));
+            let lanes = |x: T| {
+                let mut o = vec![0.0; n];
+                x.store(&mut o);
+                o
+            };
+            let ops: [(&str, T, Scalar3); 10] = [
+                ("add", va + vb, |a, b, _| a + b),
+                ("sub", va - vb, |a, b, _| a - b),
+                ("mul", va * vb, |a, b, _| a * b),
+                ("div", va / vb, |a, b, _| a / b),
+                ("mul_add", va.mul_add(vb, vc), |a, b, c| a.mul_add(b, c)),
+                ("abs", va.abs(), |a, _, _| a.abs()),
+                ("min", va.min(vb), |a, b, _| Lane::min(a, b)),
+                ("or_sign_of", va.abs().or_sign_of(vb), |a, b, _| {
+                    a.abs().or_sign_of(b)
+                }),
+                ("select lt", T::select(va.lt(vb), va, vc), |a, b, c| {
+                    if a < b {
+                        a
+                    } else {
+                        c
+                    }
+                }),
+                (
+                    "select gt|nan",
+                    T::select(va.gt(vb) | vc.is_nan() & !va.is_nan(), vb, vc),
+                    |a, b, c| {
+                        if a > b || (c.is_nan() && !a.is_nan()) {
+                            b
+                        } else {
+                            c
+                        }
+                    },
+                ),
+            ];
+            for (name, got, want) in ops {
+                for (k, g) in lanes(got).into_iter().enumerate() {
+                    let w = want(a[k], b[k], c[k]);
+                    assert!(
+                        same(g, w),
+                        "{name}({}, {}, {}) = {g}, want {w}",
+                        a[k],
+                        b[k],
+                        c[k]
+                    );
+                }
+            }
+            // 2^k from k + ROUND_MAGIC, for the exponents the tanh uses
+            let ks: Vec<f64> = (0..n).map(|k| ((i * 7 + k * 13) % 60) as f64).collect();
+            let r = lanes(
+                T::load(&ks.iter().map(|k| k + ROUND_MAGIC).collect::<Vec<_>>()).pow2_of_rounded(),
+            );
+            for (k, g) in ks.iter().zip(r) {
+                assert_eq!(g, 2f64.powi(*k as i32));
+            }
+        }
+    }
+
+    #[test]
+    fn vector_lanes_compute_what_f64_computes() {
+        check::<f64>();
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            check::<F4>();
+            check::<Pair<F4, F4>>();
+        } else {
+            eprintln!("no AVX2+FMA here: F4 not checked");
+        }
+        if std::is_x86_feature_detected!("avx512f") {
+            check::<F8>();
+            check::<Pair<Pair<F8, F8>, F8>>();
+            check::<Pair<F8, F4>>();
+        } else {
+            eprintln!("no AVX-512F here: F8 not checked");
+        }
+    }
+}
