@@ -45,7 +45,8 @@ pub enum Mode {
     /// stage from the current controller state (the paper's reading).
     Continuous,
     /// Every `period_steps` steps the controller samples y, computes u, holds it (ZOH)
-    /// and advances its own state by one step of `scheme` over the period Ts.
+    /// and advances its own state by one step of `scheme` over the period Ts
+    /// ([`Controller::sample_step`], the step `sond export` writes as code).
     Sampled {
         /// Ts in integration steps (Ts = period_steps·h at the base step).
         period_steps: usize,
@@ -189,33 +190,10 @@ impl System<2> for Held<'_> {
     }
 }
 
-/// The controller alone with its inputs held over one period (sampled mode).
-struct Discrete<'a> {
-    c: &'a Controller,
-    r: f64,
-    y: f64,
-    u: f64,
-}
-
-impl System<CONTROLLER_STATES> for Discrete<'_> {
-    type Input = ();
-
-    #[inline]
-    fn deriv(&self, t: f64, c: &ControllerState, _: ()) -> ControllerState {
-        self.c.deriv(t, c, self.r, self.y, self.u)
-    }
-}
-
 #[inline]
 fn controller_state(x: &[f64; LOOP_STATES]) -> ControllerState {
     std::array::from_fn(|i| x[i + 2])
 }
-
-const NO_INPUT: StageInputs<()> = StageInputs {
-    start: (),
-    mid: (),
-    end: (),
-};
 
 /// The stage at the end of a step takes the inputs' left limits: a set-point or torque jump
 /// (or a kink) that falls on a step boundary then belongs entirely to the next step, and
@@ -388,16 +366,9 @@ impl ClosedLoop {
                 // Sample, compute and hold u, then advance the controller over Ts.
                 let r = self.setpoint.at(t, false);
                 let y = self.measure(t, x[0]);
-                u = self.controller.control(&c, r);
                 held = c;
+                (u, c) = self.controller.sample_step(&held, r, y, ts, ctrl_scheme);
                 obs.observe(&self.sample(k, t, &x, &held, u));
-                let d = Discrete {
-                    c: &self.controller,
-                    r,
-                    y,
-                    u,
-                };
-                c = step(ctrl_scheme, &d, t, &c, ts, NO_INPUT);
                 if !finite(&c) {
                     return Err(Self::diverged(t + ts));
                 }

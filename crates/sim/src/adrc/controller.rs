@@ -5,6 +5,8 @@ use super::control_law::{control_law, Law};
 use super::leso::Leso;
 use super::smeso::Smeso;
 use super::tracking::Tracking;
+use crate::integrate::{step, Scheme, StageInputs};
+use crate::System;
 
 /// A validated extended state observer.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,5 +88,94 @@ impl Controller {
         let z = self.observer.deriv(&[c[2], c[3], c[4]], y, u, self.b0);
         let (e0, _) = self.errors(c, r);
         [td[0], td[1], z[0], z[1], z[2], e0]
+    }
+
+    /// One sample of the sampled-data controller, as [`crate::closed_loop::ClosedLoop`]
+    /// runs it in sampled mode and as `sond export` writes it: from state `c`, with the
+    /// set-point `r` and the measurement `y` sampled, the control `u = control(c, r)`
+    /// (applied and held until the next sample), then the state advanced by one step of
+    /// `scheme` over `ts` with `r`, `y` and `u` held at every stage. Returns `(u, next)`.
+    ///
+    /// No block reads the time (the controller is time-invariant), so no time is taken.
+    #[inline]
+    pub fn sample_step(
+        &self,
+        c: &ControllerState,
+        r: f64,
+        y: f64,
+        ts: f64,
+        scheme: Scheme,
+    ) -> (f64, ControllerState) {
+        let u = self.control(c, r);
+        let held = HeldInputs { c: self, r, y, u };
+        (u, step(scheme, &held, 0.0, c, ts, NO_INPUT))
+    }
+}
+
+/// The controller alone with r, y and u held over one sample period.
+struct HeldInputs<'a> {
+    c: &'a Controller,
+    r: f64,
+    y: f64,
+    u: f64,
+}
+
+impl System<CONTROLLER_STATES> for HeldInputs<'_> {
+    type Input = ();
+
+    #[inline]
+    fn deriv(&self, t: f64, c: &ControllerState, _: ()) -> ControllerState {
+        self.c.deriv(t, c, self.r, self.y, self.u)
+    }
+}
+
+const NO_INPUT: StageInputs<()> = StageInputs {
+    start: (),
+    mid: (),
+    end: (),
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::adrc::{Inlsef, InlsefParams, Smeso, SmesoParams};
+    use crate::differentiator::{Sond, SondParams};
+
+    fn iadrc() -> Controller {
+        Controller {
+            tracking: Tracking::Sond(
+                Sond::new(SondParams {
+                    a: 0.1055,
+                    b: 4.5528,
+                    c: 12.7228,
+                    rho: 13.2749,
+                })
+                .unwrap(),
+            ),
+            law: Law::Inlsef(Inlsef::new(InlsefParams::PAPER).unwrap()),
+            observer: Observer::Smeso(Smeso::new(SmesoParams::PAPER).unwrap()),
+            b0: 1.7551,
+            u_max: Some(12.0),
+        }
+    }
+
+    /// u comes from the state before the step; Euler is one forward step of `deriv`
+    /// with that u held; RK4 is another scheme (it differs).
+    #[test]
+    fn a_sample_is_the_control_then_one_step_with_the_inputs_held() {
+        let ctl = iadrc();
+        let c = [0.01, 0.2, 0.3, -0.1, 0.5, 0.02];
+        let (r, y, ts) = (1.0, 0.35, 1e-3);
+        let (u, next) = ctl.sample_step(&c, r, y, ts, Scheme::Euler);
+        assert_eq!(u, ctl.control(&c, r));
+        let d = ctl.deriv(0.0, &c, r, y, u);
+        let euler: ControllerState = std::array::from_fn(|i| c[i] + ts * d[i]);
+        assert_eq!(next, euler);
+        let (u4, rk4) = ctl.sample_step(&c, r, y, ts, Scheme::Rk4);
+        assert_eq!(u4, u);
+        assert_ne!(rk4, euler);
+        // the actuator limit is applied to the u the observer sees
+        let (big, _) = ctl.sample_step(&[0.0, 0.0, 0.0, 0.0, -50.0, 0.0], r, y, ts, Scheme::Euler);
+        assert_eq!(big, 12.0);
     }
 }
