@@ -36,7 +36,8 @@ pub enum Command {
     /// problem of every file, each with its field path.
     Validate(ValidateArgs),
     /// Export a tuned record: parameters (JSON, CSV), or the sampled-data update of its
-    /// differentiator as C (header-only, double and float), Python or MATLAB/Octave code.
+    /// differentiator, or its sampled ADRC controller, as C (header-only, double and
+    /// float), Python or MATLAB/Octave code.
     Export(ExportArgs),
     /// Print or write the JSON Schemas of the configs and tuned records (docs/schema/).
     Schema(SchemaArgs),
@@ -193,12 +194,37 @@ pub struct ExportArgs {
     /// Output format.
     #[arg(long, value_enum)]
     pub format: crate::export::Format,
-    /// Sample period of the generated update in s (default: the record's scenario step).
+    /// Sample period of the generated update in s. Default: a differentiator set's
+    /// scenario step; a controller set's `mode.period` if it was tuned sampled (a
+    /// continuous-time controller has no period: --ts is then required).
     #[arg(long, value_name = "S")]
     pub ts: Option<f64>,
+    /// Scheme of one sampled step of an ODE. Default: a differentiator set's scenario
+    /// integrator; a controller set's `mode.scheme` if it was tuned sampled, else its
+    /// scenario integrator. (Han's TD as a differentiator is discrete and ignores it.)
+    #[arg(long, value_enum, value_name = "SCHEME")]
+    pub scheme: Option<SchemeArg>,
     /// Write to this file (atomically) instead of standard output.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+}
+
+/// An integration scheme on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SchemeArg {
+    /// Classical 4th-order Runge–Kutta.
+    Rk4,
+    /// Forward Euler.
+    Euler,
+}
+
+impl From<SchemeArg> for sim::Scheme {
+    fn from(s: SchemeArg) -> Self {
+        match s {
+            SchemeArg::Rk4 => sim::Scheme::Rk4,
+            SchemeArg::Euler => sim::Scheme::Euler,
+        }
+    }
 }
 
 /// `sond schema`.

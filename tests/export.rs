@@ -1,24 +1,19 @@
 //! `sond export` round trips: the exported C (double and float), Python and MATLAB
 //! code, fed the same input samples, against the Rust sampled-data reference
 //! (`sim::sampled::sampled_step`) for every method; JSON and CSV against the record.
+//! (Controller sets: tests/export_controller.rs.)
 
-use std::io::Write;
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
+use common::{check_matlab_blocks, max_abs_diff, run_with_lines, scale, sond};
 use serde_json::Value;
 use sim::differentiator::*;
 use sim::sampled::{sampled_step, Law};
 use sim::spec::MethodParams;
 use sim::Scheme;
-
-fn sond(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sond"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("sond runs")
-}
 
 fn every_kind() -> Vec<MethodParams> {
     vec![
@@ -114,34 +109,8 @@ fn export(record: &Path, format: &str, out: &Path) {
 }
 
 fn run_with_input(cmd: &mut Command, r: &[f64]) -> String {
-    let mut child = cmd
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawns");
-    let text: String = r.iter().map(|x| format!("{x:e}\n")).collect();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(text.as_bytes())
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8(o.stdout).unwrap()
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
-fn scale(a: &[f64]) -> f64 {
-    a.iter().map(|x| x.abs()).fold(0.0, f64::max)
+    let lines: Vec<String> = r.iter().map(|x| format!("{x:e}")).collect();
+    run_with_lines(cmd, &lines)
 }
 
 /// The C header compiles with the system compiler (warnings as errors); fed the same
@@ -318,19 +287,7 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
         export(&record, "matlab", &file);
         let text = std::fs::read_to_string(&file).unwrap();
         assert!(text.starts_with(&format!("function out = {id}(s, u)")));
-        let mut depth = 0i32;
-        for line in text.lines().map(str::trim) {
-            let first = line.split([' ', '(']).next().unwrap_or("");
-            match first {
-                "function" | "if" => depth += 1,
-                "end" => depth -= 1,
-                "else" | "elseif" | "" | "return;" => {}
-                _ if line.starts_with('%') => {}
-                _ => assert!(line.ends_with(';'), "{id}: unterminated line `{line}`"),
-            }
-            assert!(depth >= 0, "{id}: `end` without a block");
-        }
-        assert_eq!(depth, 0, "{id}: unclosed block");
+        check_matlab_blocks(&id, &text);
         if octave {
             let script = format!(
                 "P = {id}(); s = [0; 0; 0]; r = load('{r}'); for k = 1:numel(r), s = {id}(s, r(k)); \
@@ -398,17 +355,4 @@ fn a_bad_record_or_period_is_refused_with_its_field() {
     let o = sond(&["export", good.to_str().unwrap(), "--format", "c", "--ts=0"]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--ts"));
-}
-
-/// A controller set is refused with a message that says so (its export is not written yet).
-#[test]
-fn controller_sets_are_refused_plainly() {
-    let o = sond(&["export", "tuned/iadrc_pmdc.json", "--format", "c"]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
-    assert!(
-        err.contains("tuned/iadrc_pmdc.json") && err.contains("config.objective.kind"),
-        "{err}"
-    );
-    assert!(err.contains("not supported yet"), "{err}");
 }

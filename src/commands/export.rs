@@ -7,13 +7,13 @@ use tune::TunedRecord;
 
 use crate::cli::ExportArgs;
 use crate::config::load_json;
-use crate::export::ExportSet;
+use crate::export::Export;
 use crate::fsutil::write_atomic;
 
 /// Run `sond export`.
 pub fn run(args: &ExportArgs) -> Result<ExitCode> {
     let record: TunedRecord = load_json(&args.record, &[])?;
-    let set = ExportSet::from_record(&record, args.ts)
+    let set = Export::from_record(&record, args.ts, args.scheme.map(Into::into))
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.record.display()))?;
     let text = set.render(args.format);
     match &args.out {

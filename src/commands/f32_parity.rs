@@ -66,10 +66,10 @@ fn metrics<T: Real>(est: &[T], truth: &[f64], window: MetricWindow, ts: f64) -> 
 
 /// The parity of one record at period `ts` (default: its scenario's step).
 pub fn parity(r: &TunedRecord, name: &str, ts: Option<f64>) -> Result<Parity> {
-    let set = ExportSet::from_record(r, ts).map_err(|e| anyhow!("{name}: {e}"))?;
     let ObjectiveSpec::Differentiator { scenario, .. } = &r.config.objective else {
         bail!("{name}: --f32 checks differentiator sets; this record tunes a controller");
     };
+    let set = ExportSet::from_record(r, ts, None).map_err(|e| anyhow!("{name}: {e}"))?;
     let sc = scenario.validate().map_err(|p| invalid(name, &p))?;
     let horizon = sc.step * sc.steps as f64;
     let n = (horizon / set.ts).round();

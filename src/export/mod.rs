@@ -1,13 +1,19 @@
-//! `sond export`: a tuned record's parameters in other tools' formats, and the
-//! sampled-data update of its differentiator as code (C, Python, MATLAB/Octave).
+//! `sond export`: a tuned record's parameters in other tools' formats, and its
+//! sampled-data implementation as code (C, Python, MATLAB/Octave): the update of a
+//! tuned differentiator ([`ExportSet`]) or the sampled ADRC controller of a tuned
+//! controller set ([`controller::ControllerSet`]).
 //!
-//! Every generator writes the step of [`sim::sampled::Law`] (the Rust reference,
-//! [`sim::sampled::sampled_step`]) with the same operations in the same order and its
-//! constants derived in Rust and printed in shortest round-trip form, so that the
-//! double-precision code reproduces Rust bit for bit where the C library's `tanh` and
-//! `pow` are the ones Rust calls (tested: tests/export.rs).
+//! Every generator writes the step of the Rust reference ([`sim::sampled::Law`] and
+//! [`sim::sampled::sampled_step`] for differentiators,
+//! [`sim::adrc::Controller::sample_step`] for controllers) with the same operations in
+//! the same order and its constants derived in Rust and printed in shortest round-trip
+//! form, so that the double-precision code reproduces Rust bit for bit where the C
+//! library's `tanh`, `exp` and `pow` are the ones Rust calls, and to ~1e-12 where Rust
+//! uses its own tanh (the SOND's `sim::fast_tanh`, within 4 ulp of libm's) (tested:
+//! tests/export.rs, tests/export_controller.rs).
 
 mod c;
+pub mod controller;
 mod csv;
 mod law_code;
 mod matlab;
@@ -22,6 +28,8 @@ use sim::Scheme;
 use tune::spec::ObjectiveSpec;
 use tune::TunedRecord;
 
+use controller::ControllerSet;
+
 /// Output formats of `sond export`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -29,7 +37,7 @@ pub enum Format {
     Json,
     /// A MATLAB/Octave function file that builds a struct and steps the update.
     Matlab,
-    /// A Python module: `PARAMS` and `update(state, u, ts)`.
+    /// A Python module: `PARAMS` and `update(state, u, ts)` (a controller: `step(state, r, y)`).
     Python,
     /// A header-only C implementation, double and float.
     C,
@@ -48,7 +56,7 @@ pub struct ExportSet {
     pub params: Vec<(&'static str, f64)>,
     /// The sampled step with its derived constants.
     pub law: Law<f64>,
-    /// The scheme of one sampled step (the record's scenario integrator).
+    /// The scheme of one sampled step (the record's scenario integrator, or `--scheme`).
     pub scheme: Scheme,
     /// Sample period in s.
     pub ts: f64,
@@ -58,16 +66,97 @@ pub struct ExportSet {
     pub tool_version: String,
 }
 
+/// A tuned record, ready to export: a differentiator set or a controller set.
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // one per command
+pub enum Export {
+    /// A differentiator's parameters and its sampled update.
+    Differentiator(ExportSet),
+    /// A controller's parameters and its sampled control step.
+    Controller(ControllerSet),
+}
+
+impl Export {
+    /// The tuned set of `record` at sample period `ts` and with `scheme` (defaults: see
+    /// [`ExportSet::from_record`] and [`ControllerSet::from_record`]).
+    pub fn from_record(
+        record: &TunedRecord,
+        ts: Option<f64>,
+        scheme: Option<Scheme>,
+    ) -> Result<Self> {
+        check_record(record)?;
+        Ok(match record.config.objective {
+            ObjectiveSpec::Controller { .. } => {
+                Export::Controller(ControllerSet::from_record(record, ts, scheme)?)
+            }
+            ObjectiveSpec::Differentiator { .. } => {
+                Export::Differentiator(ExportSet::from_record(record, ts, scheme)?)
+            }
+        })
+    }
+
+    /// The export in `format`.
+    pub fn render(&self, format: Format) -> String {
+        match self {
+            Export::Differentiator(s) => s.render(format),
+            Export::Controller(s) => s.render(format),
+        }
+    }
+}
+
+/// What every exported record must satisfy: a name fit for identifiers, comments and
+/// string literals, and a schema version this build reads.
+fn check_record(record: &TunedRecord) -> Result<()> {
+    if record.name.is_empty()
+        || !record
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        bail!(
+            "name: `{}` must be non-empty and use only letters, digits, `_` and `-`",
+            record.name
+        );
+    }
+    if record.schema_version > tune::job::RECORD_VERSION {
+        bail!(
+            "schema_version: {} is newer than this build reads ({}); use a newer sond",
+            record.schema_version,
+            tune::job::RECORD_VERSION
+        );
+    }
+    Ok(())
+}
+
+/// An identifier made of `name`: letters, digits and `_`, not starting with a digit
+/// (`prefix` put in front where it would).
+fn ident_of(name: &str, prefix: &str) -> String {
+    let mut s: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if !s.starts_with(|c: char| c.is_ascii_alphabetic()) {
+        s.insert_str(0, prefix);
+    }
+    s
+}
+
 impl ExportSet {
-    /// The tuned set of `record` at sample period `ts` (default: the scenario's step).
-    pub fn from_record(record: &TunedRecord, ts: Option<f64>) -> Result<Self> {
-        if let ObjectiveSpec::Controller { .. } = record.config.objective {
+    /// The tuned set of a differentiator `record` at sample period `ts` (default: the
+    /// scenario's step) with `scheme` (default: the scenario's integrator).
+    pub fn from_record(
+        record: &TunedRecord,
+        ts: Option<f64>,
+        scheme: Option<Scheme>,
+    ) -> Result<Self> {
+        let ObjectiveSpec::Differentiator { scenario, .. } = &record.config.objective else {
             bail!(
-                "config.objective.kind: `controller`: exporting controller sets ({}) is not \
-                 supported yet; differentiator sets only",
+                "config.objective.kind: `controller`: a controller set ({}), not a \
+                 differentiator's",
                 record.method
             );
-        }
+        };
+        check_record(record)?;
         let mut obj = serde_json::Map::new();
         obj.insert("kind".into(), record.method.clone().into());
         for (k, v) in &record.tuned.parameters {
@@ -79,29 +168,7 @@ impl ExportSet {
                 record.method
             )
         })?;
-        // The name goes into identifiers, comments and string literals of the code.
-        if record.name.is_empty()
-            || !record
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-        {
-            bail!(
-                "name: `{}` must be non-empty and use only letters, digits, `_` and `-`",
-                record.name
-            );
-        }
-        if record.schema_version > tune::job::RECORD_VERSION {
-            bail!(
-                "schema_version: {} is newer than this build reads ({}); use a newer sond",
-                record.schema_version,
-                tune::job::RECORD_VERSION
-            );
-        }
         let law = Law::new(&params).map_err(|e| anyhow!("tuned.parameters.{e}"))?;
-        let ObjectiveSpec::Differentiator { scenario, .. } = &record.config.objective else {
-            unreachable!("controller records are refused above");
-        };
         let step = scenario
             .validate()
             .map_err(|p| anyhow!("config.objective.scenario: {p}"))?
@@ -115,7 +182,7 @@ impl ExportSet {
             kind: params.kind().to_string(),
             params: params.values(),
             law,
-            scheme: scenario.integrator,
+            scheme: scheme.unwrap_or(scenario.integrator),
             ts,
             schema_version: record.schema_version,
             tool_version: record.tool_version.clone(),
@@ -124,15 +191,7 @@ impl ExportSet {
 
     /// An identifier made of the name: letters, digits and `_`, not starting with a digit.
     pub fn ident(&self) -> String {
-        let mut s: String = self
-            .name
-            .chars()
-            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-            .collect();
-        if !s.starts_with(|c: char| c.is_ascii_alphabetic()) {
-            s.insert_str(0, "td_");
-        }
-        s
+        ident_of(&self.name, "td_")
     }
 
     /// How one sample is stepped, in words.
@@ -193,6 +252,28 @@ pub const EXPORT_VERSION: u32 = 1;
 /// same double (`1.2813044e2`, `1e0`).
 pub fn lit(v: f64) -> String {
     format!("{v:e}")
+}
+
+/// `text` broken into lines of at most `width` characters (words kept whole), each
+/// starting with `prefix`, joined by newlines (no newline at the end).
+pub fn wrap(text: &str, width: usize, prefix: &str) -> String {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && prefix.len() + line.len() + 1 + word.len() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    lines.push(line);
+    lines
+        .iter()
+        .map(|l| format!("{prefix}{l}").trim_end().to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The same for a float constant, rounded to `f32` first (C: append `f`).

@@ -1,0 +1,533 @@
+//! The blocks of a sampled ADRC controller as small statement lists that each code
+//! generator prints in its own syntax, with the operations of the Rust blocks
+//! (`sim::adrc`) in the same order, so that double precision repeats Rust's arithmetic.
+//!
+//! Expressions use the tokens of [`super::super::law_code`] (`tanh(`, `pow(`, `fabs(`,
+//! `sqrt(`, `sig(`, `sign(`, literals `#1.0#`) and also `exp(`, and the helpers
+//! `fal(` (Han's fal), `sat(` (the actuator limit, `clamp(−m, m)`) and `fhan(` (Han's
+//! synthesis function), which every generator defines with the operations of
+//! `sim::nonlinear`. Every other identifier is a block input or a constant of
+//! [`Code::constants`] (names unique across blocks: `td_…`, `law_…`, `eso_…`, `b0`,
+//! `u_max`).
+
+use sim::adrc::{Law, Observer, Tracking};
+use sim::sampled;
+use sim::spec::MethodParams;
+
+use super::ControllerSet;
+
+/// One named constant of the generated code.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constant {
+    /// Its identifier in the expressions.
+    pub name: &'static str,
+    /// Its value, derived in Rust (double) as the Rust block derives it.
+    pub value: f64,
+    /// How it comes from the parameters, for the comment beside it.
+    pub from: String,
+}
+
+/// One block: a function of its inputs that assigns its outputs.
+#[derive(Debug, Clone)]
+pub struct Block {
+    /// The function's name (after the set's identifier prefix): `td_deriv`.
+    pub func: &'static str,
+    /// What it computes, for the comment above it.
+    pub doc: String,
+    /// The arguments, in order.
+    pub inputs: &'static [&'static str],
+    /// The results, in order (assigned by the statements).
+    pub outputs: &'static [&'static str],
+    /// `(name, expression)`, in order; each name is assigned once.
+    pub stmts: Vec<(&'static str, &'static str)>,
+}
+
+impl Block {
+    /// The constants among `all` that the statements use, in `all`'s order.
+    pub fn constants<'a>(&self, all: &'a [Constant]) -> Vec<&'a Constant> {
+        let used = self.identifiers();
+        all.iter().filter(|c| used.contains(&c.name)).collect()
+    }
+
+    /// The inputs the statements never read (C marks them `(void)`).
+    pub fn unused_inputs(&self) -> Vec<&'static str> {
+        let used = self.identifiers();
+        self.inputs
+            .iter()
+            .copied()
+            .filter(|i| !used.contains(i))
+            .collect()
+    }
+
+    fn identifiers(&self) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        for (_, e) in &self.stmts {
+            out.extend(idents(e));
+        }
+        out
+    }
+
+    /// Whether a statement calls helper `name` (`fal`, `sat`, `fhan`, `sig`, `sign`).
+    pub fn calls(&self, name: &str) -> bool {
+        let call = format!("{name}(");
+        self.stmts.iter().any(|(_, e)| {
+            e.match_indices(&call).any(|(i, _)| {
+                i == 0
+                    || !e.as_bytes()[i - 1].is_ascii_alphanumeric() && e.as_bytes()[i - 1] != b'_'
+            })
+        })
+    }
+}
+
+/// The identifiers of an expression (calls included; literals `#…#` skipped).
+fn idents(e: &'static str) -> Vec<&'static str> {
+    let mut out = Vec::new();
+    let mut in_literal = false;
+    let mut start = None;
+    for (i, ch) in e.char_indices().chain(std::iter::once((e.len(), ' '))) {
+        if ch == '#' {
+            in_literal = !in_literal;
+        }
+        let part = ch.is_ascii_alphanumeric() || ch == '_';
+        match (start, part && !in_literal) {
+            (None, true) if !ch.is_ascii_digit() => start = Some(i),
+            (Some(s), false) => {
+                out.push(&e[s..i]);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The whole controller: its constants and its five blocks.
+#[derive(Debug, Clone)]
+pub struct Code {
+    /// Every constant, block by block.
+    pub constants: Vec<Constant>,
+    /// The tracking differentiator's state derivative: `(td1, td2, r) → (d_td1, d_td2)`.
+    pub td: Block,
+    /// The TD's output: `(td1, td2, r) → (v1, v2)`.
+    pub reference: Block,
+    /// The nominal law: `(e0, e1, integral) → u0`.
+    pub law: Block,
+    /// The observer's derivative: `(z1, z2, z3, y, u) → (d_z1, d_z2, d_z3)`.
+    pub observer: Block,
+    /// The control law: `(u0, z3) → u`.
+    pub control_law: Block,
+}
+
+impl Code {
+    /// The blocks in the order the generated code defines them.
+    pub fn blocks(&self) -> [&Block; 5] {
+        [
+            &self.td,
+            &self.reference,
+            &self.law,
+            &self.observer,
+            &self.control_law,
+        ]
+    }
+
+    /// Whether any block calls helper `name`.
+    pub fn calls(&self, name: &str) -> bool {
+        self.blocks().iter().any(|b| b.calls(name))
+    }
+
+    /// The helpers the code needs, with those they call, in definition order.
+    pub fn helpers(&self) -> Vec<&'static str> {
+        let fal = self.calls("fal");
+        let fhan = self.calls("fhan");
+        let sig = fal || self.calls("sig");
+        let sign = sig || fhan || self.calls("sign");
+        [
+            ("sign", sign),
+            ("sig", sig),
+            ("fal", fal),
+            ("fhan", fhan),
+            ("sat", self.calls("sat")),
+        ]
+        .into_iter()
+        .filter_map(|(n, on)| on.then_some(n))
+        .collect()
+    }
+}
+
+const TD_IN: &[&str] = &["td1", "td2", "r"];
+
+fn c(name: &'static str, value: f64, from: impl Into<String>) -> Constant {
+    Constant {
+        name,
+        value,
+        from: from.into(),
+    }
+}
+
+/// The code of `set`'s controller.
+pub fn code(set: &ControllerSet) -> Code {
+    let ctl = &set.controller;
+    let mut constants = Vec::new();
+    let (td, reference) = match ctl.tracking {
+        Tracking::Sond(s) => {
+            // The constants as the differentiator's sampled law derives them (the same
+            // expressions as `Sond::new`).
+            let law = sampled::Law::new(&MethodParams::Sond(s.params()))
+                .expect("a validated SOND's parameters are valid");
+            for (n, v) in law.constants() {
+                let (name, from) = match n {
+                    "b" => ("td_b", "b"),
+                    "one_minus_a" => ("td_one_minus_a", "1 - a"),
+                    "inv_c" => ("td_inv_c", "1/c"),
+                    "rho2" => ("td_rho2", "rho^2"),
+                    "rho" => ("td_rho", "rho"),
+                    "scale" => ("td_scale", "b/(1 - a): v = scale*x"),
+                    other => unreachable!("a SOND constant `{other}`"),
+                };
+                constants.push(c(name, v, from));
+            }
+            (
+                Block {
+                    func: "td_deriv",
+                    doc: "TD (SOND, eq. 1) on the set-point r: x1' = x2, \
+                          x2' = -rho^2*tanh((b*x1 - (1 - a)*r)/c) - rho*x2"
+                        .into(),
+                    inputs: TD_IN,
+                    outputs: &["d_td1", "d_td2"],
+                    stmts: vec![
+                        ("s", "(td_b*td1 - td_one_minus_a*r)*td_inv_c"),
+                        ("d_td1", "td2"),
+                        ("d_td2", "-td_rho2*tanh(s) - td_rho*td2"),
+                    ],
+                },
+                Block {
+                    func: "td_reference",
+                    doc: "TD output: the reference v1 = b/(1 - a)*x1 and its derivative \
+                          v2 = b/(1 - a)*x2"
+                        .into(),
+                    inputs: TD_IN,
+                    outputs: &["v1", "v2"],
+                    stmts: vec![("v1", "td_scale*td1"), ("v2", "td_scale*td2")],
+                },
+            )
+        }
+        Tracking::Han(p) => {
+            constants.push(c("td_r", p.r, "r"));
+            constants.push(c("td_h0", p.h0, "h0"));
+            (
+                Block {
+                    func: "td_deriv",
+                    doc: "TD (Han's, as an ODE) on the set-point r: v1' = v2, \
+                          v2' = fhan(v1 - r, v2, r0, h0)"
+                        .into(),
+                    inputs: TD_IN,
+                    outputs: &["d_td1", "d_td2"],
+                    stmts: vec![
+                        ("d_td1", "td2"),
+                        ("d_td2", "fhan(td1 - r, td2, td_r, td_h0)"),
+                    ],
+                },
+                Block {
+                    func: "td_reference",
+                    doc: "TD output: the reference v1 and its derivative v2 are its state".into(),
+                    inputs: TD_IN,
+                    outputs: &["v1", "v2"],
+                    stmts: vec![("v1", "td1"), ("v2", "td2")],
+                },
+            )
+        }
+        Tracking::None => (
+            Block {
+                func: "td_deriv",
+                doc: "No TD: its state stays 0".into(),
+                inputs: TD_IN,
+                outputs: &["d_td1", "d_td2"],
+                stmts: vec![("d_td1", "#0.0#"), ("d_td2", "#0.0#")],
+            },
+            Block {
+                func: "td_reference",
+                doc: "No TD: the reference is the set-point itself, v1 = r, v2 = 0".into(),
+                inputs: TD_IN,
+                outputs: &["v1", "v2"],
+                stmts: vec![("v1", "r"), ("v2", "#0.0#")],
+            },
+        ),
+    };
+    let law_in: &[&str] = &["e0", "e1", "integral"];
+    let law = match ctl.law {
+        Law::Inlsef(l) => {
+            let p = l.params();
+            for (name, v, from) in [
+                ("law_k11", p.k11, "k11"),
+                ("law_k12", p.k12, "k12"),
+                ("law_k21", p.k21, "k21"),
+                ("law_k22", p.k22, "k22"),
+                ("law_k3", p.k3, "k3"),
+                ("law_delta", p.delta, "delta"),
+                ("law_mu1", p.mu1, "mu1"),
+                ("law_mu2", p.mu2, "mu2"),
+                ("law_mu3", p.mu3, "mu3"),
+                ("law_alpha1", p.alpha1, "alpha1"),
+                ("law_alpha2", p.alpha2, "alpha2"),
+                ("law_alpha3", p.alpha3, "alpha3"),
+            ] {
+                constants.push(c(name, v, from));
+            }
+            Block {
+                func: "law_u0",
+                doc: "INLSEF (eqs. 7-9): gains k_i(e) = k_i1 + k_i2/(1 + exp(mu_i*e^2)), \
+                      u0 = delta*tanh(un/delta)"
+                    .into(),
+                inputs: law_in,
+                outputs: &["u0"],
+                stmts: vec![
+                    ("k1", "law_k11 + law_k12/(#1.0# + exp(law_mu1*e0*e0))"),
+                    ("k2", "law_k21 + law_k22/(#1.0# + exp(law_mu2*e1*e1))"),
+                    ("ki", "law_k3/(#1.0# + exp(law_mu3*integral*integral))"),
+                    (
+                        "un",
+                        "k1*sig(e0, law_alpha1) + k2*sig(e1, law_alpha2) + ki*sig(integral, law_alpha3)",
+                    ),
+                    ("u0", "law_delta*tanh(un/law_delta)"),
+                ],
+            }
+        }
+        Law::Nlsef(l) => {
+            let p = l.params();
+            for (name, v, from) in [
+                ("law_beta1", p.beta1, "beta1"),
+                ("law_beta2", p.beta2, "beta2"),
+                ("law_alpha1", p.alpha1, "alpha1"),
+                ("law_alpha2", p.alpha2, "alpha2"),
+                ("law_delta", p.delta, "delta"),
+            ] {
+                constants.push(c(name, v, from));
+            }
+            Block {
+                func: "law_u0",
+                doc: "NLSEF (Han): u0 = beta1*fal(e0, alpha1, delta) + beta2*fal(e1, alpha2, delta)"
+                    .into(),
+                inputs: law_in,
+                outputs: &["u0"],
+                stmts: vec![(
+                    "u0",
+                    "law_beta1*fal(e0, law_alpha1, law_delta) + law_beta2*fal(e1, law_alpha2, law_delta)",
+                )],
+            }
+        }
+        Law::Pd(p) => {
+            constants.push(c("law_omega_c", p.omega_c, "omega_c"));
+            Block {
+                func: "law_u0",
+                doc: "PD by bandwidth: u0 = wc^2*e0 + 2*wc*e1".into(),
+                inputs: law_in,
+                outputs: &["u0"],
+                stmts: vec![("u0", "law_omega_c*(law_omega_c*e0 + #2.0#*e1)")],
+            }
+        }
+    };
+    let obs_in: &[&str] = &["z1", "z2", "z3", "y", "u"];
+    let obs_out: &[&str] = &["d_z1", "d_z2", "d_z3"];
+    let observer = match ctl.observer {
+        Observer::Smeso(o) => {
+            let p = o.params();
+            for (name, v, from) in [
+                ("eso_k_alpha", p.k_alpha, "k_alpha"),
+                ("eso_alpha", p.alpha, "alpha"),
+                ("eso_k_beta", p.k_beta, "k_beta"),
+                ("eso_beta", p.beta, "beta"),
+                ("eso_beta1", p.beta1, "beta1"),
+                ("eso_beta2", p.beta2, "beta2"),
+                ("eso_beta3", p.beta3, "beta3"),
+            ] {
+                constants.push(c(name, v, from));
+            }
+            Block {
+                func: "observer_deriv",
+                doc: "SMESO (eq. 10): innovation e = y - z1, \
+                      g = Ka*sig(e, alpha) + Kb*|e|^beta*e, z1' = z2 + beta1*g, \
+                      z2' = z3 + b0*u + beta2*g, z3' = beta3*g"
+                    .into(),
+                inputs: obs_in,
+                outputs: obs_out,
+                stmts: vec![
+                    ("e", "y - z1"),
+                    (
+                        "g",
+                        "eso_k_alpha*sig(e, eso_alpha) + eso_k_beta*pow(fabs(e), eso_beta)*e",
+                    ),
+                    ("d_z1", "z2 + eso_beta1*g"),
+                    ("d_z2", "z3 + b0*u + eso_beta2*g"),
+                    ("d_z3", "eso_beta3*g"),
+                ],
+            }
+        }
+        Observer::Leso(o) => {
+            let [b1, b2, b3] = o.gains();
+            constants.push(c("eso_beta1", b1, "3*omega_o"));
+            constants.push(c("eso_beta2", b2, "3*omega_o^2"));
+            constants.push(c("eso_beta3", b3, "omega_o^3"));
+            Block {
+                func: "observer_deriv",
+                doc: "LESO: innovation e = y - z1, z1' = z2 + beta1*e, \
+                      z2' = z3 + b0*u + beta2*e, z3' = beta3*e"
+                    .into(),
+                inputs: obs_in,
+                outputs: obs_out,
+                stmts: vec![
+                    ("e", "y - z1"),
+                    ("d_z1", "z2 + eso_beta1*e"),
+                    ("d_z2", "z3 + b0*u + eso_beta2*e"),
+                    ("d_z3", "eso_beta3*e"),
+                ],
+            }
+        }
+    };
+    constants.push(c("b0", ctl.b0, set.b0_from.clone()));
+    let control_law = match ctl.u_max {
+        Some(m) => {
+            constants.push(c("u_max", m, "u_max"));
+            Block {
+                func: "control_law",
+                doc: "Control law: u = (u0 - z3)/b0, limited to [-u_max, u_max]".into(),
+                inputs: &["u0", "z3"],
+                outputs: &["u"],
+                stmts: vec![("u_free", "(u0 - z3)/b0"), ("u", "sat(u_free, u_max)")],
+            }
+        }
+        None => Block {
+            func: "control_law",
+            doc: "Control law: u = (u0 - z3)/b0 (no actuator limit)".into(),
+            inputs: &["u0", "z3"],
+            outputs: &["u"],
+            stmts: vec![("u", "(u0 - z3)/b0")],
+        },
+    };
+    Code {
+        constants,
+        td,
+        reference,
+        law,
+        observer,
+        control_law,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sim::adrc::{
+        Controller, HanTdParams, Inlsef, InlsefParams, Leso, LesoParams, Nlsef, NlsefParams,
+        PdParams, Smeso, SmesoParams,
+    };
+    use sim::differentiator::{Sond, SondParams};
+    use sim::Scheme;
+
+    fn set(controller: Controller) -> ControllerSet {
+        ControllerSet {
+            name: "t".into(),
+            kind: super::super::kinds(&controller).join("+"),
+            label: "t".into(),
+            params: vec![],
+            controller,
+            b0_from: "controller.b0".into(),
+            ts: 1e-3,
+            ts_from: "--ts",
+            scheme: Scheme::Rk4,
+            scheme_from: "--scheme",
+            schema_version: 1,
+            tool_version: "0".into(),
+        }
+    }
+
+    fn every_kind() -> Vec<Controller> {
+        let sond = Tracking::Sond(Sond::new(SondParams::PAPER).unwrap());
+        let han = Tracking::Han(HanTdParams { r: 20.0, h0: 0.01 });
+        let inlsef = Law::Inlsef(Inlsef::new(InlsefParams::PAPER).unwrap());
+        let nlsef = Law::Nlsef(
+            Nlsef::new(NlsefParams {
+                beta1: 100.0,
+                beta2: 20.0,
+                alpha1: 0.75,
+                alpha2: 1.25,
+                delta: 0.05,
+            })
+            .unwrap(),
+        );
+        let pd = Law::Pd(PdParams { omega_c: 10.0 });
+        let smeso = Observer::Smeso(Smeso::new(SmesoParams::PAPER).unwrap());
+        let leso = Observer::Leso(Leso::new(LesoParams { omega_o: 50.0 }).unwrap());
+        let mut out = vec![];
+        for tracking in [sond, han, Tracking::None] {
+            for law in [inlsef, nlsef, pd] {
+                for observer in [smeso, leso] {
+                    for u_max in [None, Some(12.0)] {
+                        out.push(Controller {
+                            tracking,
+                            law,
+                            observer,
+                            b0: 1.7,
+                            u_max,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Every identifier a statement reads is an input, a constant, an earlier local or a
+    /// call; no block reads its own outputs (the C code writes them through pointers);
+    /// constant names are unique.
+    #[test]
+    fn every_name_is_defined_for_every_block_set() {
+        const CALLS: &[&str] = &[
+            "tanh", "exp", "pow", "fabs", "sqrt", "sig", "sign", "fal", "sat", "fhan",
+        ];
+        for ctl in every_kind() {
+            let code = code(&set(ctl));
+            let names: Vec<&str> = code.constants.iter().map(|c| c.name).collect();
+            for (i, n) in names.iter().enumerate() {
+                assert!(!names[..i].contains(n), "{n} twice");
+            }
+            for b in code.blocks() {
+                let mut known: Vec<&str> = b.inputs.to_vec();
+                for (n, e) in &b.stmts {
+                    for id in idents(e) {
+                        assert!(
+                            known.contains(&id) || names.contains(&id) || CALLS.contains(&id),
+                            "{}: `{id}` in `{e}` is undefined",
+                            b.func
+                        );
+                        assert!(!b.outputs.contains(&id), "{}: reads output {id}", b.func);
+                    }
+                    known.push(n);
+                }
+                for out in b.outputs {
+                    assert!(
+                        b.stmts.iter().any(|(n, _)| n == out),
+                        "{}: {out} unset",
+                        b.func
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn identifiers_skip_literals_and_numbers() {
+        assert_eq!(
+            idents("law_k11 + law_k12/(#1.0# + exp(law_mu1*e0*e0))"),
+            ["law_k11", "law_k12", "exp", "law_mu1", "e0", "e0"]
+        );
+        let b = Block {
+            func: "f",
+            doc: String::new(),
+            inputs: &["a", "b"],
+            outputs: &["x"],
+            stmts: vec![("x", "sig(a, #0.5#) + signal")],
+        };
+        assert!(b.calls("sig") && !b.calls("sign") && !b.calls("nal"));
+        assert_eq!(b.unused_inputs(), ["b"]);
+    }
+}

@@ -1,0 +1,351 @@
+//! `sond export` of a tuned controller set: the controller of the record's scenario
+//! with the tuned parameters applied (the same path setting as the controller
+//! objective, `tune::objectives::controller::set_path`), validated, and sampled at a
+//! period Ts.
+//!
+//! The Rust reference is [`sim::adrc::Controller::sample_step`], what
+//! `ClosedLoop::run_sampled` runs every period: u from the state before the sample
+//! (`control`), then one RK4 or Euler step of the controller's ODE over Ts with r, y
+//! and u held. The generated code repeats its operations in the same order.
+
+mod c;
+pub mod code;
+mod matlab;
+mod python;
+
+use anyhow::{anyhow, bail, Result};
+use serde_json::Value;
+use sim::adrc::{Controller, Law, Observer, Tracking};
+use sim::control_spec::{ControlScenarioSpec, ModeSpec};
+use sim::Scheme;
+use tune::objectives::controller::set_path;
+use tune::spec::ObjectiveSpec;
+use tune::TunedRecord;
+
+use super::{lit, Format};
+
+/// Where the sample period comes from when `--ts` is not given.
+pub const TS_FROM_MODE: &str = "config.objective.scenario.mode.period";
+
+/// One parameter of the exported controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    /// Its path in the controller scenario (`controller.law.k11`).
+    pub path: String,
+    /// Its value.
+    pub value: f64,
+    /// Its unit (`-` where dimensionless or unstated).
+    pub unit: &'static str,
+}
+
+/// A tuned controller set, ready to export.
+#[derive(Debug, Clone)]
+pub struct ControllerSet {
+    /// The record's name (the identifier prefix of the generated code).
+    pub name: String,
+    /// The parts, as in configs: `sond+inlsef+smeso`.
+    pub kind: String,
+    /// The controller's label.
+    pub label: String,
+    /// Every parameter of the controller by config path, block by block (b0 included,
+    /// also where the config leaves it to the plant).
+    pub params: Vec<Param>,
+    /// The validated controller with the tuned parameters.
+    pub controller: Controller,
+    /// Where b0 comes from: `controller.b0`, or the plant's Kt/(n·La·Jeq).
+    pub b0_from: String,
+    /// Sample period in s.
+    pub ts: f64,
+    /// Where it comes from: `--ts` or [`TS_FROM_MODE`].
+    pub ts_from: &'static str,
+    /// The scheme of one sampled step.
+    pub scheme: Scheme,
+    /// Where it comes from: `--scheme`, `config.objective.scenario.mode.scheme` or
+    /// `config.objective.scenario.integrator`.
+    pub scheme_from: &'static str,
+    /// The record's schema version.
+    pub schema_version: u32,
+    /// The tool version that wrote the record.
+    pub tool_version: String,
+}
+
+/// The kinds of a controller's parts, as written in configs.
+pub fn kinds(c: &Controller) -> [&'static str; 3] {
+    [
+        match c.tracking {
+            Tracking::Sond(_) => "sond",
+            Tracking::Han(_) => "han",
+            Tracking::None => "none",
+        },
+        match c.law {
+            Law::Inlsef(_) => "inlsef",
+            Law::Nlsef(_) => "nlsef",
+            Law::Pd(_) => "pd",
+        },
+        match c.observer {
+            Observer::Smeso(_) => "smeso",
+            Observer::Leso(_) => "leso",
+        },
+    ]
+}
+
+/// Every parameter of `c` by config path and unit, block by block.
+fn parameters(c: &Controller) -> Vec<Param> {
+    let mut out = Vec::new();
+    let mut push = |block: &str, name: &str, value: f64, unit: &'static str| {
+        out.push(Param {
+            path: format!("controller.{block}{name}"),
+            value,
+            unit,
+        })
+    };
+    match c.tracking {
+        Tracking::Sond(s) => {
+            let p = s.params();
+            push("tracking.", "a", p.a, "-");
+            push("tracking.", "b", p.b, "-");
+            push("tracking.", "c", p.c, "rad/s");
+            push("tracking.", "rho", p.rho, "rad/s");
+        }
+        Tracking::Han(p) => {
+            push("tracking.", "r", p.r, "rad/s^3");
+            push("tracking.", "h0", p.h0, "s");
+        }
+        Tracking::None => {}
+    }
+    match c.law {
+        Law::Inlsef(l) => {
+            let p = l.params();
+            for (n, v) in [
+                ("k11", p.k11),
+                ("k12", p.k12),
+                ("k21", p.k21),
+                ("k22", p.k22),
+                ("k3", p.k3),
+            ] {
+                push("law.", n, v, "-");
+            }
+            push("law.", "delta", p.delta, "rad/s^3");
+            for (n, v) in [
+                ("mu1", p.mu1),
+                ("mu2", p.mu2),
+                ("mu3", p.mu3),
+                ("alpha1", p.alpha1),
+                ("alpha2", p.alpha2),
+                ("alpha3", p.alpha3),
+            ] {
+                push("law.", n, v, "-");
+            }
+        }
+        Law::Nlsef(l) => {
+            let p = l.params();
+            push("law.", "beta1", p.beta1, "1/s^2");
+            push("law.", "beta2", p.beta2, "1/s");
+            push("law.", "alpha1", p.alpha1, "-");
+            push("law.", "alpha2", p.alpha2, "-");
+            push("law.", "delta", p.delta, "rad/s");
+        }
+        Law::Pd(p) => push("law.", "omega_c", p.omega_c, "rad/s"),
+    }
+    match c.observer {
+        Observer::Smeso(o) => {
+            let p = o.params();
+            push("observer.", "k_alpha", p.k_alpha, "-");
+            push("observer.", "alpha", p.alpha, "-");
+            push("observer.", "k_beta", p.k_beta, "-");
+            push("observer.", "beta", p.beta, "-");
+            push("observer.", "beta1", p.beta1, "1/s");
+            push("observer.", "beta2", p.beta2, "1/s^2");
+            push("observer.", "beta3", p.beta3, "1/s^3");
+        }
+        Observer::Leso(o) => push("observer.", "omega_o", o.params().omega_o, "rad/s"),
+    }
+    push("", "b0", c.b0, "rad/(V*s^3)");
+    if let Some(m) = c.u_max {
+        push("", "u_max", m, "V");
+    }
+    out
+}
+
+impl ControllerSet {
+    /// The tuned controller of `record` (a controller record) sampled at `ts` with
+    /// `scheme`: by default the scenario's `mode.period` and `mode.scheme` where the
+    /// controller was tuned sampled; a continuous-time controller has no period, so
+    /// `ts` is required, and its scheme defaults to the scenario's integrator (the
+    /// scheme the tuned loop integrated the controller with).
+    pub fn from_record(
+        record: &TunedRecord,
+        ts: Option<f64>,
+        scheme: Option<Scheme>,
+    ) -> Result<Self> {
+        let ObjectiveSpec::Controller { scenario, .. } = &record.config.objective else {
+            bail!("config.objective.kind: not `controller`: a differentiator set");
+        };
+        // The tuned numbers into the scenario, by path, as the objective sets them.
+        let mut doc = serde_json::to_value(scenario).expect("specs serialise");
+        for (path, v) in &record.tuned.parameters {
+            if !path.starts_with("controller.") {
+                bail!(
+                    "tuned.parameters.{path}: not a controller parameter: a tuned controller \
+                     set names the numbers of config.objective.scenario.controller by their \
+                     path (e.g. controller.law.k11)"
+                );
+            }
+            if !set_path(&mut doc, path, *v) {
+                bail!(
+                    "tuned.parameters.{path}: config.objective.scenario has no number at `{path}` \
+                     (its controller is {}); the parameter does not belong to this controller",
+                    describe_parts(&doc)
+                );
+            }
+        }
+        let spec: ControlScenarioSpec = serde_json::from_value(doc)
+            .map_err(|e| anyhow!("config.objective.scenario with the tuned parameters: {e}"))?;
+        let valid = spec.validate().map_err(|p| {
+            let list: Vec<String> =
+                p.0.iter()
+                    .map(|p| {
+                        if record.tuned.parameters.contains_key(&p.path) {
+                            format!("tuned.parameters.{}: {}", p.path, p.message)
+                        } else {
+                            format!("config.objective.scenario.{}: {}", p.path, p.message)
+                        }
+                    })
+                    .collect();
+            anyhow!("the tuned controller is invalid: {}", list.join("; "))
+        })?;
+        let (ts, ts_from) = match (ts, spec.mode) {
+            (Some(ts), _) => (ts, "--ts"),
+            (None, ModeSpec::Sampled { period, .. }) => (period, TS_FROM_MODE),
+            (None, ModeSpec::Continuous) => bail!(
+                "--ts: missing: config.objective.scenario.mode is `continuous` (the controller \
+                 was tuned as a continuous-time block), so the record has no sample period; \
+                 give the period of the sampled-data controller, e.g. --ts {} (the scenario's \
+                 integration step)",
+                spec.step
+            ),
+        };
+        if !(ts.is_finite() && ts > 0.0) {
+            bail!("--ts {ts}: the sample period must be a finite number > 0 s");
+        }
+        let (scheme, scheme_from) = match (scheme, spec.mode) {
+            (Some(s), _) => (s, "--scheme"),
+            (None, ModeSpec::Sampled { scheme, .. }) => {
+                (scheme, "config.objective.scenario.mode.scheme")
+            }
+            (None, ModeSpec::Continuous) => {
+                (spec.integrator, "config.objective.scenario.integrator")
+            }
+        };
+        let controller = valid.closed_loop.controller;
+        let b0_from = match spec.controller.b0 {
+            Some(_) => "controller.b0".to_string(),
+            None => "the plant, Kt/(n*La*Jeq): controller.b0 is not set".to_string(),
+        };
+        Ok(Self {
+            name: record.name.clone(),
+            kind: kinds(&controller).join("+"),
+            label: valid.label,
+            params: parameters(&controller),
+            controller,
+            b0_from,
+            ts,
+            ts_from,
+            scheme,
+            scheme_from,
+            schema_version: record.schema_version,
+            tool_version: record.tool_version.clone(),
+        })
+    }
+
+    /// An identifier made of the name: letters, digits and `_`, not starting with a digit.
+    pub fn ident(&self) -> String {
+        super::ident_of(&self.name, "ctl_")
+    }
+
+    /// How one sample is stepped, in words.
+    pub fn stepping(&self) -> String {
+        format!(
+            "the controller samples r and y, computes u from its state (the control law) and \
+             holds it until the next sample (zero-order hold), then advances its state by one {} \
+             step of its ODE over Ts with r, y and u held",
+            match self.scheme {
+                Scheme::Rk4 => "classical RK4",
+                Scheme::Euler => "forward-Euler",
+            }
+        )
+    }
+
+    /// The export in `format`.
+    pub fn render(&self, format: Format) -> String {
+        match format {
+            Format::Json => self.json(),
+            Format::Csv => self.csv(),
+            Format::C => c::render(self),
+            Format::Python => python::render(self),
+            Format::Matlab => matlab::render(self),
+        }
+    }
+
+    fn json(&self) -> String {
+        let params: serde_json::Map<String, Value> = self
+            .params
+            .iter()
+            .map(|p| (p.path.clone(), p.value.into()))
+            .collect();
+        let units: serde_json::Map<String, Value> = self
+            .params
+            .iter()
+            .map(|p| (p.path.clone(), p.unit.into()))
+            .collect();
+        let constants: serde_json::Map<String, Value> = code::code(self)
+            .constants
+            .into_iter()
+            .map(|c| (c.name.to_string(), c.value.into()))
+            .collect();
+        let [tracking, law, observer] = kinds(&self.controller);
+        let v = serde_json::json!({
+            "schema_version": super::EXPORT_VERSION,
+            "name": self.name,
+            "set": "controller",
+            "method": self.kind,
+            "label": self.label,
+            "blocks": { "tracking": tracking, "law": law, "observer": observer },
+            "parameters": params,
+            "units": units,
+            "b0_from": self.b0_from,
+            "sample_period_s": self.ts,
+            "sample_period_from": self.ts_from,
+            "scheme": self.scheme.name(),
+            "scheme_from": self.scheme_from,
+            "state": ["td1", "td2", "z1", "z2", "z3", "integral"],
+            "update_constants": constants,
+            "source": {
+                "record_schema_version": self.schema_version,
+                "tool_version": self.tool_version,
+            },
+        });
+        serde_json::to_string_pretty(&v).expect("a JSON value serialises") + "\n"
+    }
+
+    fn csv(&self) -> String {
+        use std::fmt::Write;
+        let mut o = String::from("name,value,unit\n");
+        for p in &self.params {
+            let _ = writeln!(o, "{},{},{}", p.path, lit(p.value), p.unit);
+        }
+        let _ = writeln!(o, "ts,{},s", lit(self.ts));
+        o
+    }
+}
+
+/// `tracking+law+observer` of a scenario document's controller, for messages.
+fn describe_parts(doc: &Value) -> String {
+    let kind = |part: &str| {
+        doc["controller"][part]["kind"]
+            .as_str()
+            .unwrap_or("?")
+            .to_string()
+    };
+    format!("{}+{}+{}", kind("tracking"), kind("law"), kind("observer"))
+}

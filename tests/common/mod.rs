@@ -1,0 +1,80 @@
+//! Helpers shared by the export tests (tests/export.rs, tests/export_controller.rs).
+
+#![allow(dead_code)] // each test file uses its own subset
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+/// Run the `sond` binary in the package directory.
+pub fn sond(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("sond runs")
+}
+
+/// Run `cmd` with `lines` on its standard input (one a line); its standard output.
+pub fn run_with_lines(cmd: &mut Command, lines: &[String]) -> String {
+    let mut child = cmd
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawns");
+    let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
+    // Fed from another thread: a child that writes as it reads would otherwise fill its
+    // output pipe while this thread still writes its input.
+    let mut stdin = child.stdin.take().unwrap();
+    let feeder = std::thread::spawn(move || stdin.write_all(text.as_bytes()));
+    let o = child.wait_with_output().unwrap();
+    feeder.join().unwrap().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// Largest |a − b| over two series of one length.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Largest magnitude of a series (the scale agreement is measured against).
+pub fn scale(a: &[f64]) -> f64 {
+    a.iter().map(|x| x.abs()).fold(0.0, f64::max)
+}
+
+/// Whether a command can be run at all (`octave --version`, `cc --version`).
+pub fn available(program: &str) -> bool {
+    Command::new(program)
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok()
+}
+
+/// The block structure of a MATLAB function file: every `function`/`if` closed by
+/// `end`, every statement terminated by `;` — a lint for where Octave is missing, not
+/// an interpreter.
+pub fn check_matlab_blocks(id: &str, text: &str) {
+    let mut depth = 0i32;
+    for line in text.lines().map(str::trim) {
+        let first = line.split([' ', '(']).next().unwrap_or("");
+        match first {
+            "function" | "if" => depth += 1,
+            "end" => depth -= 1,
+            "else" | "elseif" | "" | "return;" => {}
+            _ if line.starts_with('%') => {}
+            _ => {
+                let code = line.split(" % ").next().unwrap_or(line);
+                assert!(code.ends_with(';'), "{id}: unterminated line `{line}`");
+            }
+        }
+        assert!(depth >= 0, "{id}: `end` without a block");
+    }
+    assert_eq!(depth, 0, "{id}: unclosed block");
+}
