@@ -183,6 +183,10 @@ pub struct ValidateArgs {
     /// told by the content.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
+    /// Applied to every file before it is checked (the schema and the rules see the
+    /// overridden document), as the commands apply it.
+    #[command(flatten)]
+    pub config: ConfigArgs,
 }
 
 /// `sond export`.

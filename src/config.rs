@@ -54,7 +54,7 @@ impl Override {
 
     /// Apply to a JSON document: objects gain missing keys (so that a misspelt field
     /// is caught as unknown by validation), arrays are indexed by number.
-    fn apply(&self, root: &mut Value) -> Result<()> {
+    pub fn apply(&self, root: &mut Value) -> Result<()> {
         let mut node = root;
         for (i, seg) in self.path.iter().enumerate() {
             let here = self.path[..i].join(".");

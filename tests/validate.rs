@@ -159,3 +159,58 @@ fn every_bundled_config_and_record_is_valid() {
         files.len()
     );
 }
+
+/// `--set` overrides every file before it is checked, by the commands' own mechanism:
+/// it can break a good file (the problem has its path), mend a bad one, and a path it
+/// cannot follow is a problem of its own.
+#[test]
+fn set_overrides_apply_before_the_checks() {
+    let o = sond(&[
+        "validate",
+        "configs/iadrc/paper_pmdc.json",
+        "--set",
+        "controller.law.k11=-3",
+    ]);
+    assert!(!o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("with 1 --set override"), "{out}");
+    assert_eq!(reported(&out, "paper_pmdc.json"), ["controller.law.k11"]);
+    // a structural problem made by --set is found by the schema check
+    let o = sond(&[
+        "validate",
+        "configs/iadrc/paper_pmdc.json",
+        "--set",
+        "controller.law.k111=1",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!o.status.success());
+    assert_eq!(reported(&out, "paper_pmdc.json"), ["controller.law.k111"]);
+    // the three planted rule errors, mended
+    let o = sond(&[
+        "validate",
+        "tests/data/bad/controller_rules.json",
+        "--set",
+        "step=0.001",
+        "--set",
+        "controller.tracking.rho=13",
+        "--set",
+        "name=mended",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert!(
+        out.contains(": ok (controller config") && out.contains("3 --set overrides"),
+        "{out}"
+    );
+    // a path through a number
+    let o = sond(&[
+        "validate",
+        "configs/iadrc/paper_pmdc.json",
+        "--set",
+        "step.x=1",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!o.status.success());
+    assert_eq!(reported(&out, "paper_pmdc.json"), ["(--set)"]);
+    assert!(out.contains("`step` is a value"), "{out}");
+}

@@ -10,7 +10,7 @@ use serde_json::Value;
 use sim::spec::{Problem, Problems};
 
 use crate::cli::ValidateArgs;
-use crate::config::parse_json;
+use crate::config::{parse_json, Override};
 use crate::schema::{describe, schema};
 use crate::schema_check::check;
 
@@ -31,9 +31,14 @@ pub fn kind_of(doc: &Value) -> Option<&'static str> {
     }
 }
 
-/// The outcome for one file: its kind (if told) and every problem.
-pub fn validate_text(name: &str, text: &str) -> (Option<&'static str>, Vec<Problem>) {
-    let doc: Value = match serde_json::from_str(text) {
+/// The outcome for one file with the `--set` overrides applied: its kind (if told) and
+/// every problem.
+pub fn validate_text(
+    name: &str,
+    text: &str,
+    overrides: &[Override],
+) -> (Option<&'static str>, Vec<Problem>) {
+    let mut doc: Value = match serde_json::from_str(text) {
         Ok(d) => d,
         Err(e) => {
             return (
@@ -49,6 +54,17 @@ pub fn validate_text(name: &str, text: &str) -> (Option<&'static str>, Vec<Probl
             )
         }
     };
+    for o in overrides {
+        if let Err(e) = o.apply(&mut doc) {
+            return (
+                kind_of(&doc),
+                vec![Problem {
+                    path: "(--set)".into(),
+                    message: format!("{e:#}"),
+                }],
+            );
+        }
+    }
     let Some(kind) = kind_of(&doc) else {
         return (
             None,
@@ -65,14 +81,16 @@ pub fn validate_text(name: &str, text: &str) -> (Option<&'static str>, Vec<Probl
     if !structural.is_empty() {
         return (Some(kind), structural);
     }
-    // The structure is sound: the typed parse (the same as the commands') and the rules.
+    // The structure is sound: the typed parse (the same as the commands', overrides
+    // included) and the rules.
+    let o = overrides;
     let problems = match kind {
-        "scenario" => semantic::<sim::spec::ScenarioSpec, _>(name, text, |s| s.validate().err()),
-        "controller" => semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, |s| {
+        "scenario" => semantic::<sim::spec::ScenarioSpec, _>(name, text, o, |s| s.validate().err()),
+        "controller" => semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, o, |s| {
             s.validate().err()
         }),
-        "tune" => semantic::<tune::spec::TuneSpec, _>(name, text, |s| s.validate().err()),
-        _ => semantic::<tune::TunedRecord, _>(name, text, record_problems),
+        "tune" => semantic::<tune::spec::TuneSpec, _>(name, text, o, |s| s.validate().err()),
+        _ => semantic::<tune::TunedRecord, _>(name, text, o, record_problems),
     };
     (Some(kind), problems)
 }
@@ -80,9 +98,10 @@ pub fn validate_text(name: &str, text: &str) -> (Option<&'static str>, Vec<Probl
 fn semantic<T: serde::de::DeserializeOwned, F: Fn(&T) -> Option<Problems>>(
     name: &str,
     text: &str,
+    overrides: &[Override],
     rules: F,
 ) -> Vec<Problem> {
-    match parse_json::<T>(name, text, &[]) {
+    match parse_json::<T>(name, text, overrides) {
         Err(e) => vec![Problem {
             path: "(typed parse)".into(),
             message: format!("{e:#}"),
@@ -161,7 +180,7 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
     for file in &args.files {
         let name = file.display().to_string();
         let (kind, problems) = match std::fs::read_to_string(file) {
-            Ok(text) => validate_text(&name, &text),
+            Ok(text) => validate_text(&name, &text, &args.config.overrides),
             Err(e) => (
                 None,
                 vec![Problem {
@@ -170,7 +189,7 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
                 }],
             ),
         };
-        report(file, kind, &problems);
+        report(file, kind, &problems, &args.config.overrides);
         if !problems.is_empty() {
             bad += 1;
         }
@@ -182,8 +201,14 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn report(file: &Path, kind: Option<&str>, problems: &[Problem]) {
-    let what = kind.map_or("file", describe);
+fn report(file: &Path, kind: Option<&str>, problems: &[Problem], overrides: &[Override]) {
+    let what = match (kind.map_or("file", describe), overrides.len()) {
+        (what, 0) => what.to_string(),
+        (what, n) => format!(
+            "{what}, with {n} --set override{}",
+            if n == 1 { "" } else { "s" }
+        ),
+    };
     if problems.is_empty() {
         println!("{}: ok ({what})", file.display());
         return;
