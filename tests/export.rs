@@ -356,3 +356,17 @@ fn a_bad_record_or_period_is_refused_with_its_field() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--ts"));
 }
+
+/// `--scheme` overrides the scenario's integrator of a differentiator set too.
+#[test]
+fn the_scheme_option_overrides_the_scenario_integrator() {
+    let json = |extra: &[&str]| -> Value {
+        let mut args = vec!["export", "tuned/sond_paper_case1.json", "--format", "json"];
+        args.extend_from_slice(extra);
+        let o = sond(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    assert_eq!(json(&[])["scheme"], "rk4");
+    assert_eq!(json(&["--scheme", "euler"])["scheme"], "euler");
+}
