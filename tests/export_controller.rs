@@ -518,6 +518,25 @@ fn bad_controller_records_and_periods_are_refused_with_their_field() {
     bad["name"] = "x*/ evil".into();
     let e = refused(&bad, &["--ts", "0.001"]);
     assert!(e.contains("name:"), "{e}");
+    // free text that would turn into code in a comment or docstring
+    for label in [
+        "x */ int injected = 1; /*",
+        "a \"\"\" import os",
+        "two\nlines",
+        "back\\slash",
+    ] {
+        let mut bad = good.clone();
+        bad["config"]["objective"]["scenario"]["controller"]["label"] = label.into();
+        let e = refused(&bad, &["--ts", "0.001"]);
+        assert!(
+            e.contains("config.objective.scenario.controller.label"),
+            "{label:?}: {e}"
+        );
+    }
+    let mut bad = good.clone();
+    bad["tool_version"] = "0.1 */ x".into();
+    let e = refused(&bad, &["--ts", "0.001"]);
+    assert!(e.contains("tool_version"), "{e}");
 }
 
 /// `sond eval --f32` is for differentiator sets and says so for a controller record.

@@ -106,7 +106,7 @@ impl Export {
 
 /// What every exported record must satisfy: a name fit for identifiers, comments and
 /// string literals, and a schema version this build reads.
-fn check_record(record: &TunedRecord) -> Result<()> {
+pub(crate) fn check_record(record: &TunedRecord) -> Result<()> {
     if record.name.is_empty()
         || !record
             .name
@@ -118,12 +118,34 @@ fn check_record(record: &TunedRecord) -> Result<()> {
             record.name
         );
     }
+    code_text("tool_version", &record.tool_version)?;
     if record.schema_version > tune::job::RECORD_VERSION {
         bail!(
             "schema_version: {} is newer than this build reads ({}); use a newer sond",
             record.schema_version,
             tune::job::RECORD_VERSION
         );
+    }
+    Ok(())
+}
+
+/// Free text that the generated code prints in comments, docstrings and strings (a
+/// label, a tool version) must stay text in C, Python and MATLAB alike: no control
+/// characters (a newline would end a `%` or `//` comment), no quotes or backslashes
+/// (which would end a Python docstring or a string, or start an escape), no `*/` (which
+/// would end a C comment).
+pub(crate) fn code_text(field: &str, text: &str) -> Result<()> {
+    if let Some(c) = text
+        .chars()
+        .find(|c| c.is_control() || matches!(c, '\\' | '"' | '\''))
+    {
+        bail!(
+            "{field}: {text:?} contains {c:?}; text printed into the exported code may not \
+             hold control characters, quotes or backslashes"
+        );
+    }
+    if text.contains("*/") {
+        bail!("{field}: {text:?} contains `*/`, which would end the C comment it is printed in");
     }
     Ok(())
 }

@@ -178,6 +178,7 @@ impl ControllerSet {
         ts: Option<f64>,
         scheme: Option<Scheme>,
     ) -> Result<Self> {
+        super::check_record(record)?;
         let ObjectiveSpec::Controller { scenario, .. } = &record.config.objective else {
             bail!("config.objective.kind: not `controller`: a differentiator set");
         };
@@ -237,6 +238,7 @@ impl ControllerSet {
                 (spec.integrator, "config.objective.scenario.integrator")
             }
         };
+        super::code_text("config.objective.scenario.controller.label", &valid.label)?;
         let controller = valid.closed_loop.controller;
         let b0_from = match spec.controller.b0 {
             Some(_) => "controller.b0".to_string(),
