@@ -159,7 +159,7 @@ impl System<LOOP_STATES> for Continuous<'_> {
     /// Whether to take the left limits of the inputs at `t` (see [`STAGES`]).
     type Input = bool;
 
-    #[inline]
+    #[inline(always)]
     fn deriv(&self, t: f64, x: &[f64; LOOP_STATES], left: bool) -> [f64; LOOP_STATES] {
         let l = self.0;
         let c = controller_state(x);
@@ -291,6 +291,34 @@ impl ClosedLoop {
         steps: usize,
         obs: &mut O,
     ) -> Result<(), SimError> {
+        // as `run::run`: compiled with FMA where the CPU has it, so that the SOND TD's
+        // `mul_add`s are instructions, not libm calls (the same bits either way)
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has FMA, the only feature the function enables.
+            return unsafe { self.run_fma(h, steps, obs) };
+        }
+        self.run_modes(h, steps, obs)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    unsafe fn run_fma<O: ControlObserver>(
+        &self,
+        h: f64,
+        steps: usize,
+        obs: &mut O,
+    ) -> Result<(), SimError> {
+        self.run_modes(h, steps, obs)
+    }
+
+    #[inline(always)]
+    fn run_modes<O: ControlObserver>(
+        &self,
+        h: f64,
+        steps: usize,
+        obs: &mut O,
+    ) -> Result<(), SimError> {
         match self.mode {
             Mode::Continuous => self.run_continuous(h, steps, obs),
             Mode::Sampled {
@@ -318,6 +346,7 @@ impl ClosedLoop {
         }
     }
 
+    #[inline(always)]
     fn run_continuous<O: ControlObserver>(
         &self,
         h: f64,
@@ -344,6 +373,7 @@ impl ClosedLoop {
         Ok(())
     }
 
+    #[inline(always)]
     fn run_sampled<O: ControlObserver>(
         &self,
         h: f64,

@@ -27,7 +27,7 @@ impl Observer {
     }
 
     /// z' for measurement `y`, applied control `u` and input gain `b0`.
-    #[inline]
+    #[inline(always)]
     pub fn deriv(&self, z: &[f64; 3], y: f64, u: f64, b0: f64) -> [f64; 3] {
         match self {
             Observer::Smeso(o) => o.deriv(z, y, u, b0),
@@ -60,20 +60,20 @@ pub struct Controller {
 
 impl Controller {
     /// The reference (v1, v2) for set-point `r`.
-    #[inline]
+    #[inline(always)]
     pub fn reference(&self, c: &ControllerState, r: f64) -> (f64, f64) {
         self.tracking.reference(&[c[0], c[1]], r)
     }
 
     /// The errors e0 = v1 − z1 and e1 = v2 − z2.
-    #[inline]
+    #[inline(always)]
     pub fn errors(&self, c: &ControllerState, r: f64) -> (f64, f64) {
         let (v1, v2) = self.reference(c, r);
         (v1 - c[2], v2 - c[3])
     }
 
     /// The control u = (u0 − z3)/b0 (after the actuator limit) the state calls for.
-    #[inline]
+    #[inline(always)]
     pub fn control(&self, c: &ControllerState, r: f64) -> f64 {
         let (e0, e1) = self.errors(c, r);
         let u0 = self.law.u0(e0, e1, c[5]);
@@ -82,7 +82,7 @@ impl Controller {
 
     /// The controller state's time derivative, for set-point `r`, measured output `y`
     /// and the control `u` actually applied.
-    #[inline]
+    #[inline(always)]
     pub fn deriv(&self, t: f64, c: &ControllerState, r: f64, y: f64, u: f64) -> ControllerState {
         let td = self.tracking.deriv(t, &[c[0], c[1]], r);
         let z = self.observer.deriv(&[c[2], c[3], c[4]], y, u, self.b0);
@@ -97,7 +97,7 @@ impl Controller {
     /// `scheme` over `ts` with `r`, `y` and `u` held at every stage. Returns `(u, next)`.
     ///
     /// No block reads the time (the controller is time-invariant), so no time is taken.
-    #[inline]
+    #[inline(always)]
     pub fn sample_step(
         &self,
         c: &ControllerState,
@@ -123,7 +123,7 @@ struct HeldInputs<'a> {
 impl System<CONTROLLER_STATES> for HeldInputs<'_> {
     type Input = ();
 
-    #[inline]
+    #[inline(always)]
     fn deriv(&self, t: f64, c: &ControllerState, _: ()) -> ControllerState {
         self.c.deriv(t, c, self.r, self.y, self.u)
     }

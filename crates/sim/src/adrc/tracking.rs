@@ -62,7 +62,7 @@ impl Tracking {
     }
 
     /// The state's time derivative for set-point `r`.
-    #[inline]
+    #[inline(always)]
     pub fn deriv(&self, t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
         match self {
             Tracking::Sond(s) => s.deriv(t, x, r),
@@ -72,7 +72,7 @@ impl Tracking {
     }
 
     /// (v1, v2) held in state `x`, for set-point `r`.
-    #[inline]
+    #[inline(always)]
     pub fn reference(&self, x: &[f64; 2], r: f64) -> (f64, f64) {
         match self {
             Tracking::Sond(s) => (s.scale() * x[0], s.scale() * x[1]),
