@@ -67,7 +67,7 @@ fn inputs() -> Vec<f64> {
 
 /// The size of an estimate series (its largest magnitude), against which the exports'
 /// agreement is measured: bit for bit for every method but the SOND, whose Rust tanh is
-/// sond's own (within 4 ulp of libm's) while the exports call their libm's.
+/// sond's own (within 8 ulp of libm's) while the exports call their libm's.
 fn scale_of(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }

@@ -167,7 +167,7 @@ fn data(rec: &Value, scheme: Scheme) -> Data {
 }
 
 /// Relative bound of the double-precision exports: the SOND TD's tanh is sond's own in
-/// Rust (within 4 ulp of libm's) and its multiply-adds fused, every other operation is the
+/// Rust (within 8 ulp of libm's) and its multiply-adds fused, every other operation is the
 /// same in the same order. Measured: 0 (bit for bit) for the sets without a SOND; for the
 /// tuned IADRC 5.8e-15 (RK4) and 6.6e-14 (Euler) of max |u|, the 4-ulp tanh differences amplified by the
 /// steep fractional powers while the errors are near 0 (in the first 2 s).

@@ -84,9 +84,9 @@ pub fn render(set: &ExportSet) -> String {
          \x20* Step: {stepping}.\n\
          \x20* Double: <id>_update reproduces the Rust reference (sim::sampled::sampled_step) to\n\
          \x20* 1e-12 (bit for bit where libm's tanh/pow are the ones Rust calls; sond's SOND uses its\n\
-         \x20* own tanh, within 4 ulp of libm's, so the SOND agrees to ~1e-14); compile without\n\
-         \x20* -ffast-math and with -ffp-contract=off (the default of -std=c99) to keep the order\n\
-         \x20* of operations. Float: <id>_update_f, the same operations in single precision.\n\
+         \x20* own tanh, within 8 ulp of libm's, and fused multiply-adds, so the SOND agrees to\n\
+         \x20* ~1e-12); compile without -ffast-math and with -ffp-contract=off (GCC's default under\n\
+         \x20* -std=c99; clang's is on) to keep the order of operations. Float: <id>_update_f, the same operations in single precision.\n\
          \x20*\n\
          \x20* Use: {id}_state s; {id}_init(&s); each sample: {id}_update(&s, r_k);\n\
          \x20* then {id}_estimate(&s) is the derivative estimate, {id}_tracked(&s) the tracked input.\n\

@@ -9,7 +9,8 @@
 //! the same order and its constants derived in Rust and printed in shortest round-trip
 //! form, so that the double-precision code reproduces Rust bit for bit where the C
 //! library's `tanh`, `exp` and `pow` are the ones Rust calls, and to ~1e-12 where Rust
-//! uses its own tanh (the SOND's `sim::fast_tanh`, within 4 ulp of libm's) (tested:
+//! uses its own tanh and fused multiply-adds (the SOND's `sim::fast_tanh`, within 8 ulp
+//! of libm's) (tested:
 //! tests/export.rs, tests/export_controller.rs).
 
 mod c;

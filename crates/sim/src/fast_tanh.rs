@@ -13,7 +13,7 @@
 //! multiply-add, `f = |x|·2log₂e − k` from a second one (rounded once, so no Cody–Waite
 //! split is needed: an error in `f` moves tanh by a factor `2e^(2|x|)/(e^(2|x|)+1)²` less,
 //! which is small where `f` is large), and `p = f·q(f)` from the Taylor series of 2^f − 1
-//! to f¹³ (truncation below 1e-17 relative) by Estrin's scheme: short dependency chains,
+//! to f¹³ (truncation at most 1.4e-17 relative, at f = −½) by Estrin's scheme: short dependency chains,
 //! which is what an RK4 stage of the SOND waits for. Numerator and denominator are two
 //! independent fused multiply-adds; one division.
 //!
@@ -22,8 +22,10 @@
 
 use crate::lanes::{Lane, ROUND_MAGIC};
 
-/// Largest difference from libm's `tanh`, in units in the last place of the result.
-pub const MAX_ULP: f64 = 4.0;
+/// Largest difference from libm's `tanh`, in units in the last place of libm's result
+/// (measured: 6 on 40 million random points, 99.5 % of them within 2; the test checks this
+/// bound on a dense grid, near every `k` boundary and on random points).
+pub const MAX_ULP: f64 = 8.0;
 
 /// 2·log₂e.
 const TWO_LOG2E: f64 = 2.0 * std::f64::consts::LOG2_E;
@@ -89,12 +91,13 @@ pub fn tanh(x: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// |a − b| in units of the spacing of doubles at b.
     fn ulps(a: f64, b: f64) -> f64 {
         if a == b {
             return 0.0;
         }
-        let ulp = f64::EPSILON * b.abs().max(f64::MIN_POSITIVE);
-        (a - b).abs() / ulp
+        let m = b.abs();
+        (a - b).abs() / (f64::from_bits(m.to_bits() + 1) - m)
     }
 
     #[test]
@@ -115,12 +118,25 @@ mod tests {
             check(x);
             check(-x);
         }
+        // where the rounded k steps (2|x|·log₂e = k + ½)
+        for k in 0..60 {
+            let x0 = (k as f64 + 0.5) / TWO_LOG2E;
+            for i in -500..=500 {
+                check(x0 * (1.0 + i as f64 * 1e-12));
+            }
+        }
+        // random: uniform over ±25 and log-uniform magnitudes from 1e-6 to 25
         let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        for _ in 0..200_000 {
+        for i in 0..1_000_000 {
             s ^= s << 13;
             s ^= s >> 7;
             s ^= s << 17;
-            check(((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 50.0);
+            let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+            check(if i % 2 == 0 {
+                (u - 0.5) * 50.0
+            } else {
+                1e-6 * 25e6f64.powf(u)
+            });
         }
         eprintln!(
             "largest difference from libm: {} ulp at x = {}",

@@ -62,7 +62,7 @@ pub trait Real:
     /// As an `f64` (exact).
     fn to_f64(self) -> f64;
     /// Hyperbolic tangent: in f64 the simulation's own [`crate::fast_tanh::tanh`] (within
-    /// 4 ulp of libm's, as `Sond::deriv` uses it), in f32 the platform's `tanhf`.
+    /// 8 ulp of libm's, as `Sond::deriv` uses it), in f32 the platform's `tanhf`.
     fn tanh(self) -> Self;
     /// `self^p` (the platform's libm `pow`/`powf`).
     fn powf(self, p: Self) -> Self;

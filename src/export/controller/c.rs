@@ -307,8 +307,9 @@ pub fn render(set: &ControllerSet) -> String {
     let accuracy = "Double reproduces the Rust reference (sim::adrc::Controller::sample_step) to \
         1e-12 of the control's scale: the same operations in the same order with libm's tanh, \
         exp and pow (bit for bit without a SOND; the SOND's tanh is sond's own in Rust, within \
-        4 ulp of libm's). Compile without -ffast-math and with -ffp-contract=off (the default \
-        of -std=c99) to keep the order of operations. Float: the same operations in single \
+        8 ulp of libm's, with fused multiply-adds). Compile without -ffast-math and with \
+        -ffp-contract=off (GCC's default under -std=c99; clang's default is on) to keep the \
+        order of operations. Float: the same operations in single \
         precision (its drift from double: README, `sond export`).";
     let _ = writeln!(
         o,

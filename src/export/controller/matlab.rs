@@ -110,7 +110,7 @@ pub fn render(set: &ControllerSet) -> String {
          % [td1; td2; z1; z2; z3; integral] (start from zeros(6, 1)). The same operations as\n\
          % the Rust reference (sim::adrc::Controller::sample_step) in the same order: it\n\
          % reproduces Rust to 1e-12 of u's scale (bit for bit without a SOND, whose tanh is\n\
-         % sond's own in Rust, within 4 ulp of libm's).",
+         % sond's own in Rust, within 8 ulp of libm's, with fused multiply-adds).",
         wrap(&intro, 90, "% "),
         wrap(&format!("Every Ts: {}.", set.stepping()), 90, "% "),
     );

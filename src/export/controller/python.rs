@@ -100,7 +100,8 @@ pub fn render(set: &ControllerSet) -> String {
          [td1, td2, z1, z2, z3, integral] (STATE names it).\n\n\
          The same operations as the Rust reference (sim::adrc::Controller::sample_step) in the\n\
          same order, in double precision: it reproduces Rust to 1e-12 of u's scale (bit for bit\n\
-         without a SOND, whose tanh is sond's own in Rust, within 4 ulp of libm's).\n\"\"\"\n\nimport math\n",
+         without a SOND, whose tanh is sond's own in Rust, within 8 ulp of libm's, with fused
+         multiply-adds).\n\"\"\"\n\nimport math\n",
         wrap(&intro, 90, ""),
         wrap(&format!("Every Ts: {}.", set.stepping()), 90, ""),
     );

@@ -120,7 +120,7 @@ impl Sond {
 impl SondConstants {
     /// x2' = −ρ²·tanh((b·x1 − (1−a)·r)/c) − ρ·x2, lane by lane, with two fused
     /// multiply-adds (the chain from x1 to x2' is what an RK4 stage waits for). The tanh
-    /// is [`fast_tanh::tanh_lanes`] (within 4 ulp of libm's), so that the scalar path and
+    /// is [`fast_tanh::tanh_lanes`] (within 8 ulp of libm's), so that the scalar path and
     /// the batch path (`crate::batch`) compute the same bits. (`b·x1 − (1−a)·r` nearly
     /// cancels, so it is formed before the division by c, as the exported code does.)
     #[inline(always)]
