@@ -195,14 +195,33 @@ fn main() {
     let simd = Simd::Auto.resolve();
     let widest = simd.widest();
     let eight = vec![sond; 8];
-    let full = vec![sond; widest];
+    let full = vec![sond; 240];
 
     // The C reference and the SOND rates, measured in turns (best of 5 rounds each), so
     // that a load on the machine that comes and goes meets them alike.
     let exe = c_reference();
     let (mut c, mut scalar, mut batch8, mut batch, mut libm) = (None, 0f64, 0f64, 0f64, 0f64);
+    // and every kernel, on 240 candidates (a multiple of every width)
+    let many = vec![sond; 240];
+    let mut widths: Vec<(Simd, usize, f64)> = [Simd::Avx512, Simd::Avx2]
+        .into_iter()
+        .filter(|isa| isa.resolve() == *isa)
+        .flat_map(|isa| isa.widths().iter().map(move |&w| (isa, w, 0.0)))
+        .collect();
     let budget = Duration::from_millis(800);
     for _ in 0..5 {
+        for (isa, w, best) in &mut widths {
+            let r = rate(budget / 2, many.len(), || {
+                std::hint::black_box(sim::batch::sond_batch_with(
+                    std::hint::black_box(&many),
+                    &grid,
+                    window,
+                    *isa,
+                    *w,
+                ));
+            });
+            *best = best.max(r);
+        }
         if let Ok(exe) = &exe {
             match c_rate(exe) {
                 Ok(r) => c = Some(c.map_or(r, |b: f64| b.max(r))),
@@ -225,7 +244,7 @@ fn main() {
                 8,
             ));
         }));
-        batch = batch.max(rate(budget, widest, || {
+        batch = batch.max(rate(budget, full.len(), || {
             std::hint::black_box(sim::batch::sond_batch(
                 std::hint::black_box(&full),
                 &grid,
@@ -237,27 +256,6 @@ fn main() {
         }));
     }
     let c = c.ok_or_else(|| exe.err().unwrap_or_else(|| "no run succeeded".into()));
-
-    // every kernel, on 240 candidates (a multiple of every width)
-    let many = vec![sond; 240];
-    let mut widths: Vec<(Simd, usize, f64)> = vec![];
-    for isa in [Simd::Avx512, Simd::Avx2] {
-        if isa.resolve() != isa {
-            continue;
-        }
-        for &w in isa.widths() {
-            let r = rate(budget, many.len(), || {
-                std::hint::black_box(sim::batch::sond_batch_with(
-                    std::hint::black_box(&many),
-                    &grid,
-                    window,
-                    isa,
-                    w,
-                ));
-            });
-            widths.push((isa, w, r));
-        }
-    }
 
     let iadrc = job("iadrc_pmdc");
     let spec = match &iadrc.spec.objective {
@@ -299,7 +297,7 @@ fn main() {
                 yes(batch8 >= 5.0 * c)
             );
             println!(
-                "| SOND case 1, batch path, its widest kernel ({widest} lanes), evaluations/s per core | {batch:.0} ({:.2}× C) | ≥ 5× C | {} |",
+                "| SOND case 1, batch path as tuning calls it (240 candidates, kernels of {widest} lanes), evaluations/s per core | {batch:.0} ({:.2}× C) | ≥ 5× C | {} |",
                 batch / c,
                 yes(batch >= 5.0 * c)
             );
@@ -340,7 +338,7 @@ fn main() {
     }
     println!();
     println!(
-        "Measured on {cores} core(s); the SOND rates and the C reference the best of 5 \
-         rounds taken in turns, PSO times the median of 5 runs."
+        "Measured on {cores} core(s); the SOND rates, the kernels' and the C reference the \
+         best of 5 rounds taken in turns, PSO times the median of 5 runs."
     );
 }

@@ -1,7 +1,6 @@
 //! The argmin `CostFunction` bridge: immutable, `Sync`, finite on every input.
 
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
 
 use argmin::core::{CostFunction, Error, SyncAlias};
 use rayon::prelude::*;
@@ -80,30 +79,6 @@ impl<'a> Bridge<'a> {
     }
 }
 
-/// Counts `bulk_cost` calls, so that [`keep_warm`]'s jobs see the next one start.
-static BULK_EPOCH: AtomicU64 = AtomicU64::new(0);
-
-/// How long a worker waits, spinning, for the solver's next `bulk_cost`.
-const WARM: Duration = Duration::from_micros(300);
-
-/// Keep the pool's other workers awake until the next `bulk_cost` starts (or [`WARM`]
-/// passes): a swarm iteration's serial part (the solver's update, the log) takes tens of
-/// microseconds, after which rayon puts idle workers to sleep, and waking them costs about
-/// as long again on a virtual machine (measured: 25–60 µs per iteration on the 2-core CI
-/// machine, a fifth of a SOND case-1 PSO iteration). Each job spins, then returns, so a
-/// worker that runs one is free for the next batch the moment it is posted; the results
-/// are unaffected.
-fn keep_warm(epoch: u64, threads: usize) {
-    for _ in 1..threads {
-        rayon::spawn(move || {
-            let start = Instant::now();
-            while BULK_EPOCH.load(Ordering::Relaxed) == epoch && start.elapsed() < WARM {
-                std::hint::spin_loop();
-            }
-        });
-    }
-}
-
 fn finite(c: f64) -> f64 {
     if c.is_finite() {
         c.min(PENALTY)
@@ -130,9 +105,7 @@ impl CostFunction for Bridge<'_> {
         f64: argmin::core::SendAlias,
         Self: SyncAlias,
     {
-        let threads = rayon::current_num_threads();
-        let epoch = BULK_EPOCH.fetch_add(1, Ordering::SeqCst) + 1;
-        let chunk = params.len().div_ceil(threads).max(1);
+        let chunk = params.len().div_ceil(rayon::current_num_threads()).max(1);
         let chunks: Vec<Vec<f64>> = params
             .par_chunks(chunk)
             .map(|chunk| {
@@ -140,7 +113,6 @@ impl CostFunction for Bridge<'_> {
                 self.finite_costs(&zs)
             })
             .collect();
-        keep_warm(epoch, threads);
         Ok(chunks.into_iter().flatten().collect())
     }
 }

@@ -40,9 +40,9 @@ impl Simd {
     }
 
     /// The lane counts of its kernels, narrowest first. The widest is the one with the
-    /// most evaluations per second (measured by `cargo bench --bench speed` on an AMD EPYC:
-    /// AVX-512 1.28× faster at 24 lanes, three registers, than at 8; AVX2 no faster at
-    /// 12 or 16 lanes than at 8, two registers).
+    /// most evaluations per second (measured by `cargo bench --bench speed` on an AMD EPYC,
+    /// best of 5 rounds: AVX-512 1.4× faster at 24 lanes, three registers, than at 8, and
+    /// 1.07× faster than at 16; AVX2 no faster at 12 or 16 lanes than at 8, two registers).
     pub fn widths(self) -> &'static [usize] {
         match self.resolve() {
             Simd::Avx512 => &[4, 8, 16, 24],
