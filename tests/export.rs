@@ -73,11 +73,22 @@ fn scale_of(v: &[f64]) -> f64 {
 }
 
 /// Euler at Ts = 1 ms cannot hold Table I's SOND (ξ ≈ 0.0086: Euler is stable only for
-/// Ts < 2ξ/ωn ≈ 15 µs), so that run grows without bound and magnifies the 4-ulp tanh
+/// Ts < 2ξ/ωn ≈ 15 µs), so that run grows without bound and magnifies the last-ulp tanh
 /// difference without limit: no agreement bound means anything there. Every other pair
 /// is compared.
 fn comparable(p: &MethodParams, scheme: Scheme) -> bool {
     !(p.kind() == "sond" && scheme == Scheme::Euler)
+}
+
+/// Whether the double-precision export of `p` under `scheme` agrees with Rust within its
+/// bound: bit for bit for every method but the SOND (asserted), 1e-12 of the scale for the
+/// SOND under RK4, nothing for the SOND under Euler (see [`comparable`]).
+fn agrees(p: &MethodParams, scheme: Scheme, d: f64, want: &[f64]) -> bool {
+    match (p.kind(), comparable(p, scheme)) {
+        ("sond", true) => d <= 1e-12 * scale_of(want),
+        ("sond", false) => true,
+        _ => d == 0.0,
+    }
 }
 
 /// The Rust reference: the estimate after each sample.
@@ -163,7 +174,7 @@ fn c_export_matches_rust_in_double_and_float() {
             let want = reference(&p, scheme, &r);
             let dd = max_abs_diff(&d, &want);
             assert!(
-                dd <= 1e-12 * scale_of(&want) || !comparable(&p, scheme),
+                agrees(&p, scheme, dd, &want),
                 "{id} {scheme:?}: double differs by {dd}"
             );
             // The Rust f32 path, the same operations in single precision.
@@ -230,7 +241,7 @@ fn python_export_matches_rust() {
         let d = max_abs_diff(&got, &want);
         eprintln!("{} {}: |Python − Rust| = {d:e}", p.kind(), scheme.name());
         assert!(
-            d <= 1e-12 * scale_of(&want) || !comparable(&p, scheme),
+            agrees(&p, scheme, d, &want),
             "{}: Python differs by {d}",
             p.kind()
         );
@@ -312,10 +323,7 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
             let want = reference(&p, scheme, &r);
             let d = max_abs_diff(&got, &want);
             eprintln!("{id} {}: |Octave − Rust| = {d:e}", scheme.name());
-            assert!(
-                d <= 1e-12 * scale_of(&want) || !comparable(&p, scheme),
-                "{id}: Octave differs by {d}"
-            );
+            assert!(agrees(&p, scheme, d, &want), "{id}: Octave differs by {d}");
         } else {
             eprintln!("{id}: octave not installed: block structure checked only");
         }

@@ -129,13 +129,35 @@ fn lines(ry: &[(f64, f64)]) -> Vec<String> {
     ry.iter().map(|(r, y)| format!("{r:e} {y:e}")).collect()
 }
 
-/// Every record the code tests run: the tuned IADRC and the two other block sets.
+/// The tuned IADRC's INLSEF and SMESO without its SOND TD (so that their exported code
+/// is checked bit for bit, not within the SOND's tanh bound).
+fn inlsef_smeso() -> Value {
+    let mut c =
+        bundled("tuned/iadrc_pmdc.json")["config"]["objective"]["scenario"]["controller"].clone();
+    c["tracking"] = serde_json::json!({"kind": "none"});
+    c["label"] = "INLSEF+SMESO".into();
+    c
+}
+
+/// Every record the code tests run: the tuned IADRC and three other block sets.
 fn cases() -> Vec<(&'static str, Value)> {
     vec![
         ("iadrc_pmdc", record(None)),
+        ("inlsef_smeso", record(Some(inlsef_smeso()))),
         ("classic", record(Some(classic()))),
         ("linear", record(Some(linear()))),
     ]
+}
+
+/// What the double-precision exports must match Rust to: bit for bit without a SOND
+/// (the same operations in the same order, libm's functions on both sides),
+/// [`DOUBLE_BOUND`] of the control's scale `s` with one.
+fn double_bound(case: &str, s: f64) -> f64 {
+    if case == "iadrc_pmdc" {
+        DOUBLE_BOUND * s
+    } else {
+        0.0
+    }
 }
 
 /// Bound of the float C controller against the Rust double reference, relative to the
@@ -168,8 +190,9 @@ fn data(rec: &Value, scheme: Scheme) -> Data {
 
 /// Relative bound of the double-precision exports: the SOND TD's tanh is sond's own in
 /// Rust (within 8 ulp of libm's) and its multiply-adds fused, every other operation is the
-/// same in the same order. Measured: 0 (bit for bit) for the sets without a SOND; for the
-/// tuned IADRC 5.8e-15 (RK4) and 6.6e-14 (Euler) of max |u|, the 4-ulp tanh differences amplified by the
+/// same in the same order. Measured: 0 (bit for bit, asserted) for the sets without a SOND;
+/// for the tuned IADRC 5.8e-15 (RK4) and 6.6e-14 (Euler) of max |u|, the tanh's
+/// last-ulp differences amplified by the
 /// steep fractional powers while the errors are near 0 (in the first 2 s).
 const DOUBLE_BOUND: f64 = 1e-12;
 
@@ -239,7 +262,7 @@ fn c_controllers_match_rust_in_double_and_float() {
                 df / s
             );
             assert!(
-                dd <= DOUBLE_BOUND * s,
+                dd <= double_bound(name, s),
                 "{name} {scheme:?}: double differs by {dd}"
             );
             assert!(
@@ -295,7 +318,7 @@ fn python_controllers_match_rust() {
                 dd / s
             );
             assert!(
-                dd <= DOUBLE_BOUND * s,
+                dd <= double_bound(name, s),
                 "{name} {scheme:?}: Python differs by {dd}"
             );
         }
@@ -357,7 +380,7 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
                 dd / s
             );
             assert!(
-                dd <= DOUBLE_BOUND * s,
+                dd <= double_bound(name, s),
                 "{name} {scheme:?}: Octave differs by {dd}"
             );
         }
@@ -537,6 +560,14 @@ fn bad_controller_records_and_periods_are_refused_with_their_field() {
     bad["tool_version"] = "0.1 */ x".into();
     let e = refused(&bad, &["--ts", "0.001"]);
     assert!(e.contains("tool_version"), "{e}");
+    // a derived constant beyond float's range (ω_o³ = 1e39) would print as `inf`
+    let mut bad = record(Some(linear()));
+    bad["tuned"]["parameters"]["controller.observer.omega_o"] = 1e13.into();
+    let e = refused(&bad, &["--ts", "0.001"]);
+    assert!(
+        e.contains("derived constant") && e.contains("3.4e38"),
+        "{e}"
+    );
 }
 
 /// `sond eval --f32` is for differentiator sets and says so for a controller record.

@@ -151,6 +151,23 @@ pub(crate) fn code_text(field: &str, text: &str) -> Result<()> {
     Ok(())
 }
 
+/// The derived constants are printed as literals, in double and (C) in float: each must
+/// be a finite number within float's range (3.4e38), or the code would hold `inf`, which
+/// neither C nor Python reads as a number.
+pub(crate) fn printable_constants<'a>(
+    constants: impl Iterator<Item = (&'a str, f64)>,
+) -> Result<()> {
+    for (name, v) in constants {
+        if !(v.is_finite() && v.abs() <= f32::MAX as f64) {
+            bail!(
+                "tuned.parameters: the derived constant `{name}` = {v:e} is not a finite number \
+                 within float's range (|v| ≤ 3.4e38), so it cannot be printed into the code"
+            );
+        }
+    }
+    Ok(())
+}
+
 /// An identifier made of `name`: letters, digits and `_`, not starting with a digit
 /// (`prefix` put in front where it would).
 fn ident_of(name: &str, prefix: &str) -> String {
@@ -200,6 +217,7 @@ impl ExportSet {
         if !(ts.is_finite() && ts > 0.0) {
             bail!("--ts {ts}: the sample period must be a finite number > 0 s");
         }
+        printable_constants(law.constants().into_iter())?;
         Ok(Self {
             name: record.name.clone(),
             kind: params.kind().to_string(),

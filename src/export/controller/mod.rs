@@ -244,7 +244,7 @@ impl ControllerSet {
             Some(_) => "controller.b0".to_string(),
             None => "the plant, Kt/(n*La*Jeq): controller.b0 is not set".to_string(),
         };
-        Ok(Self {
+        let set = Self {
             name: record.name.clone(),
             kind: kinds(&controller).join("+"),
             label: valid.label,
@@ -257,7 +257,10 @@ impl ControllerSet {
             scheme_from,
             schema_version: record.schema_version,
             tool_version: record.tool_version.clone(),
-        })
+        };
+        let code = code::code(&set);
+        super::printable_constants(code.constants.iter().map(|c| (c.name, c.value)))?;
+        Ok(set)
     }
 
     /// An identifier made of the name: letters, digits and `_`, not starting with a digit.
