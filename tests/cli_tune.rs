@@ -279,3 +279,23 @@ fn tune_config_errors_name_the_field() {
         "{err}"
     );
 }
+
+/// The main job (README's first command, `sond tune` on its default) writes what is
+/// bundled in `tuned/`: a change to the arithmetic that moves the swarm's path must come
+/// with the bundled records (and the README tables made from them) run again.
+#[test]
+fn the_default_tune_reproduces_the_bundled_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&["tune", "--out", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = timeless(json(&dir.path().join("sond_paper_case1.json")));
+    let bundled = timeless(json(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tuned/sond_paper_case1.json"),
+    ));
+    assert_eq!(
+        got["tuned"], bundled["tuned"],
+        "tuned/sond_paper_case1.json is stale: run `sond tune` and the README's `sond eval --markdown`"
+    );
+    assert_eq!(got["iterations"], bundled["iterations"]);
+    assert_eq!(got["evaluations"], bundled["evaluations"]);
+}
