@@ -297,7 +297,7 @@ fn main() {
                 yes(batch8 >= 5.0 * c)
             );
             println!(
-                "| SOND case 1, batch path as tuning calls it (240 candidates, kernels of {widest} lanes), evaluations/s per core | {batch:.0} ({:.2}× C) | ≥ 5× C | {} |",
+                "| SOND case 1, batch path, its widest kernels (240 candidates in pieces of {widest} lanes), evaluations/s per core | {batch:.0} ({:.2}× C) | ≥ 5× C | {} |",
                 batch / c,
                 yes(batch >= 5.0 * c)
             );
