@@ -10,11 +10,12 @@
 //! ```
 //!
 //! `k` comes from rounding `|x|·2log₂e` with the 1.5·2⁵² trick inside one fused
-//! multiply-add, `f = |x|·2log₂e − k` from a second one (rounded once, so no Cody–Waite
-//! split is needed: an error in `f` moves tanh by a factor `2e^(2|x|)/(e^(2|x|)+1)²` less,
-//! which is small where `f` is large), and `p = f·q(f)` from the Taylor series of 2^f − 1
-//! to f¹³ (truncation at most 1.4e-17 relative, at f = −½) by Estrin's scheme: short dependency chains,
-//! which is what an RK4 stage of the SOND waits for. Numerator and denominator are two
+//! multiply-add, `f = |x|·2log₂e − k` from a second one (rounded once). No Cody–Waite
+//! split of ln 2 is needed: the rounding error of the constant 2log₂e grows with |x|, but
+//! an error in `f` moves tanh by a factor `2e^(2|x|)/(e^(2|x|)+1)²` less, which falls
+//! faster. `p = f·q(f)` comes from the Taylor series of 2^f − 1 to f¹³ (truncation at most
+//! 1.4e-17 relative, at f = −½) by Estrin's scheme: short dependency chains, which is what
+//! an RK4 stage of the SOND waits for. Numerator and denominator are two
 //! independent fused multiply-adds; one division.
 //!
 //! Error bound, checked by the tests against libm's `tanh` on a dense grid and random
