@@ -8,7 +8,9 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{check_matlab_blocks, max_abs_diff, run_with_lines, scale, sond};
+use common::{
+    check_matlab_blocks, compile_c, max_abs_diff, run_with_lines, scale, sond, two_columns,
+};
 use serde_json::Value;
 use sim::differentiator::*;
 use sim::sampled::{sampled_step, Law};
@@ -65,13 +67,6 @@ fn inputs() -> Vec<f64> {
         .collect()
 }
 
-/// The size of an estimate series (its largest magnitude), against which the exports'
-/// agreement is measured: bit for bit for every method but the SOND, whose Rust tanh is
-/// sond's own (within 8 ulp of libm's) while the exports call their libm's.
-fn scale_of(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
 /// Euler at Ts = 1 ms cannot hold Table I's SOND (ξ ≈ 0.0086: Euler is stable only for
 /// Ts < 2ξ/ωn ≈ 15 µs), so that run grows without bound and magnifies the last-ulp tanh
 /// difference without limit: no agreement bound means anything there. Every other pair
@@ -85,7 +80,7 @@ fn comparable(p: &MethodParams, scheme: Scheme) -> bool {
 /// SOND under RK4, nothing for the SOND under Euler (see [`comparable`]).
 fn agrees(p: &MethodParams, scheme: Scheme, d: f64, want: &[f64]) -> bool {
     match (p.kind(), comparable(p, scheme)) {
-        ("sond", true) => d <= 1e-12 * scale_of(want),
+        ("sond", true) => d <= 1e-12 * scale(want),
         ("sond", false) => true,
         _ => d == 0.0,
     }
@@ -151,26 +146,8 @@ fn c_export_matches_rust_in_double_and_float() {
             )
             .unwrap();
             let exe = dir.path().join(format!("{id}_{}", scheme.name()));
-            let cc = Command::new("cc")
-                .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o"])
-                .arg(&exe)
-                .arg(&main)
-                .arg("-lm")
-                .output()
-                .expect("the system C compiler runs");
-            assert!(
-                cc.status.success(),
-                "{id}: {}",
-                String::from_utf8_lossy(&cc.stderr)
-            );
-            let out = run_with_input(&mut Command::new(&exe), &r);
-            let (d, f): (Vec<f64>, Vec<f64>) = out
-                .lines()
-                .map(|l| {
-                    let mut it = l.split(' ').map(|x| x.parse::<f64>().unwrap());
-                    (it.next().unwrap(), it.next().unwrap())
-                })
-                .unzip();
+            compile_c(&main, &exe, &id);
+            let (d, f) = two_columns(&run_with_input(&mut Command::new(&exe), &r));
             let want = reference(&p, scheme, &r);
             let dd = max_abs_diff(&d, &want);
             assert!(

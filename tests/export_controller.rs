@@ -9,7 +9,10 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{available, check_matlab_blocks, max_abs_diff, run_with_lines, scale, sond};
+use common::{
+    available, check_matlab_blocks, compile_c, max_abs_diff, run_with_lines, scale, sond,
+    two_columns,
+};
 use serde_json::Value;
 use sim::adrc::Controller;
 use sim::closed_loop::Trace;
@@ -230,26 +233,8 @@ fn c_controllers_match_rust_in_double_and_float() {
             )
             .unwrap();
             let exe = dir.path().join(format!("{name}_{}", scheme.name()));
-            let cc = Command::new("cc")
-                .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o"])
-                .arg(&exe)
-                .arg(&main)
-                .arg("-lm")
-                .output()
-                .expect("the system C compiler runs");
-            assert!(
-                cc.status.success(),
-                "{name}: {}",
-                String::from_utf8_lossy(&cc.stderr)
-            );
-            let out = run_with_lines(&mut Command::new(&exe), &lines(&d.ry));
-            let (dbl, flt): (Vec<f64>, Vec<f64>) = out
-                .lines()
-                .map(|l| {
-                    let mut it = l.split(' ').map(|x| x.parse::<f64>().unwrap());
-                    (it.next().unwrap(), it.next().unwrap())
-                })
-                .unzip();
+            compile_c(&main, &exe, name);
+            let (dbl, flt) = two_columns(&run_with_lines(&mut Command::new(&exe), &lines(&d.ry)));
             let s = scale(&d.want);
             let dd = max_abs_diff(&dbl, &d.want);
             let df = max_abs_diff(&flt, &d.want);

@@ -33,6 +33,33 @@ pub fn run_with_lines(cmd: &mut Command, lines: &[String]) -> String {
     String::from_utf8(o.stdout).unwrap()
 }
 
+/// Compile the C program `main` (which includes an exported header beside it) into `exe`
+/// with the system compiler, warnings as errors; `what` names it in a failure.
+pub fn compile_c(main: &std::path::Path, exe: &std::path::Path, what: &str) {
+    let cc = Command::new("cc")
+        .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o"])
+        .arg(exe)
+        .arg(main)
+        .arg("-lm")
+        .output()
+        .expect("the system C compiler runs");
+    assert!(
+        cc.status.success(),
+        "{what}: {}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
+}
+
+/// The two numbers of every line of `out` (`<double> <float>`), as two series.
+pub fn two_columns(out: &str) -> (Vec<f64>, Vec<f64>) {
+    out.lines()
+        .map(|l| {
+            let mut it = l.split(' ').map(|x| x.parse::<f64>().unwrap());
+            (it.next().unwrap(), it.next().unwrap())
+        })
+        .unzip()
+}
+
 /// Largest |a − b| over two series of one length.
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
