@@ -14,7 +14,7 @@ use crate::{Method, Sond};
 pub enum Simd {
     /// The best the CPU has (detected at run time).
     Auto,
-    /// AVX-512F: 8 lanes per register (x86-64).
+    /// AVX-512F and AVX-512VL: 8 lanes per register, or 4 with AVX-512's masks (x86-64).
     Avx512,
     /// AVX2 with FMA: 4 lanes per register (x86-64).
     Avx2,
@@ -29,7 +29,9 @@ impl Simd {
         {
             let avx2 =
                 std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
-            let avx512 = avx2 && std::is_x86_feature_detected!("avx512f");
+            let avx512 = avx2
+                && std::is_x86_feature_detected!("avx512f")
+                && std::is_x86_feature_detected!("avx512vl");
             match self {
                 Simd::Auto | Simd::Avx512 if avx512 => return Simd::Avx512,
                 Simd::Auto | Simd::Avx512 | Simd::Avx2 if avx2 => return Simd::Avx2,
@@ -43,9 +45,15 @@ impl Simd {
     /// most evaluations per second (measured by `cargo bench --bench speed` on an AMD EPYC,
     /// best of 5 rounds: AVX-512 1.4× faster at 24 lanes, three registers, than at 8, and
     /// 1.07× faster than at 16; AVX2 no faster at 12 or 16 lanes than at 8, two registers).
+    ///
+    /// AVX-512's 12 and 20 are one or two registers of 8 and one of 4 (`V4`), so that a
+    /// piece of 20 (half a swarm of 40 on two threads) is not padded to 24: on a CPU that
+    /// executes a 512-bit operation as two 256-bit halves (this EPYC does: an FMA or a
+    /// division on 8 lanes takes 1.9–2.0× as long as on 4), a register of 4 costs half a
+    /// register of 8. Measured there: 129 µs per call at 20 lanes against 140 µs at 24.
     pub fn widths(self) -> &'static [usize] {
         match self.resolve() {
-            Simd::Avx512 => &[4, 8, 16, 24],
+            Simd::Avx512 => &[4, 8, 12, 16, 20, 24],
             Simd::Avx2 => &[4, 8],
             _ => &[1],
         }
@@ -104,10 +112,12 @@ pub fn sond_batch_with(
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::*;
-    use crate::lanes::x86::{Pair, F4, F8};
+    use crate::lanes::x86::{Pair, F4, F8, V4};
 
     type F16 = Pair<F8, F8>;
     type F24 = Pair<F16, F8>;
+    type F12 = Pair<F8, V4>;
+    type F20 = Pair<F16, V4>;
     type A8 = Pair<F4, F4>;
 
     pub(super) fn batch(
@@ -139,7 +149,9 @@ mod x86 {
                 match (isa, width) {
                     (_, 4) => on_avx2::<F4>(l, grid, w),
                     (Simd::Avx512, 8) => on_avx512::<F8>(l, grid, w),
+                    (Simd::Avx512, 12) => on_avx512::<F12>(l, grid, w),
                     (Simd::Avx512, 16) => on_avx512::<F16>(l, grid, w),
+                    (Simd::Avx512, 20) => on_avx512::<F20>(l, grid, w),
                     (Simd::Avx512, _) => on_avx512::<F24>(l, grid, w),
                     _ => on_avx2::<A8>(l, grid, w),
                 }
@@ -154,7 +166,7 @@ mod x86 {
         kernel::<T>(s, grid, w)
     }
 
-    #[target_feature(enable = "avx512f,fma")]
+    #[target_feature(enable = "avx512f,avx512vl,fma")]
     unsafe fn on_avx512<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
         kernel::<T>(s, grid, w)
     }

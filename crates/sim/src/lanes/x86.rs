@@ -1,5 +1,6 @@
 //! x86-64 vectors of [`Lane`]s: 4 lanes in an AVX2 register ([`F4`], with FMA), 8 in an
-//! AVX-512 register ([`F8`]), and two of either side by side ([`Pair`]).
+//! AVX-512 register ([`F8`]), four in an AVX2 register with AVX-512 masks ([`V4`]), and
+//! two of any of them side by side ([`Pair`]).
 //!
 //! The methods are safe to call only on a CPU with the features named on each type: the
 //! types are crate-private and built only inside the batch kernels, which check the
@@ -246,6 +247,80 @@ impl Lane for F8 {
     }
 }
 
+/// Four lanes in an AVX2 register, compared into AVX-512 mask registers; needs
+/// AVX-512F and AVX-512VL. On a CPU that executes a 512-bit operation as two 256-bit
+/// halves, a register of these costs half a register of [`F8`].
+#[derive(Clone, Copy)]
+pub(crate) struct V4(__m256d);
+
+ops!(V4: _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
+
+impl Lane for V4 {
+    type Mask = M8;
+    const LANES: usize = 4;
+
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        unsafe { V4(_mm256_set1_pd(v)) }
+    }
+    #[inline(always)]
+    fn load(v: &[f64]) -> Self {
+        assert!(v.len() >= 4);
+        unsafe { V4(_mm256_loadu_pd(v.as_ptr())) }
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f64]) {
+        assert!(out.len() >= 4);
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        unsafe { V4(_mm256_fmadd_pd(self.0, a.0, b.0)) }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        unsafe { V4(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        unsafe { V4(_mm256_min_pd(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn or_sign_of(self, x: Self) -> Self {
+        unsafe {
+            V4(_mm256_or_pd(
+                self.0,
+                _mm256_and_pd(x.0, _mm256_set1_pd(-0.0)),
+            ))
+        }
+    }
+    #[inline(always)]
+    fn pow2_of_rounded(self) -> Self {
+        unsafe {
+            let magic = _mm256_castpd_si256(_mm256_set1_pd(ROUND_MAGIC));
+            let k = _mm256_sub_epi64(_mm256_castpd_si256(self.0), magic);
+            let e = _mm256_add_epi64(k, _mm256_set1_epi64x(1023));
+            V4(_mm256_castsi256_pd(_mm256_slli_epi64::<52>(e)))
+        }
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M8 {
+        unsafe { M8(_mm256_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> M8 {
+        unsafe { M8(_mm256_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn is_nan(self) -> M8 {
+        unsafe { M8(_mm256_cmp_pd_mask::<_CMP_UNORD_Q>(self.0, self.0)) }
+    }
+    #[inline(always)]
+    fn select(m: M8, a: Self, b: Self) -> Self {
+        unsafe { V4(_mm256_mask_blend_pd(m.0, b.0, a.0)) }
+    }
+}
+
 /// Two lane types side by side (8 lanes from two AVX2 registers, 12 from an AVX-512 and
 /// an AVX2 one, …): independent chains, which the CPU overlaps.
 #[derive(Clone, Copy)]
@@ -469,6 +544,12 @@ mod tests {
             check::<Pair<F8, F4>>();
         } else {
             eprintln!("no AVX-512F here: F8 not checked");
+        }
+        if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+            check::<V4>();
+            check::<Pair<Pair<F8, F8>, V4>>();
+        } else {
+            eprintln!("no AVX-512VL here: V4 not checked");
         }
     }
 }
