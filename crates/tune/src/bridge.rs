@@ -6,6 +6,7 @@ use argmin::core::{CostFunction, Error, SyncAlias};
 use rayon::prelude::*;
 
 use crate::objective::Objective;
+use crate::point::Point;
 use crate::space::{fold, Space};
 
 /// The cost given to a candidate whose evaluation failed (diverged, NaN, invalid
@@ -88,10 +89,10 @@ fn finite(c: f64) -> f64 {
 }
 
 impl CostFunction for Bridge<'_> {
-    type Param = Vec<f64>;
+    type Param = Point;
     type Output = f64;
 
-    fn cost(&self, z: &Vec<f64>) -> Result<f64, Error> {
+    fn cost(&self, z: &Point) -> Result<f64, Error> {
         Ok(self.finite_cost(z))
     }
 
@@ -101,7 +102,7 @@ impl CostFunction for Bridge<'_> {
     /// back in order, so they do not depend on the number of threads.
     fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
     where
-        P: std::borrow::Borrow<Vec<f64>> + SyncAlias,
+        P: std::borrow::Borrow<Point> + SyncAlias,
         f64: argmin::core::SendAlias,
         Self: SyncAlias,
     {
@@ -109,7 +110,7 @@ impl CostFunction for Bridge<'_> {
         let chunks: Vec<Vec<f64>> = params
             .par_chunks(chunk)
             .map(|chunk| {
-                let zs: Vec<&[f64]> = chunk.iter().map(|p| p.borrow().as_slice()).collect();
+                let zs: Vec<&[f64]> = chunk.iter().map(|p| &p.borrow()[..]).collect();
                 self.finite_costs(&zs)
             })
             .collect();

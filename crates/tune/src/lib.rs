@@ -11,6 +11,7 @@ pub mod error;
 pub mod job;
 pub mod objective;
 pub mod objectives;
+pub mod point;
 pub mod settings;
 pub mod space;
 pub mod spec;

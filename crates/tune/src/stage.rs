@@ -12,13 +12,14 @@ use serde::{Deserialize, Serialize};
 use crate::bridge::{Bridge, Coordinates};
 use crate::error::TuneError;
 use crate::objective::Objective;
+use crate::point::Point;
 use crate::settings::{NmSettings, PsoSettings};
 use crate::space::{fold, Space};
 use std::sync::atomic::AtomicU64;
 
-type Pso = ParticleSwarm<Vec<f64>, f64, Xoshiro256PlusPlus>;
-type Nm = NelderMead<Vec<f64>, f64>;
-type NmState = IterState<Vec<f64>, (), (), (), (), f64>;
+type Pso = ParticleSwarm<Point, f64, Xoshiro256PlusPlus>;
+type Nm = NelderMead<Point, f64>;
+type NmState = IterState<Point, (), (), (), (), f64>;
 
 /// What a stage needs to evaluate candidates.
 #[derive(Clone, Copy)]
@@ -48,15 +49,15 @@ fn solver_err(e: argmin::core::Error) -> TuneError {
 #[derive(Clone, Serialize, Deserialize)]
 pub struct SwarmStage {
     solver: Pso,
-    population: Vec<Particle<Vec<f64>, f64>>,
-    best: Particle<Vec<f64>, f64>,
+    population: Vec<Particle<Point, f64>>,
+    best: Particle<Point, f64>,
 }
 
 /// One Nelder–Mead simplex between iterations.
 #[derive(Clone, Serialize, Deserialize)]
 pub struct SimplexRun {
     solver: Nm,
-    best: Vec<f64>,
+    best: Point,
     best_cost: f64,
     converged: bool,
 }
@@ -65,8 +66,8 @@ pub struct SimplexRun {
 #[derive(Clone, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Stage {
-    /// Particle swarm.
-    Pso(SwarmStage),
+    /// Particle swarm (boxed: its solver holds the bounds and the best point inline).
+    Pso(Box<SwarmStage>),
     /// One or more Nelder–Mead simplices in lockstep.
     Nm {
         /// The simplices.
@@ -78,21 +79,24 @@ impl Stage {
     /// Initialise a swarm (evaluates every particle once).
     pub fn pso(ctx: &Ctx<'_>, dim: usize, s: &PsoSettings, seed: u64) -> Result<Self, TuneError> {
         let rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let mut solver: Pso = ParticleSwarm::new((vec![0.0; dim], vec![1.0; dim]), s.particles)
-            .with_rng_generator(rng)
-            .with_inertia_factor(s.inertia)
-            .and_then(|p| p.with_cognitive_factor(s.cognitive))
-            .and_then(|p| p.with_social_factor(s.social))
-            .map_err(solver_err)?;
+        let mut solver: Pso = ParticleSwarm::new(
+            (Point::new(&vec![0.0; dim]), Point::new(&vec![1.0; dim])),
+            s.particles,
+        )
+        .with_rng_generator(rng)
+        .with_inertia_factor(s.inertia)
+        .and_then(|p| p.with_cognitive_factor(s.cognitive))
+        .and_then(|p| p.with_social_factor(s.social))
+        .map_err(solver_err)?;
         let mut problem = Problem::new(ctx.bridge(Coordinates::Unit));
         let (mut state, _) = solver
             .init(&mut problem, PopulationState::new())
             .map_err(solver_err)?;
-        Ok(Stage::Pso(SwarmStage {
+        Ok(Stage::Pso(Box::new(SwarmStage {
             solver,
             population: state.take_population().unwrap_or_default(),
             best: state.individual.expect("PSO init sets the best particle"),
-        }))
+        })))
     }
 
     /// Initialise simplices around each start (unit coordinates); each vertex is
@@ -101,6 +105,7 @@ impl Stage {
         let runs = starts
             .par_iter()
             .map(|x0| {
+                let x0 = Point::new(x0);
                 let mut vertices = vec![x0.clone()];
                 for i in 0..x0.len() {
                     let mut v = x0.clone();
@@ -176,7 +181,7 @@ impl Stage {
     /// first run, so the answer does not depend on scheduling.
     pub fn best(&self) -> (Vec<f64>, f64) {
         match self {
-            Stage::Pso(sw) => (sw.best.position.clone(), sw.best.cost),
+            Stage::Pso(sw) => (sw.best.position.to_vec(), sw.best.cost),
             Stage::Nm { runs } => {
                 let r = runs
                     .iter()
