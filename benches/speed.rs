@@ -132,34 +132,58 @@ impl Monitor for Quiet {
     }
 }
 
-/// Median wall time of `runs` PSO runs (`particles` × 200 iterations, no early stop).
-fn pso_seconds(j: &tune::Job, particles: usize, threads: usize, runs: usize) -> f64 {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    let mut times: Vec<f64> = (0..runs)
-        .map(|_| {
-            let mut run = j.run();
-            run.solver = SolverSettings::Pso {
-                pso: PsoSettings {
-                    particles,
-                    iterations: 200,
-                    ..PsoSettings::default()
-                },
-            };
-            run.stop = StopRules {
-                stall_iterations: 0,
-                ..StopRules::default()
-            };
-            run.checkpoint_every = 0;
-            let t = Instant::now();
-            run.start(&pool, &mut Quiet).unwrap();
-            t.elapsed().as_secs_f64()
+/// Wall times of PSO runs (`particles` × 200 iterations, no early stop) on 1 and on 2
+/// threads, `rounds` of each taken in turns (so that a load on the machine that comes and
+/// goes meets both alike): the median and the best of each.
+struct PsoTimes {
+    median: [f64; 2],
+    best: [f64; 2],
+}
+
+fn pso_times(j: &tune::Job, particles: usize, rounds: usize) -> PsoTimes {
+    let pools: Vec<rayon::ThreadPool> = [1, 2]
+        .iter()
+        .map(|&n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
         })
         .collect();
-    times.sort_by(f64::total_cmp);
-    times[runs / 2]
+    let once = |pool: &rayon::ThreadPool| {
+        let mut run = j.run();
+        run.solver = SolverSettings::Pso {
+            pso: PsoSettings {
+                particles,
+                iterations: 200,
+                ..PsoSettings::default()
+            },
+        };
+        run.stop = StopRules {
+            stall_iterations: 0,
+            ..StopRules::default()
+        };
+        run.checkpoint_every = 0;
+        let t = Instant::now();
+        run.start(pool, &mut Quiet).unwrap();
+        t.elapsed().as_secs_f64()
+    };
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..rounds {
+        for (k, pool) in pools.iter().enumerate() {
+            times[k].push(once(pool));
+        }
+    }
+    let mut out = PsoTimes {
+        median: [0.0; 2],
+        best: [0.0; 2],
+    };
+    for (k, t) in times.iter_mut().enumerate() {
+        t.sort_by(f64::total_cmp);
+        out.median[k] = t[rounds / 2];
+        out.best[k] = t[0];
+    }
+    out
 }
 
 /// Peak resident memory of `sond tune` on its default, as the command reports it.
@@ -271,13 +295,7 @@ fn main() {
     });
 
     let sj = job("sond_paper_case1");
-    let pso = |particles| {
-        (
-            pso_seconds(&sj, particles, 1, 5),
-            pso_seconds(&sj, particles, 2, 5),
-        )
-    };
-    let ((t1, t2), (u1, u2)) = (pso(40), pso(48));
+    let (p40, p48) = (pso_times(&sj, 40, 15), pso_times(&sj, 48, 15));
     let peak = tune_peak_mb();
 
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -312,14 +330,21 @@ fn main() {
         "| IADRC on the PMDC (10 s, h = 1 ms), evaluations/s per core: tuning objective vs direct `ControlScenario::evaluate` | {iadrc_objective:.1} vs {iadrc_direct:.1} ({:.2}×) | – | – |",
         iadrc_objective / iadrc_direct
     );
+    let [t1, t2] = p40.median;
+    let [b1, b2] = p40.best;
     println!(
-        "| PSO 40 particles × 200 iterations, SOND case 1: wall time on 1 / 2 threads | {t1:.3} s / {t2:.3} s ({:.2}×) | 2 threads ≤ 0.55× | {} |",
+        "| PSO 40 particles × 200 iterations, SOND case 1: wall time on 1 / 2 threads, median of 15 | {t1:.4} s / {t2:.4} s ({:.2}×); best {b1:.4} s / {b2:.4} s ({:.2}×) | 2 threads ≤ 0.55× | {} |",
         t2 / t1,
+        b2 / b1,
         yes(t2 <= 0.55 * t1)
     );
+    let [u1, u2] = p48.median;
     println!(
-        "| the same with 48 particles (for reference) | {u1:.3} s / {u2:.3} s ({:.2}×) | – | – |",
-        u2 / u1
+        "| the same with 48 particles (for reference) | {u1:.4} s / {u2:.4} s ({:.2}×); best {:.4} s / {:.4} s ({:.2}×) | – | – |",
+        u2 / u1,
+        p48.best[0],
+        p48.best[1],
+        p48.best[1] / p48.best[0]
     );
     match peak {
         Ok(mb) => println!(
@@ -339,6 +364,6 @@ fn main() {
     println!();
     println!(
         "Measured on {cores} core(s); the SOND rates, the kernels' and the C reference the \
-         best of 5 rounds taken in turns, PSO times the median of 5 runs."
+         best of 5 rounds taken in turns; PSO on 1 and 2 threads 15 runs each, taken in turns."
     );
 }
