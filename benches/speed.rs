@@ -133,14 +133,20 @@ impl Monitor for Quiet {
 }
 
 /// Wall times of PSO runs (`particles` × 200 iterations, no early stop) on 1 and on 2
-/// threads, `rounds` of each taken in turns (so that a load on the machine that comes and
-/// goes meets both alike): the median and the best of each.
+/// threads: `rounds` rounds, each a block of `block` timed runs on 1 thread and then on 2,
+/// each block after one untimed run; the median and the best of each thread count.
+///
+/// In blocks, because a core left idle for a 1-thread run starts the next 2-thread run
+/// slow: run by run in turns, the 2-thread median was 0.59–0.74 of the 1-thread one, in
+/// blocks 0.49–0.62 (four runs of each order, 15 PSO runs per thread count). A tuning
+/// job spends its whole run in the second state. The rounds take the thread counts in
+/// turns, so that a load on the machine that comes and goes meets both alike.
 struct PsoTimes {
     median: [f64; 2],
     best: [f64; 2],
 }
 
-fn pso_times(j: &tune::Job, particles: usize, rounds: usize) -> PsoTimes {
+fn pso_times(j: &tune::Job, particles: usize, rounds: usize, block: usize) -> PsoTimes {
     let pools: Vec<rayon::ThreadPool> = [1, 2]
         .iter()
         .map(|&n| {
@@ -171,7 +177,10 @@ fn pso_times(j: &tune::Job, particles: usize, rounds: usize) -> PsoTimes {
     let mut times = [Vec::new(), Vec::new()];
     for _ in 0..rounds {
         for (k, pool) in pools.iter().enumerate() {
-            times[k].push(once(pool));
+            once(pool);
+            for _ in 0..block {
+                times[k].push(once(pool));
+            }
         }
     }
     let mut out = PsoTimes {
@@ -180,7 +189,7 @@ fn pso_times(j: &tune::Job, particles: usize, rounds: usize) -> PsoTimes {
     };
     for (k, t) in times.iter_mut().enumerate() {
         t.sort_by(f64::total_cmp);
-        out.median[k] = t[rounds / 2];
+        out.median[k] = t[t.len() / 2];
         out.best[k] = t[0];
     }
     out
@@ -286,16 +295,19 @@ fn main() {
         tune::spec::ObjectiveSpec::Controller { scenario, .. } => scenario.validate().unwrap(),
         _ => unreachable!("iadrc_pmdc is a controller objective"),
     };
-    let budget = Duration::from_secs(2);
-    let iadrc_direct = rate(budget, 1, || {
-        std::hint::black_box(spec.evaluate(0).unwrap());
-    });
-    let iadrc_objective = rate(budget, 1, || {
-        std::hint::black_box(tune::Objective::cost(&iadrc.objective, &iadrc.reference));
-    });
+    // in turns, best of 3 rounds of 1 s each (as the SOND rates)
+    let (mut iadrc_direct, mut iadrc_objective) = (0f64, 0f64);
+    for _ in 0..3 {
+        iadrc_direct = iadrc_direct.max(rate(Duration::from_secs(1), 1, || {
+            std::hint::black_box(spec.evaluate(0).unwrap());
+        }));
+        iadrc_objective = iadrc_objective.max(rate(Duration::from_secs(1), 1, || {
+            std::hint::black_box(tune::Objective::cost(&iadrc.objective, &iadrc.reference));
+        }));
+    }
 
     let sj = job("sond_paper_case1");
-    let (p40, p48) = (pso_times(&sj, 40, 15), pso_times(&sj, 48, 15));
+    let (p40, p48) = (pso_times(&sj, 40, 3, 5), pso_times(&sj, 48, 3, 5));
     let peak = tune_peak_mb();
 
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -364,6 +376,6 @@ fn main() {
     println!();
     println!(
         "Measured on {cores} core(s); the SOND rates, the kernels' and the C reference the \
-         best of 5 rounds taken in turns; PSO on 1 and 2 threads 15 runs each, taken in turns."
+         best of 5 rounds taken in turns, the IADRC's best of 3; PSO on 1 and 2 threads 15 runs each, in 3 rounds of a block of 5 per thread count."
     );
 }
