@@ -137,8 +137,8 @@ impl Monitor for Quiet {
 /// each block after one untimed run; the median and the best of each thread count.
 ///
 /// In blocks, because a core left idle for a 1-thread run starts the next 2-thread run
-/// slow: run by run in turns, the 2-thread median was 0.59–0.74 of the 1-thread one, in
-/// blocks 0.49–0.62 (four runs of each order, 15 PSO runs per thread count). A tuning
+/// slow: in five runs of 15 PSO runs per thread count, the 2-thread median was 0.59 and
+/// 0.74 of the 1-thread one taken run by run in turns, 0.49, 0.60 and 0.62 in blocks. A tuning
 /// job spends its whole run in the second state. The rounds take the thread counts in
 /// turns, so that a load on the machine that comes and goes meets both alike.
 struct PsoTimes {
