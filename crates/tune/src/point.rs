@@ -10,46 +10,90 @@
 
 use argmin_math::{ArgminAdd, ArgminMinMax, ArgminMul, ArgminRandom, ArgminSub, ArgminZeroLike};
 use rand::Rng;
-use serde::{Deserialize, Serialize};
-use smallvec::SmallVec;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// Free parameters held without allocation.
 pub const INLINE: usize = 8;
 
 /// A point of the solvers' space (unit coordinates, or beyond them for Nelder–Mead).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct Point(SmallVec<[f64; INLINE]>);
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point(Repr);
+
+#[derive(Clone, Debug, PartialEq)]
+enum Repr {
+    /// `len ≤ INLINE` coordinates at the front of the array.
+    Inline(usize, [f64; INLINE]),
+    /// More.
+    Heap(Vec<f64>),
+}
 
 impl Point {
     /// The point with these coordinates.
     pub fn new(v: &[f64]) -> Self {
-        Point(SmallVec::from_slice(v))
+        Point::build(v.len(), |i| v[i])
+    }
+
+    /// The point of `n` coordinates `f(0), f(1), …`, called in that order.
+    fn build(n: usize, mut f: impl FnMut(usize) -> f64) -> Self {
+        if n <= INLINE {
+            let mut a = [0.0; INLINE];
+            for (i, x) in a[..n].iter_mut().enumerate() {
+                *x = f(i);
+            }
+            Point(Repr::Inline(n, a))
+        } else {
+            Point(Repr::Heap((0..n).map(f).collect()))
+        }
     }
 
     /// Element by element `f(a, b)` (the lengths must agree, as argmin-math asserts).
     fn zip(&self, o: &Point, f: impl Fn(f64, f64) -> f64) -> Point {
         assert_eq!(self.len(), o.len(), "points of different dimensions");
-        Point(self.iter().zip(o.iter()).map(|(a, b)| f(*a, *b)).collect())
+        Point::build(self.len(), |i| f(self[i], o[i]))
+    }
+}
+
+impl Default for Point {
+    fn default() -> Self {
+        Point(Repr::Inline(0, [0.0; INLINE]))
     }
 }
 
 impl std::ops::Deref for Point {
     type Target = [f64];
     fn deref(&self) -> &[f64] {
-        &self.0
+        match &self.0 {
+            Repr::Inline(n, a) => &a[..*n],
+            Repr::Heap(v) => v,
+        }
     }
 }
 
 impl std::ops::DerefMut for Point {
     fn deref_mut(&mut self) -> &mut [f64] {
-        &mut self.0
+        match &mut self.0 {
+            Repr::Inline(n, a) => &mut a[..*n],
+            Repr::Heap(v) => v,
+        }
     }
 }
 
 impl From<Vec<f64>> for Point {
     fn from(v: Vec<f64>) -> Self {
         Point::new(&v)
+    }
+}
+
+/// Written as a JSON array, as a `Vec<f64>` is.
+impl Serialize for Point {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (**self).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Point {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Vec::<f64>::deserialize(d).map(Point::from)
     }
 }
 
@@ -67,13 +111,13 @@ impl ArgminSub<Point, Point> for Point {
 
 impl ArgminMul<f64, Point> for Point {
     fn mul(&self, o: &f64) -> Point {
-        Point(self.iter().map(|a| a * o).collect())
+        Point::build(self.len(), |i| self[i] * o)
     }
 }
 
 impl ArgminZeroLike for Point {
     fn zero_like(&self) -> Point {
-        Point(SmallVec::from_elem(0.0, self.len()))
+        Point::build(self.len(), |_| 0.0)
     }
 }
 
@@ -87,25 +131,21 @@ impl ArgminMinMax for Point {
 }
 
 impl ArgminRandom for Point {
-    /// Per element: `a` where `a == b`, else uniform in the half-open range between them
-    /// (argmin-math's draw for `Vec<f64>`).
+    /// Per element, in order: `a` where `a == b`, else uniform in the half-open range
+    /// between them (argmin-math's draw for `Vec<f64>`).
     fn rand_from_range<R: Rng>(min: &Point, max: &Point, rng: &mut R) -> Point {
         assert_eq!(min.len(), max.len(), "points of different dimensions");
-        Point(
-            min.iter()
-                .zip(max.iter())
-                .map(|(&a, &b)| {
-                    #[allow(clippy::float_cmp)]
-                    if a == b {
-                        a
-                    } else if a < b {
-                        rng.random_range(a..b)
-                    } else {
-                        rng.random_range(b..a)
-                    }
-                })
-                .collect(),
-        )
+        Point::build(min.len(), |i| {
+            let (a, b) = (min[i], max[i]);
+            #[allow(clippy::float_cmp)]
+            if a == b {
+                a
+            } else if a < b {
+                rng.random_range(a..b)
+            } else {
+                rng.random_range(b..a)
+            }
+        })
     }
 }
 
