@@ -212,6 +212,23 @@ fn tune_peak_mb() -> Result<f64, String> {
         .ok_or_else(|| format!("sond tune did not report its memory: {err}"))
 }
 
+/// Seconds one thread's kernels take for `n` candidates, pieced as `sim::batch` pieces
+/// them (the widest kernel, a remainder in the narrowest that holds it), from the measured
+/// rates of `simd`'s kernels (lanes, evaluations per second).
+fn kernel_seconds(n: usize, rates: &[(usize, f64)]) -> f64 {
+    let widest = rates.last().map_or(1, |r| r.0);
+    let call = |piece: usize| {
+        let &(w, r) = rates
+            .iter()
+            .find(|r| r.0 >= piece)
+            .unwrap_or(rates.last().expect("a kernel"));
+        w as f64 / r
+    };
+    (0..n.div_ceil(widest))
+        .map(|i| call(widest.min(n - i * widest)))
+        .sum()
+}
+
 fn yes(ok: bool) -> &'static str {
     if ok {
         "yes"
@@ -350,6 +367,19 @@ fn main() {
         b2 / b1,
         yes(t2 <= 0.55 * t1)
     );
+    let rates: Vec<(usize, f64)> = widths
+        .iter()
+        .filter(|w| w.0 == simd)
+        .map(|w| (w.1, w.2))
+        .collect();
+    if !rates.is_empty() {
+        let bound = |n: usize| kernel_seconds(n.div_ceil(2), &rates) / kernel_seconds(n, &rates);
+        println!(
+            "| the kernels' bound on that ratio: one thread's share of 40 against all 40 (from the kernel table below; no serial part, no hand-over) | {:.2}× (48 particles: {:.2}×) | – | – |",
+            bound(40),
+            bound(48)
+        );
+    }
     let [u1, u2] = p48.median;
     println!(
         "| the same with 48 particles (for reference) | {u1:.4} s / {u2:.4} s ({:.2}×); best {:.4} s / {:.4} s ({:.2}×) | – | – |",
