@@ -5,7 +5,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use argmin::core::{CostFunction, Error, SyncAlias};
 use rayon::prelude::*;
 
-use crate::handover::Handover;
 use crate::objective::Objective;
 use crate::point::Point;
 use crate::space::{fold, Space};
@@ -31,24 +30,21 @@ pub struct Bridge<'a> {
     space: &'a Space,
     coords: Coordinates,
     evaluations: &'a AtomicU64,
-    handover: &'a Handover,
 }
 
 impl<'a> Bridge<'a> {
-    /// A bridge counting its evaluations into `evaluations`, its batches into `handover`.
+    /// A bridge counting its evaluations into `evaluations`.
     pub fn new(
         objective: &'a dyn Objective,
         space: &'a Space,
         coords: Coordinates,
         evaluations: &'a AtomicU64,
-        handover: &'a Handover,
     ) -> Self {
         Self {
             objective,
             space,
             coords,
             evaluations,
-            handover,
         }
     }
 
@@ -103,15 +99,13 @@ impl CostFunction for Bridge<'_> {
     /// The swarm in as many contiguous chunks as the current rayon pool has threads (each
     /// chunk goes to the objective's batch path at once), spread over the pool. Every
     /// candidate's cost is computed independently of its chunk, and the results come
-    /// back in order, so they do not depend on the number of threads. Afterwards the other
-    /// workers wait, awake, for the next batch ([`crate::handover`]).
+    /// back in order, so they do not depend on the number of threads.
     fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
     where
         P: std::borrow::Borrow<Point> + SyncAlias,
         f64: argmin::core::SendAlias,
         Self: SyncAlias,
     {
-        let batch = self.handover.begin();
         let chunk = params.len().div_ceil(rayon::current_num_threads()).max(1);
         let chunks: Vec<Vec<f64>> = params
             .par_chunks(chunk)
@@ -120,9 +114,6 @@ impl CostFunction for Bridge<'_> {
                 self.finite_costs(&zs)
             })
             .collect();
-        if chunks.len() > 1 {
-            self.handover.keep_awake(batch);
-        }
         Ok(chunks.into_iter().flatten().collect())
     }
 }

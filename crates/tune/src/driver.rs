@@ -6,7 +6,6 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::error::TuneError;
-use crate::handover::Handover;
 use crate::objective::Objective;
 use crate::settings::{SolverSettings, StopRules};
 use crate::space::Space;
@@ -246,12 +245,10 @@ impl Run<'_> {
     ) -> Result<Outcome, TuneError> {
         let clock = Instant::now();
         let evaluations = AtomicU64::new(0);
-        let handover = Handover::default();
         let ctx = Ctx {
             objective: self.objective,
             space: self.space,
             evaluations: &evaluations,
-            handover: &handover,
         };
         let fresh_stall = |cost: f64| Stall {
             reference: cost,

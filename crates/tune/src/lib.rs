@@ -8,7 +8,6 @@
 pub mod bridge;
 pub mod driver;
 pub mod error;
-pub mod handover;
 pub mod job;
 pub mod objective;
 pub mod objectives;

@@ -6,7 +6,8 @@
 //! serial time (measured by callgrind). Each operation here is the one argmin-math does for
 //! `Vec<f64>`, element by element in the same order, with the same random draws, so a run
 //! takes exactly the path it took with `Vec<f64>`; a checkpoint writes a point as the same
-//! JSON array.
+//! JSON array. (argmin-math also refuses empty vectors; a tuning spec has at least one free
+//! parameter, so no empty point reaches a solver.)
 
 use argmin_math::{ArgminAdd, ArgminMinMax, ArgminMul, ArgminRandom, ArgminSub, ArgminZeroLike};
 use rand::Rng;
@@ -16,10 +17,11 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 pub const INLINE: usize = 8;
 
 /// A point of the solvers' space (unit coordinates, or beyond them for Nelder–Mead).
-#[derive(Clone, Debug, PartialEq)]
+/// Compared and printed as its coordinates, as a `Vec<f64>` is.
+#[derive(Clone)]
 pub struct Point(Repr);
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone)]
 enum Repr {
     /// `len ≤ INLINE` coordinates at the front of the array.
     Inline(usize, [f64; INLINE]),
@@ -50,6 +52,18 @@ impl Point {
     fn zip(&self, o: &Point, f: impl Fn(f64, f64) -> f64) -> Point {
         assert_eq!(self.len(), o.len(), "points of different dimensions");
         Point::build(self.len(), |i| f(self[i], o[i]))
+    }
+}
+
+impl PartialEq for Point {
+    fn eq(&self, o: &Point) -> bool {
+        **self == **o
+    }
+}
+
+impl std::fmt::Debug for Point {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        (**self).fmt(f)
     }
 }
 

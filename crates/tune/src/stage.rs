@@ -11,7 +11,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::bridge::{Bridge, Coordinates};
 use crate::error::TuneError;
-use crate::handover::Handover;
 use crate::objective::Objective;
 use crate::point::Point;
 use crate::settings::{NmSettings, PsoSettings};
@@ -31,19 +30,11 @@ pub struct Ctx<'a> {
     pub space: &'a Space,
     /// Counts every evaluation.
     pub evaluations: &'a AtomicU64,
-    /// Keeps the pool's workers awake between batches.
-    pub handover: &'a Handover,
 }
 
 impl<'a> Ctx<'a> {
     fn bridge(&self, coords: Coordinates) -> Bridge<'a> {
-        Bridge::new(
-            self.objective,
-            self.space,
-            coords,
-            self.evaluations,
-            self.handover,
-        )
+        Bridge::new(self.objective, self.space, coords, self.evaluations)
     }
 }
 

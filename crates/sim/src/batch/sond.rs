@@ -15,6 +15,7 @@ pub enum Simd {
     /// The best the CPU has (detected at run time).
     Auto,
     /// AVX-512F and AVX-512VL: 8 lanes per register, or 4 with AVX-512's masks (x86-64).
+    /// A CPU with AVX-512F but without VL runs the AVX2 kernels.
     Avx512,
     /// AVX2 with FMA: 4 lanes per register (x86-64).
     Avx2,
@@ -43,14 +44,16 @@ impl Simd {
 
     /// The lane counts of its kernels, narrowest first. The widest is the one with the
     /// most evaluations per second (measured by `cargo bench --bench speed` on an AMD EPYC,
-    /// best of 5 rounds: AVX-512 1.4× faster at 24 lanes, three registers, than at 8, and
-    /// 1.07× faster than at 16; AVX2 no faster at 12 or 16 lanes than at 8, two registers).
+    /// best of 5 rounds: AVX-512 1.3–1.4× faster at 24 lanes, three registers, than at 8,
+    /// and 1.04–1.11× faster than at 16; AVX2 no faster at 12 or 16 lanes than at 8, two
+    /// registers).
     ///
     /// AVX-512's 12 and 20 are one or two registers of 8 and one of 4 (`V4`), so that a
-    /// piece of 20 (half a swarm of 40 on two threads) is not padded to 24: on a CPU that
-    /// executes a 512-bit operation as two 256-bit halves (this EPYC does: an FMA or a
-    /// division on 8 lanes takes 1.9–2.0× as long as on 4), a register of 4 costs half a
-    /// register of 8. Measured there: 129 µs per call at 20 lanes against 140 µs at 24.
+    /// piece of 20 (half a swarm of 40 on two threads) is not padded to 24. This EPYC
+    /// executes a 512-bit operation as two 256-bit halves (an FMA or a division on 8 lanes
+    /// takes 1.9–2.0× as long as on 4), so a register of 4 should cost half a register of
+    /// 8. Measured there it does in some runs and builds, not in others: 127–146 µs per
+    /// call at 20 lanes against 140–147 µs at 24, over four runs.
     pub fn widths(self) -> &'static [usize] {
         match self.resolve() {
             Simd::Avx512 => &[4, 8, 12, 16, 20, 24],
@@ -304,7 +307,7 @@ mod tests {
         }
     }
 
-    /// 27 candidates (8-lane and padded 4-lane kernels) around Table I, the last ones
+    /// 27 candidates (full and padded pieces of every kernel) around Table I, the last ones
     /// beyond RK4's linear stability at this step (bounded by the tanh, chaotic, so any
     /// difference in the arithmetic would show): bit-identical to the scalar path.
     #[test]

@@ -249,7 +249,7 @@ impl Lane for F8 {
 
 /// Four lanes in an AVX2 register, compared into AVX-512 mask registers; needs
 /// AVX-512F and AVX-512VL. On a CPU that executes a 512-bit operation as two 256-bit
-/// halves, a register of these costs half a register of [`F8`].
+/// halves, a register of these should cost half a register of [`F8`].
 #[derive(Clone, Copy)]
 pub(crate) struct V4(__m256d);
 
@@ -545,7 +545,8 @@ mod tests {
         } else {
             eprintln!("no AVX-512F here: F8 not checked");
         }
-        if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+        // V4 needs AVX2 and FMA too, which `Simd::Avx512` checks with VL
+        if crate::batch::Simd::Avx512.resolve() == crate::batch::Simd::Avx512 {
             check::<V4>();
             check::<Pair<Pair<F8, F8>, V4>>();
         } else {
