@@ -373,11 +373,11 @@ fn main() {
         .map(|w| (w.1, w.2))
         .collect();
     if !rates.is_empty() {
-        let bound = |n: usize| kernel_seconds(n.div_ceil(2), &rates) / kernel_seconds(n, &rates);
+        let estimate = |n: usize| kernel_seconds(n.div_ceil(2), &rates) / kernel_seconds(n, &rates);
         println!(
-            "| the kernels' bound on that ratio: one thread's share of 40 against all 40 (from the kernel table below; no serial part, no hand-over) | {:.2}× (48 particles: {:.2}×) | – | – |",
-            bound(40),
-            bound(48)
+            "| the kernels' estimate of that ratio: one thread's share of 40 against all 40, timed from the kernel table below (no serial part, no hand-over) | {:.2}× (48 particles: {:.2}×) | – | – |",
+            estimate(40),
+            estimate(48)
         );
     }
     let [u1, u2] = p48.median;
