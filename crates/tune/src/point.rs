@@ -48,10 +48,27 @@ impl Point {
         }
     }
 
-    /// Element by element `f(a, b)` (the lengths must agree, as argmin-math asserts).
+    /// Element by element `f(a, b)` (the lengths must agree, as argmin-math asserts). An
+    /// inline point is computed over its whole array, which the compiler vectorises; what
+    /// lands beyond its length is never seen.
     fn zip(&self, o: &Point, f: impl Fn(f64, f64) -> f64) -> Point {
         assert_eq!(self.len(), o.len(), "points of different dimensions");
-        Point::build(self.len(), |i| f(self[i], o[i]))
+        match (&self.0, &o.0) {
+            (Repr::Inline(n, a), Repr::Inline(_, b)) => {
+                Point(Repr::Inline(*n, std::array::from_fn(|i| f(a[i], b[i]))))
+            }
+            _ => Point(Repr::Heap(
+                self.iter().zip(o.iter()).map(|(a, b)| f(*a, *b)).collect(),
+            )),
+        }
+    }
+
+    /// Element by element `f(a)`.
+    fn map(&self, f: impl Fn(f64) -> f64) -> Point {
+        match &self.0 {
+            Repr::Inline(n, a) => Point(Repr::Inline(*n, a.map(f))),
+            Repr::Heap(v) => Point(Repr::Heap(v.iter().map(|a| f(*a)).collect())),
+        }
     }
 }
 
@@ -125,13 +142,13 @@ impl ArgminSub<Point, Point> for Point {
 
 impl ArgminMul<f64, Point> for Point {
     fn mul(&self, o: &f64) -> Point {
-        Point::build(self.len(), |i| self[i] * o)
+        self.map(|a| a * o)
     }
 }
 
 impl ArgminZeroLike for Point {
     fn zero_like(&self) -> Point {
-        Point::build(self.len(), |_| 0.0)
+        self.map(|_| 0.0)
     }
 }
 
