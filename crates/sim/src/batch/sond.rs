@@ -44,16 +44,16 @@ impl Simd {
 
     /// The lane counts of its kernels, narrowest first. The widest is the one with the
     /// most evaluations per second (measured by `cargo bench --bench speed` on an AMD EPYC,
-    /// best of 5 rounds: AVX-512 1.3–1.4× faster at 24 lanes, three registers, than at 8,
-    /// and 1.04–1.11× faster than at 16; AVX2 no faster at 12 or 16 lanes than at 8, two
-    /// registers).
+    /// best of 5 rounds, over seven runs: AVX-512 1.3–1.6× faster at 24 lanes, three
+    /// registers, than at 8, and 1.08–1.11× faster than at 16; AVX2 no faster at 12 or 16
+    /// lanes than at 8, two registers).
     ///
     /// AVX-512's 12 and 20 are one or two registers of 8 and one of 4 (`V4`), so that a
     /// piece of 20 (half a swarm of 40 on two threads) is not padded to 24. This EPYC
     /// executes a 512-bit operation as two 256-bit halves (an FMA or a division on 8 lanes
     /// takes 1.9–2.0× as long as on 4), so a register of 4 should cost half a register of
-    /// 8. Measured there it does in some runs and builds, not in others: 127–146 µs per
-    /// call at 20 lanes against 140–147 µs at 24, over four runs.
+    /// 8. Measured there it does in some runs and builds, not in others: 116–146 µs per
+    /// call at 20 lanes against 132–147 µs at 24, over seven runs.
     pub fn widths(self) -> &'static [usize] {
         match self.resolve() {
             Simd::Avx512 => &[4, 8, 12, 16, 20, 24],
