@@ -81,71 +81,82 @@ impl Not for M4 {
     }
 }
 
-impl Lane for F4 {
-    type Mask = M4;
-    const LANES: usize = 4;
+/// The [`Lane`] impl of a type of four lanes in an AVX2 register (`$t`), its comparisons
+/// made by `$cmp` into masks `$m`, its selection `$select`: the arithmetic is the same for
+/// [`F4`] (AVX2 masks) and [`V4`] (AVX-512 masks).
+macro_rules! lane_256 {
+    ($t:ident, $m:ident, $cmp:ident, |$mm:ident, $a:ident, $b:ident| $select:expr) => {
+        impl Lane for $t {
+            type Mask = $m;
+            const LANES: usize = 4;
 
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        unsafe { F4(_mm256_set1_pd(v)) }
-    }
-    #[inline(always)]
-    fn load(v: &[f64]) -> Self {
-        assert!(v.len() >= 4);
-        unsafe { F4(_mm256_loadu_pd(v.as_ptr())) }
-    }
-    #[inline(always)]
-    fn store(self, out: &mut [f64]) {
-        assert!(out.len() >= 4);
-        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) }
-    }
-    #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        unsafe { F4(_mm256_fmadd_pd(self.0, a.0, b.0)) }
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        unsafe { F4(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        unsafe { F4(_mm256_min_pd(self.0, o.0)) }
-    }
-    #[inline(always)]
-    fn or_sign_of(self, x: Self) -> Self {
-        unsafe {
-            F4(_mm256_or_pd(
-                self.0,
-                _mm256_and_pd(x.0, _mm256_set1_pd(-0.0)),
-            ))
+            #[inline(always)]
+            fn splat(v: f64) -> Self {
+                unsafe { $t(_mm256_set1_pd(v)) }
+            }
+            #[inline(always)]
+            fn load(v: &[f64]) -> Self {
+                assert!(v.len() >= 4);
+                unsafe { $t(_mm256_loadu_pd(v.as_ptr())) }
+            }
+            #[inline(always)]
+            fn store(self, out: &mut [f64]) {
+                assert!(out.len() >= 4);
+                unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) }
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                unsafe { $t(_mm256_fmadd_pd(self.0, a.0, b.0)) }
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                unsafe { $t(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+            }
+            #[inline(always)]
+            fn min(self, o: Self) -> Self {
+                unsafe { $t(_mm256_min_pd(self.0, o.0)) }
+            }
+            #[inline(always)]
+            fn or_sign_of(self, x: Self) -> Self {
+                unsafe {
+                    $t(_mm256_or_pd(
+                        self.0,
+                        _mm256_and_pd(x.0, _mm256_set1_pd(-0.0)),
+                    ))
+                }
+            }
+            #[inline(always)]
+            fn pow2_of_rounded(self) -> Self {
+                unsafe {
+                    let magic = _mm256_castpd_si256(_mm256_set1_pd(ROUND_MAGIC));
+                    let k = _mm256_sub_epi64(_mm256_castpd_si256(self.0), magic);
+                    let e = _mm256_add_epi64(k, _mm256_set1_epi64x(1023));
+                    $t(_mm256_castsi256_pd(_mm256_slli_epi64::<52>(e)))
+                }
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> $m {
+                unsafe { $m($cmp::<_CMP_LT_OQ>(self.0, o.0)) }
+            }
+            #[inline(always)]
+            fn gt(self, o: Self) -> $m {
+                unsafe { $m($cmp::<_CMP_GT_OQ>(self.0, o.0)) }
+            }
+            #[inline(always)]
+            fn is_nan(self) -> $m {
+                unsafe { $m($cmp::<_CMP_UNORD_Q>(self.0, self.0)) }
+            }
+            #[inline(always)]
+            fn select($mm: $m, $a: Self, $b: Self) -> Self {
+                unsafe { $t($select) }
+            }
         }
-    }
-    #[inline(always)]
-    fn pow2_of_rounded(self) -> Self {
-        unsafe {
-            let magic = _mm256_castpd_si256(_mm256_set1_pd(ROUND_MAGIC));
-            let k = _mm256_sub_epi64(_mm256_castpd_si256(self.0), magic);
-            let e = _mm256_add_epi64(k, _mm256_set1_epi64x(1023));
-            F4(_mm256_castsi256_pd(_mm256_slli_epi64::<52>(e)))
-        }
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> M4 {
-        unsafe { M4(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> M4 {
-        unsafe { M4(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) }
-    }
-    #[inline(always)]
-    fn is_nan(self) -> M4 {
-        unsafe { M4(_mm256_cmp_pd::<_CMP_UNORD_Q>(self.0, self.0)) }
-    }
-    #[inline(always)]
-    fn select(m: M4, a: Self, b: Self) -> Self {
-        unsafe { F4(_mm256_blendv_pd(b.0, a.0, m.0)) }
-    }
+    };
 }
+
+lane_256!(F4, M4, _mm256_cmp_pd, |m, a, b| _mm256_blendv_pd(
+    b.0, a.0, m.0
+));
 
 /// Eight lanes in an AVX-512 register; needs AVX-512F (and FMA, which every AVX-512
 /// CPU has).
@@ -255,71 +266,9 @@ pub(crate) struct V4(__m256d);
 
 ops!(V4: _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
 
-impl Lane for V4 {
-    type Mask = M8;
-    const LANES: usize = 4;
-
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        unsafe { V4(_mm256_set1_pd(v)) }
-    }
-    #[inline(always)]
-    fn load(v: &[f64]) -> Self {
-        assert!(v.len() >= 4);
-        unsafe { V4(_mm256_loadu_pd(v.as_ptr())) }
-    }
-    #[inline(always)]
-    fn store(self, out: &mut [f64]) {
-        assert!(out.len() >= 4);
-        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) }
-    }
-    #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        unsafe { V4(_mm256_fmadd_pd(self.0, a.0, b.0)) }
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        unsafe { V4(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        unsafe { V4(_mm256_min_pd(self.0, o.0)) }
-    }
-    #[inline(always)]
-    fn or_sign_of(self, x: Self) -> Self {
-        unsafe {
-            V4(_mm256_or_pd(
-                self.0,
-                _mm256_and_pd(x.0, _mm256_set1_pd(-0.0)),
-            ))
-        }
-    }
-    #[inline(always)]
-    fn pow2_of_rounded(self) -> Self {
-        unsafe {
-            let magic = _mm256_castpd_si256(_mm256_set1_pd(ROUND_MAGIC));
-            let k = _mm256_sub_epi64(_mm256_castpd_si256(self.0), magic);
-            let e = _mm256_add_epi64(k, _mm256_set1_epi64x(1023));
-            V4(_mm256_castsi256_pd(_mm256_slli_epi64::<52>(e)))
-        }
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> M8 {
-        unsafe { M8(_mm256_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0)) }
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> M8 {
-        unsafe { M8(_mm256_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0)) }
-    }
-    #[inline(always)]
-    fn is_nan(self) -> M8 {
-        unsafe { M8(_mm256_cmp_pd_mask::<_CMP_UNORD_Q>(self.0, self.0)) }
-    }
-    #[inline(always)]
-    fn select(m: M8, a: Self, b: Self) -> Self {
-        unsafe { V4(_mm256_mask_blend_pd(m.0, b.0, a.0)) }
-    }
-}
+lane_256!(V4, M8, _mm256_cmp_pd_mask, |m, a, b| _mm256_mask_blend_pd(
+    m.0, b.0, a.0
+));
 
 /// Two lane types side by side (8 lanes from two AVX2 registers, 12 from an AVX-512 and
 /// an AVX2 one, …): independent chains, which the CPU overlaps.
