@@ -19,16 +19,43 @@ pub struct Override {
     value: Value,
 }
 
+/// Split a field path at its dots; a segment in double quotes is taken whole, dots and
+/// all (`tuned.parameters."controller.law.k11"`: a tuned record's parameter names).
+fn split_path(path: &str) -> Result<Vec<String>, String> {
+    let mut segs = vec![String::new()];
+    let mut quoted = false;
+    let mut closed = false; // the segment's closing quote was seen
+    for c in path.chars() {
+        let seg = segs.last_mut().expect("never empty");
+        match c {
+            '"' if quoted => (quoted, closed) = (false, true),
+            '"' if seg.is_empty() && !closed => quoted = true,
+            '"' => return Err("a quote may only open or close a whole segment".into()),
+            '.' if !quoted => {
+                segs.push(String::new());
+                closed = false;
+            }
+            _ if closed => return Err("a quoted segment must end at a dot".into()),
+            _ => seg.push(c),
+        }
+    }
+    if quoted {
+        return Err("a quoted segment is not closed".into());
+    }
+    if segs.iter().any(|p| p.is_empty()) {
+        return Err("the field path has an empty segment".into());
+    }
+    Ok(segs)
+}
+
 impl Override {
-    /// Parse `path.to.field=value`; the value is JSON, or a string if it is not JSON.
+    /// Parse `path.to.field=value`; the value is JSON, or a string if it is not JSON. A
+    /// path segment in double quotes may contain dots.
     pub fn parse(s: &str) -> Result<Self, String> {
-        let (path, raw) = s
+        let (text, raw) = s
             .split_once('=')
             .ok_or_else(|| format!("`{s}` is not of the form path.to.field=value"))?;
-        let path: Vec<String> = path.split('.').map(str::to_string).collect();
-        if path.iter().any(|p| p.is_empty()) {
-            return Err(format!("`{s}`: the field path has an empty segment"));
-        }
+        let path = split_path(text).map_err(|e| format!("`{s}`: {e}"))?;
         let lower = raw.trim().to_ascii_lowercase();
         if [
             "nan",
@@ -45,7 +72,7 @@ impl Override {
             return Err(format!(
                 "`{s}`: {} is not a finite number (field {})",
                 raw.trim(),
-                path.join(".")
+                text
             ));
         }
         let value = serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
@@ -57,7 +84,7 @@ impl Override {
     pub fn apply(&self, root: &mut Value) -> Result<()> {
         let mut node = root;
         for (i, seg) in self.path.iter().enumerate() {
-            let here = self.path[..i].join(".");
+            let here = self.path_text(i);
             node = match node {
                 Value::Object(map) => map.entry(seg.clone()).or_insert(Value::Null),
                 Value::Array(items) => {
@@ -85,9 +112,26 @@ impl Override {
     }
 }
 
+impl Override {
+    /// The path as it was written (segments with dots in quotes).
+    fn path_text(&self, n: usize) -> String {
+        self.path[..n]
+            .iter()
+            .map(|s| {
+                if s.contains('.') {
+                    format!("\"{s}\"")
+                } else {
+                    s.clone()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(".")
+    }
+}
+
 impl fmt::Display for Override {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}={}", self.path.join("."), self.value)
+        write!(f, "{}={}", self.path_text(self.path.len()), self.value)
     }
 }
 
@@ -254,6 +298,34 @@ mod tests {
 
     fn parse_document<T: DeserializeOwned>(text: &str) -> Result<T, DocError> {
         typed(document(text)?)
+    }
+
+    #[test]
+    fn paths_split_at_dots_outside_quotes() {
+        let seg = |p: &str| split_path(p);
+        assert_eq!(seg("a.b.0").unwrap(), ["a", "b", "0"]);
+        assert_eq!(
+            seg(r#"tuned.parameters."controller.law.k11""#).unwrap(),
+            ["tuned", "parameters", "controller.law.k11"]
+        );
+        assert_eq!(seg(r#""a.b".c"#).unwrap(), ["a.b", "c"]);
+        for bad in [
+            "a..b",
+            ".a",
+            "a.",
+            r#"a."b"#,
+            r#"a."b"c"#,
+            r#"a.b"c""#,
+            r#"a."""#,
+        ] {
+            assert!(seg(bad).is_err(), "{bad}");
+        }
+        // written back as it was read
+        let o = Override::parse(r#"tuned.parameters."controller.law.k11"=3"#).unwrap();
+        assert_eq!(o.to_string(), r#"tuned.parameters."controller.law.k11"=3"#);
+        let mut doc = serde_json::json!({"tuned": {"parameters": {"controller.law.k11": 1.0}}});
+        o.apply(&mut doc).unwrap();
+        assert_eq!(doc["tuned"]["parameters"]["controller.law.k11"], 3);
     }
 
     #[test]

@@ -213,4 +213,25 @@ fn set_overrides_apply_before_the_checks() {
     assert!(!o.status.success());
     assert_eq!(reported(&out, "paper_pmdc.json"), ["(--set)"]);
     assert!(out.contains("`step` is a value"), "{out}");
+    // a tuned record's parameter names contain dots: quoted, they are one segment
+    let o = sond(&[
+        "validate",
+        "tuned/iadrc_pmdc.json",
+        "--set",
+        r#"tuned.parameters."controller.law.k11"=-3"#,
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!o.status.success(), "{out}");
+    assert_eq!(
+        reported(&out, "iadrc_pmdc.json"),
+        ["tuned.parameters.controller.law.k11"]
+    );
+    assert!(out.contains("outside its bounds"), "{out}");
+    let o = sond(&[
+        "validate",
+        "tuned/iadrc_pmdc.json",
+        "--set",
+        r#"tuned.parameters."controller.law.k11"=900"#,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
 }
