@@ -156,16 +156,7 @@ impl Job {
     pub fn kind(&self, x: &[f64]) -> String {
         match &self.objective {
             JobObjective::Differentiator(o) => o.params(x).kind().to_string(),
-            JobObjective::Controller(o) => {
-                let doc = o.document(x, 0);
-                let kind = |part: &str| {
-                    doc["controller"][part]["kind"]
-                        .as_str()
-                        .unwrap_or("?")
-                        .to_string()
-                };
-                format!("{}+{}+{}", kind("tracking"), kind("law"), kind("observer"))
-            }
+            JobObjective::Controller(o) => crate::objectives::controller::parts(&o.document(x, 0)),
         }
     }
 

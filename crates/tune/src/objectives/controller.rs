@@ -115,6 +115,13 @@ pub fn plant_variants(nominal: &Value, robust: &RobustSpec) -> Vec<Value> {
         .collect()
 }
 
+/// `tracking+law+observer`: the kinds of a controller scenario document's three blocks
+/// (`?` for one it lacks), as tuned records and messages name a controller.
+pub fn parts(doc: &Value) -> String {
+    let kind = |part: &str| doc["controller"][part]["kind"].as_str().unwrap_or("?");
+    format!("{}+{}+{}", kind("tracking"), kind("law"), kind("observer"))
+}
+
 /// Set the number at `path` (dot-separated object keys) in `doc`; false if absent.
 pub fn set_path(doc: &mut Value, path: &str, v: f64) -> bool {
     let mut node = doc;
