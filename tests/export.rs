@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{
-    check_matlab_blocks, compile_c, max_abs_diff, run_with_lines, scale, sond, two_columns,
+    available, check_matlab_blocks, compile_c, max_abs_diff, octave_column, one_column,
+    run_with_lines, scale, sond, two_columns,
 };
 use serde_json::Value;
 use sim::differentiator::*;
@@ -213,7 +214,7 @@ fn python_export_matches_rust() {
             names = p.names(),
         );
         let out = run_with_input(Command::new("python3").args(["-c", &script]), &r);
-        let got: Vec<f64> = out.lines().map(|l| l.parse().unwrap()).collect();
+        let got = one_column(&out);
         let want = reference(&p, scheme, &r);
         let d = max_abs_diff(&got, &want);
         eprintln!("{} {}: |Python − Rust| = {d:e}", p.kind(), scheme.name());
@@ -264,7 +265,7 @@ fn json_and_csv_round_trip_the_parameters() {
 fn matlab_export_runs_in_octave_or_is_well_formed() {
     let dir = tempfile::tempdir().unwrap();
     let r = inputs();
-    let octave = Command::new("octave").arg("--version").output().is_ok();
+    let octave = available("octave");
     for (scheme, p) in [Scheme::Rk4, Scheme::Euler]
         .into_iter()
         .flat_map(|s| every_kind().into_iter().map(move |p| (s, p)))
@@ -286,17 +287,7 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
                     f.display().to_string()
                 }
             );
-            let o = Command::new("octave")
-                .args(["--no-gui", "--quiet", "--eval", &script])
-                .current_dir(dir.path())
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-            let got: Vec<f64> = String::from_utf8(o.stdout)
-                .unwrap()
-                .lines()
-                .map(|l| l.trim().parse().unwrap())
-                .collect();
+            let got = octave_column(dir.path(), &script);
             let want = reference(&p, scheme, &r);
             let d = max_abs_diff(&got, &want);
             eprintln!("{id} {}: |Octave − Rust| = {d:e}", scheme.name());

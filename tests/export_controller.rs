@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{
-    available, check_matlab_blocks, compile_c, max_abs_diff, run_with_lines, scale, sond,
-    two_columns,
+    available, check_matlab_blocks, compile_c, max_abs_diff, octave_column, one_column,
+    run_with_lines, scale, sond, two_columns,
 };
 use serde_json::Value;
 use sim::adrc::Controller;
@@ -294,7 +294,7 @@ fn python_controllers_match_rust() {
                 scheme.name(),
             );
             let out = run_with_lines(Command::new("python3").args(["-c", &script]), &lines(&d.ry));
-            let got: Vec<f64> = out.lines().map(|l| l.parse().unwrap()).collect();
+            let got = one_column(&out);
             let s = scale(&d.want);
             let dd = max_abs_diff(&got, &d.want);
             eprintln!(
@@ -340,23 +340,7 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
                 scheme.name(),
                 input.display()
             );
-            let o = Command::new("octave")
-                .args([
-                    "--no-gui",
-                    "--quiet",
-                    "--no-window-system",
-                    "--eval",
-                    &script,
-                ])
-                .current_dir(dir.path())
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-            let got: Vec<f64> = String::from_utf8(o.stdout)
-                .unwrap()
-                .lines()
-                .map(|l| l.trim().parse().unwrap())
-                .collect();
+            let got = octave_column(dir.path(), &script);
             let s = scale(&d.want);
             let dd = max_abs_diff(&got, &d.want);
             eprintln!(

@@ -60,6 +60,29 @@ pub fn two_columns(out: &str) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
+/// The number on every line of `out`.
+pub fn one_column(out: &str) -> Vec<f64> {
+    out.lines().map(|l| l.trim().parse().unwrap()).collect()
+}
+
+/// Run `script` in GNU Octave with `dir` as the working directory; the numbers it printed,
+/// one a line.
+pub fn octave_column(dir: &std::path::Path, script: &str) -> Vec<f64> {
+    let o = Command::new("octave")
+        .args([
+            "--no-gui",
+            "--quiet",
+            "--no-window-system",
+            "--eval",
+            script,
+        ])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    one_column(&String::from_utf8(o.stdout).unwrap())
+}
+
 /// Largest |a − b| over two series of one length.
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
