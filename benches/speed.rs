@@ -4,8 +4,9 @@
 //! SOND case-1 cost evaluations per second per core (one thread) on the scalar and the
 //! batch path, beside the C reference `../shared/bench/sond_limit.c` built here with
 //! `cc -O3 -march=native`; IADRC evaluations per second; the wall time of a
-//! 40-particle × 200-iteration PSO on 1 and on 2 threads; the peak resident memory of
-//! `sond tune` on its default.
+//! 40-particle × 200-iteration PSO on 1 and on 2 threads, and whether the two cores slow
+//! each other down when both compute; the peak resident memory of `sond tune` on its
+//! default.
 
 use std::path::Path;
 use std::process::Command;
@@ -80,13 +81,54 @@ fn c_reference() -> Result<std::path::PathBuf, String> {
 /// One run of the C reference (about a second): its printed rate.
 fn c_rate(exe: &Path) -> Result<f64, String> {
     let o = Command::new(exe).output().map_err(|e| e.to_string())?;
-    let text = String::from_utf8_lossy(&o.stdout);
+    parse_c_rate(&String::from_utf8_lossy(&o.stdout))
+}
+
+/// The rate in the C reference's output.
+fn parse_c_rate(text: &str) -> Result<f64, String> {
     // "C -O3 scalar limit: 16134 evals/s per core (...)"
     text.split("limit:")
         .nth(1)
         .and_then(|s| s.split_whitespace().next())
         .and_then(|s| s.parse().ok())
         .ok_or_else(|| format!("unexpected output: {text}"))
+}
+
+/// Two runs of the C reference at once (on two cores, if the machine has them): the mean
+/// of their printed rates.
+fn c_rate_pair(exe: &Path) -> Result<f64, String> {
+    let spawn = || {
+        Command::new(exe)
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .map_err(|e| e.to_string())
+    };
+    let (a, b) = (spawn()?, spawn()?);
+    let mut sum = 0.0;
+    for child in [a, b] {
+        let o = child.wait_with_output().map_err(|e| e.to_string())?;
+        sum += parse_c_rate(&String::from_utf8_lossy(&o.stdout))?;
+    }
+    Ok(sum / 2.0)
+}
+
+/// `f`'s rate (as [`rate`]) on two threads running it at the same time, each its own
+/// copy from `make`: the mean of the two threads' rates.
+fn rate_pair<F: FnMut() + Send>(budget: Duration, n: usize, make: impl Fn() -> F) -> f64 {
+    let barrier = std::sync::Barrier::new(2);
+    let barrier = &barrier;
+    let (f, g) = (make(), make());
+    std::thread::scope(|s| {
+        let a = s.spawn(move || {
+            barrier.wait();
+            rate(budget, n, f)
+        });
+        let b = s.spawn(move || {
+            barrier.wait();
+            rate(budget, n, g)
+        });
+        (a.join().unwrap() + b.join().unwrap()) / 2.0
+    })
 }
 
 /// The C reference's loop in Rust with libm's tanh (not the project's code path; shown so
@@ -229,6 +271,12 @@ fn kernel_seconds(n: usize, rates: &[(usize, f64)]) -> f64 {
         .sum()
 }
 
+/// The median (the upper one of an even count).
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
 fn yes(ok: bool) -> &'static str {
     if ok {
         "yes"
@@ -251,6 +299,21 @@ fn main() {
     // that a load on the machine that comes and goes meets them alike.
     let exe = c_reference();
     let (mut c, mut scalar, mut batch8, mut batch, mut libm) = (None, 0f64, 0f64, 0f64, 0f64);
+    // One thread's share of a 40-particle swarm alone and then on both cores at once, and
+    // the C reference likewise: whether the cores slow each other down, which no code of
+    // ours could remove. Taken as the median of paired measurements, each pair close in
+    // time, since the machine's speed moves from minute to minute.
+    let share = vec![sond; 20];
+    let (mut share_slowdown, mut c_slowdown) = (Vec::new(), Vec::new());
+    let share_run = || {
+        || {
+            std::hint::black_box(sim::batch::sond_batch(
+                std::hint::black_box(&share),
+                &grid,
+                window,
+            ));
+        }
+    };
     // and every kernel, on 240 candidates (a multiple of every width)
     let many = vec![sond; 240];
     let mut widths: Vec<(Simd, usize, f64)> = [Simd::Avx512, Simd::Avx2]
@@ -277,6 +340,14 @@ fn main() {
                 Ok(r) => c = Some(c.map_or(r, |b: f64| b.max(r))),
                 Err(e) => eprintln!("C reference: {e}"),
             }
+            match (c_rate(exe), c_rate_pair(exe)) {
+                (Ok(alone), Ok(pair)) => c_slowdown.push(alone / pair),
+                (Err(e), _) | (_, Err(e)) => eprintln!("C reference, two at once: {e}"),
+            }
+        }
+        for _ in 0..3 {
+            let alone = rate(budget / 8, share.len(), share_run());
+            share_slowdown.push(alone / rate_pair(budget / 8, share.len(), share_run));
         }
         scalar = scalar.max(rate(budget, 1, || {
             std::hint::black_box(
@@ -330,8 +401,8 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("| figure | measured | target | met |");
     println!("|---|---|---|---|");
-    match c {
-        Ok(c) => {
+    match &c {
+        &Ok(c) => {
             println!("| SOND case 1, C reference (`sond_limit.c`, scalar, libm tanh), evaluations/s per core | {c:.0} | – | – |");
             println!(
                 "| SOND case 1, scalar path, evaluations/s per core | {scalar:.0} ({:.2}× C) | ≥ 1× C | {} |",
@@ -354,6 +425,13 @@ fn main() {
             );
         }
         Err(e) => println!("| SOND case 1, C reference | not measured: {e} | – | – |"),
+    }
+    if !c_slowdown.is_empty() {
+        println!(
+            "| SOND case 1, C reference: time per evaluation with two copies running at once, against one alone (median of {} pairs) | {:.3}× | – | – |",
+            c_slowdown.len(),
+            median(&mut c_slowdown)
+        );
     }
     println!(
         "| IADRC on the PMDC (10 s, h = 1 ms), evaluations/s per core: tuning objective vs direct `ControlScenario::evaluate` | {iadrc_objective:.1} vs {iadrc_direct:.1} ({:.2}×) | – | – |",
@@ -378,6 +456,11 @@ fn main() {
             "| the kernels' estimate of that ratio: one thread's share of 40 against all 40, timed from the kernel table below (no serial part, no hand-over) | {:.2}× (48 particles: {:.2}×) | – | – |",
             estimate(40),
             estimate(48)
+        );
+        println!(
+            "| that share (20 candidates): time with both cores running it at once, against one core alone (median of {} pairs of 0.1 s) | {:.3}× | – | – |",
+            share_slowdown.len(),
+            median(&mut share_slowdown)
         );
     }
     let [u1, u2] = p48.median;
@@ -406,6 +489,8 @@ fn main() {
     println!();
     println!(
         "Measured on {cores} core(s); the SOND rates, the kernels' and the C reference the \
-         best of 5 rounds taken in turns, the IADRC's best of 3; PSO on 1 and 2 threads 15 runs each, in 3 rounds of a block of 5 per thread count."
+         best of 5 rounds taken in turns, the IADRC's best of 3; the two-core rows the median of \
+         pairs (one alone, then two at once) taken in those rounds; PSO on 1 and 2 threads 15 \
+         runs each, in 3 rounds of a block of 5 per thread count."
     );
 }
