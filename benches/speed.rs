@@ -8,6 +8,8 @@
 //! each other down when both compute; the peak resident memory of `sond tune` on its
 //! default.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -17,7 +19,8 @@ use sim::metrics::MetricWindow;
 use sim::noise::Noise;
 use sim::signal::Signal;
 use sim::{InputGrid, Method, Scheme, Sond, SondParams};
-use tune::{Flow, LogRecord, Monitor, PsoSettings, SolverSettings, StopRules, TuneSpec};
+
+use common::{job, pso_run};
 
 /// Run `f` (which does `n` evaluations per call) for about `budget`; evaluations per second.
 fn rate(budget: Duration, n: usize, mut f: impl FnMut()) -> f64 {
@@ -158,22 +161,6 @@ fn libm_loop(grid: &InputGrid, p: SondParams) -> f64 {
     s / grid.steps() as f64
 }
 
-fn job(name: &str) -> tune::Job {
-    let path = format!("{}/configs/tune/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    let spec: TuneSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    spec.validate().unwrap()
-}
-
-struct Quiet;
-impl Monitor for Quiet {
-    fn iteration(&mut self, _: &LogRecord) -> Flow {
-        Flow::Continue
-    }
-    fn checkpoint(&mut self, _: &tune::Checkpoint) -> Result<(), String> {
-        Ok(())
-    }
-}
-
 /// Wall times of PSO runs (`particles` × 200 iterations, no early stop) on 1 and on 2
 /// threads: `rounds` rounds, each a block of `block` timed runs on 1 thread and then on 2,
 /// each block after one untimed run; the median and the best of each thread count.
@@ -199,21 +186,8 @@ fn pso_times(j: &tune::Job, particles: usize, rounds: usize, block: usize) -> Ps
         })
         .collect();
     let once = |pool: &rayon::ThreadPool| {
-        let mut run = j.run();
-        run.solver = SolverSettings::Pso {
-            pso: PsoSettings {
-                particles,
-                iterations: 200,
-                ..PsoSettings::default()
-            },
-        };
-        run.stop = StopRules {
-            stall_iterations: 0,
-            ..StopRules::default()
-        };
-        run.checkpoint_every = 0;
         let t = Instant::now();
-        run.start(pool, &mut Quiet).unwrap();
+        pso_run(j, particles, pool);
         t.elapsed().as_secs_f64()
     };
     let mut times = [Vec::new(), Vec::new()];

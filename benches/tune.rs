@@ -2,14 +2,10 @@
 //! of a 40-particle × 200-iteration PSO on 1 and on 2 threads (its speed-up is the
 //! ratio of the two figures criterion prints).
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use tune::{Flow, LogRecord, Monitor, PsoSettings, SolverSettings, StopRules, TuneSpec};
+mod common;
 
-fn job(name: &str) -> tune::Job {
-    let path = format!("{}/configs/tune/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    let spec: TuneSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    spec.validate().unwrap()
-}
+use common::{job, pso_run};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn objectives(c: &mut Criterion) {
     let mut g = c.benchmark_group("objective");
@@ -24,16 +20,6 @@ fn objectives(c: &mut Criterion) {
     g.finish();
 }
 
-struct Quiet;
-impl Monitor for Quiet {
-    fn iteration(&mut self, _: &LogRecord) -> Flow {
-        Flow::Continue
-    }
-    fn checkpoint(&mut self, _: &tune::Checkpoint) -> Result<(), String> {
-        Ok(())
-    }
-}
-
 fn pso(c: &mut Criterion) {
     let j = job("sond_paper_case1");
     let mut g = c.benchmark_group("pso_40x200_sond_case1");
@@ -44,22 +30,7 @@ fn pso(c: &mut Criterion) {
             .build()
             .unwrap();
         g.bench_function(format!("{threads}_threads"), |b| {
-            b.iter(|| {
-                let mut run = j.run();
-                run.solver = SolverSettings::Pso {
-                    pso: PsoSettings {
-                        particles: 40,
-                        iterations: 200,
-                        ..PsoSettings::default()
-                    },
-                };
-                run.stop = StopRules {
-                    stall_iterations: 0,
-                    ..StopRules::default()
-                };
-                run.checkpoint_every = 0;
-                run.start(&pool, &mut Quiet).unwrap()
-            })
+            b.iter(|| pso_run(&j, 40, &pool))
         });
     }
     g.finish();

@@ -1,0 +1,40 @@
+//! What the benches share: the bundled tuning jobs, and a fixed-length PSO run of them.
+
+use tune::{Flow, LogRecord, Monitor, PsoSettings, SolverSettings, StopRules, TuneSpec};
+
+/// The bundled tuning job `configs/tune/{name}.json`, validated.
+pub fn job(name: &str) -> tune::Job {
+    let path = format!("{}/configs/tune/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let spec: TuneSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    spec.validate().unwrap()
+}
+
+/// A monitor that logs nothing and keeps no checkpoint.
+struct Quiet;
+impl Monitor for Quiet {
+    fn iteration(&mut self, _: &LogRecord) -> Flow {
+        Flow::Continue
+    }
+    fn checkpoint(&mut self, _: &tune::Checkpoint) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// `j` as a PSO of `particles` × 200 iterations on `pool`, always to the end (no early
+/// stop, no checkpoint).
+pub fn pso_run(j: &tune::Job, particles: usize, pool: &rayon::ThreadPool) -> tune::Outcome {
+    let mut run = j.run();
+    run.solver = SolverSettings::Pso {
+        pso: PsoSettings {
+            particles,
+            iterations: 200,
+            ..PsoSettings::default()
+        },
+    };
+    run.stop = StopRules {
+        stall_iterations: 0,
+        ..StopRules::default()
+    };
+    run.checkpoint_every = 0;
+    run.start(pool, &mut Quiet).unwrap()
+}
