@@ -97,8 +97,8 @@ fn parse_c_rate(text: &str) -> Result<f64, String> {
         .ok_or_else(|| format!("unexpected output: {text}"))
 }
 
-/// Two runs of the C reference at once (on two cores, if the machine has them): the mean
-/// of their printed rates.
+/// Two runs of the C reference at once (on two cores, if the machine has them): the
+/// slower one's printed rate. Both are waited for before either is read.
 fn c_rate_pair(exe: &Path) -> Result<f64, String> {
     let spawn = || {
         Command::new(exe)
@@ -106,17 +106,20 @@ fn c_rate_pair(exe: &Path) -> Result<f64, String> {
             .spawn()
             .map_err(|e| e.to_string())
     };
-    let (a, b) = (spawn()?, spawn()?);
-    let mut sum = 0.0;
-    for child in [a, b] {
-        let o = child.wait_with_output().map_err(|e| e.to_string())?;
-        sum += parse_c_rate(&String::from_utf8_lossy(&o.stdout))?;
-    }
-    Ok(sum / 2.0)
+    let a = spawn()?;
+    let b = spawn();
+    let a = a.wait_with_output().map_err(|e| e.to_string())?;
+    let b = b?.wait_with_output().map_err(|e| e.to_string())?;
+    let (a, b) = (
+        &String::from_utf8_lossy(&a.stdout),
+        &String::from_utf8_lossy(&b.stdout),
+    );
+    Ok(parse_c_rate(a)?.min(parse_c_rate(b)?))
 }
 
-/// `f`'s rate (as [`rate`]) on two threads running it at the same time, each its own
-/// copy from `make`: the mean of the two threads' rates.
+/// The rate (as [`rate`]) of two threads running at the same time, each its own copy of
+/// the work from `make`: the slower thread's, since a 2-thread PSO iteration waits for
+/// its slower half.
 fn rate_pair<F: FnMut() + Send>(budget: Duration, n: usize, make: impl Fn() -> F) -> f64 {
     let barrier = std::sync::Barrier::new(2);
     let barrier = &barrier;
@@ -130,8 +133,26 @@ fn rate_pair<F: FnMut() + Send>(budget: Duration, n: usize, make: impl Fn() -> F
             barrier.wait();
             rate(budget, n, g)
         });
-        (a.join().unwrap() + b.join().unwrap()) / 2.0
+        a.join().unwrap().min(b.join().unwrap())
     })
+}
+
+/// The rate alone, and the time one core takes for work when both cores do it at once
+/// against the time alone (`alone()` over `pair()`, both rates), taken in the order given
+/// by `pair_first`, so that a drift in the machine's speed meets both alike over the rounds.
+fn slowdown(
+    pair_first: bool,
+    mut alone: impl FnMut() -> Result<f64, String>,
+    mut pair: impl FnMut() -> Result<f64, String>,
+) -> Result<(f64, f64), String> {
+    let (a, p) = if pair_first {
+        let p = pair()?;
+        (alone()?, p)
+    } else {
+        let a = alone()?;
+        (a, pair()?)
+    };
+    Ok((a, a / p))
 }
 
 /// The C reference's loop in Rust with libm's tanh (not the project's code path; shown so
@@ -245,7 +266,7 @@ fn kernel_seconds(n: usize, rates: &[(usize, f64)]) -> f64 {
         .sum()
 }
 
-/// The median (the upper one of an even count).
+/// The median (the upper one of an even count). Panics on an empty slice.
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -273,8 +294,8 @@ fn main() {
     // that a load on the machine that comes and goes meets them alike.
     let exe = c_reference();
     let (mut c, mut scalar, mut batch8, mut batch, mut libm) = (None, 0f64, 0f64, 0f64, 0f64);
-    // One thread's share of a 40-particle swarm alone and then on both cores at once, and
-    // the C reference likewise: whether the cores slow each other down, which no code of
+    // One thread's share of a 40-particle swarm alone and on both cores at once, and the
+    // C reference likewise: whether the cores slow each other down, which no code of
     // ours could remove. Taken as the median of paired measurements, each pair close in
     // time, since the machine's speed moves from minute to minute.
     let share = vec![sond; 20];
@@ -296,7 +317,9 @@ fn main() {
         .flat_map(|isa| isa.widths().iter().map(move |&w| (isa, w, 0.0)))
         .collect();
     let budget = Duration::from_millis(800);
-    for _ in 0..5 {
+    let two_cores = std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2;
+    let share_window = budget / 8;
+    for round in 0..5 {
         for (isa, w, best) in &mut widths {
             let r = rate(budget / 2, many.len(), || {
                 std::hint::black_box(sim::batch::sond_batch_with(
@@ -310,18 +333,31 @@ fn main() {
             *best = best.max(r);
         }
         if let Ok(exe) = &exe {
-            match c_rate(exe) {
-                Ok(r) => c = Some(c.map_or(r, |b: f64| b.max(r))),
+            let measured = if two_cores {
+                slowdown(round % 2 == 1, || c_rate(exe), || c_rate_pair(exe))
+            } else {
+                c_rate(exe).map(|r| (r, f64::NAN))
+            };
+            match measured {
+                Ok((alone, slower)) => {
+                    c = Some(c.map_or(alone, |b: f64| b.max(alone)));
+                    if two_cores {
+                        c_slowdown.push(slower);
+                    }
+                }
                 Err(e) => eprintln!("C reference: {e}"),
             }
-            match (c_rate(exe), c_rate_pair(exe)) {
-                (Ok(alone), Ok(pair)) => c_slowdown.push(alone / pair),
-                (Err(e), _) | (_, Err(e)) => eprintln!("C reference, two at once: {e}"),
-            }
         }
-        for _ in 0..3 {
-            let alone = rate(budget / 8, share.len(), share_run());
-            share_slowdown.push(alone / rate_pair(budget / 8, share.len(), share_run));
+        if two_cores {
+            for k in 0..3 {
+                let (_, s) = slowdown(
+                    (round + k) % 2 == 1,
+                    || Ok(rate(share_window, share.len(), share_run())),
+                    || Ok(rate_pair(share_window, share.len(), share_run)),
+                )
+                .expect("a rate is always measured");
+                share_slowdown.push(s);
+            }
         }
         scalar = scalar.max(rate(budget, 1, || {
             std::hint::black_box(
@@ -375,8 +411,8 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("| figure | measured | target | met |");
     println!("|---|---|---|---|");
-    match &c {
-        &Ok(c) => {
+    match c {
+        Ok(c) => {
             println!("| SOND case 1, C reference (`sond_limit.c`, scalar, libm tanh), evaluations/s per core | {c:.0} | – | – |");
             println!(
                 "| SOND case 1, scalar path, evaluations/s per core | {scalar:.0} ({:.2}× C) | ≥ 1× C | {} |",
@@ -402,7 +438,7 @@ fn main() {
     }
     if !c_slowdown.is_empty() {
         println!(
-            "| SOND case 1, C reference: time per evaluation with two copies running at once, against one alone (median of {} pairs) | {:.3}× | – | – |",
+            "| SOND case 1, C reference: time per evaluation of the slower of two copies running at once, against one alone (median of {} pairs) | {:.3}× | – | – |",
             c_slowdown.len(),
             median(&mut c_slowdown)
         );
@@ -431,9 +467,13 @@ fn main() {
             estimate(40),
             estimate(48)
         );
+    }
+    if !share_slowdown.is_empty() {
         println!(
-            "| that share (20 candidates): time with both cores running it at once, against one core alone (median of {} pairs of 0.1 s) | {:.3}× | – | – |",
+            "| one thread's share of that swarm ({} candidates): time on the slower of two cores running it at once, against one core alone (median of {} pairs of {} s) | {:.3}× | – | – |",
+            share.len(),
             share_slowdown.len(),
+            share_window.as_secs_f64(),
             median(&mut share_slowdown)
         );
     }
@@ -464,7 +504,7 @@ fn main() {
     println!(
         "Measured on {cores} core(s); the SOND rates, the kernels' and the C reference the \
          best of 5 rounds taken in turns, the IADRC's best of 3; the two-core rows the median of \
-         pairs (one alone, then two at once) taken in those rounds; PSO on 1 and 2 threads 15 \
+         pairs (one alone and two at once, in alternating order) taken in those rounds; PSO on 1 and 2 threads 15 \
          runs each, in 3 rounds of a block of 5 per thread count."
     );
 }
