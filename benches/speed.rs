@@ -124,16 +124,15 @@ fn rate_pair<F: FnMut() + Send>(budget: Duration, n: usize, make: impl Fn() -> F
     let barrier = std::sync::Barrier::new(2);
     let barrier = &barrier;
     let (f, g) = (make(), make());
+    // one thread spawned, the other this one: a failed spawn leaves nobody at the barrier
     std::thread::scope(|s| {
-        let a = s.spawn(move || {
-            barrier.wait();
-            rate(budget, n, f)
-        });
         let b = s.spawn(move || {
             barrier.wait();
             rate(budget, n, g)
         });
-        a.join().unwrap().min(b.join().unwrap())
+        barrier.wait();
+        let a = rate(budget, n, f);
+        a.min(b.join().unwrap())
     })
 }
 
