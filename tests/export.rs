@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{
-    available, check_matlab_blocks, compile_c, max_abs_diff, octave_column, one_column,
-    run_with_lines, scale, sond, two_columns,
+    available, check_built_once, check_matlab_blocks, compile_c, max_abs_diff, octave_column,
+    one_column, run_with_lines, scale, sond, two_columns,
 };
 use serde_json::Value;
 use sim::differentiator::*;
@@ -277,6 +277,7 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
         let text = std::fs::read_to_string(&file).unwrap();
         assert!(text.starts_with(&format!("function out = {id}(s, u)")));
         check_matlab_blocks(&id, &text);
+        check_built_once(&id, &text);
         if octave {
             let script = format!(
                 "P = {id}(); s = [0; 0; 0]; r = load('{r}'); for k = 1:numel(r), s = {id}(s, r(k)); \

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{
-    available, check_matlab_blocks, compile_c, max_abs_diff, octave_column, one_column,
-    run_with_lines, scale, sond, two_columns,
+    available, check_built_once, check_matlab_blocks, compile_c, max_abs_diff, octave_column,
+    one_column, run_with_lines, scale, sond, two_columns,
 };
 use serde_json::Value;
 use sim::adrc::Controller;
@@ -328,6 +328,7 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
             let text = std::fs::read_to_string(&file).unwrap();
             assert!(text.starts_with(&format!("function [out, s_next] = {id}(s, r, y)")));
             check_matlab_blocks(&id, &text);
+            check_built_once(&id, &text);
             if !octave {
                 continue;
             }

@@ -43,6 +43,19 @@ fn stmts(out: &mut String, d: &Dialect, list: &[Stmt], indent: &str) {
     }
 }
 
+/// The parameter struct `P` built by the lines `build`, wrapped so that it is built on
+/// the function's first call only (a `persistent` variable), not at every sample.
+pub(crate) fn built_once(o: &mut String, build: &str) {
+    let _ = writeln!(
+        o,
+        "% P is built on the first call only.\npersistent P;\nif isempty(P)"
+    );
+    for line in build.lines() {
+        let _ = writeln!(o, "  {line}");
+    }
+    let _ = writeln!(o, "end");
+}
+
 /// The function file's text.
 pub fn render(set: &ExportSet) -> String {
     let id = set.ident();
@@ -66,13 +79,14 @@ pub fn render(set: &ExportSet) -> String {
         set.schema_version,
         set.stepping()
     );
+    let mut b = String::new();
     let _ = writeln!(
-        o,
+        b,
         "P = struct();\nP.name = '{}';\nP.method = '{}';",
         set.name, set.kind
     );
     let _ = writeln!(
-        o,
+        b,
         "P.scheme = '{}';\nP.ts = {};",
         if law.is_discrete() {
             "discrete"
@@ -81,19 +95,20 @@ pub fn render(set: &ExportSet) -> String {
         },
         lit(set.ts)
     );
-    let _ = writeln!(o, "P.params = struct();");
+    let _ = writeln!(b, "P.params = struct();");
     for (n, v) in &set.params {
-        let _ = writeln!(o, "P.params.{n} = {};", lit(*v));
+        let _ = writeln!(b, "P.params.{n} = {};", lit(*v));
     }
-    let _ = writeln!(o, "P.const = struct();");
+    let _ = writeln!(b, "P.const = struct();");
     for (n, v) in law.constants() {
-        let _ = writeln!(o, "P.const.{n} = {};", lit(v));
+        let _ = writeln!(b, "P.const.{n} = {};", lit(v));
     }
     let scale = match law {
         sim::sampled::Law::Sond { scale, .. } => lit(*scale),
         _ => "1".into(),
     };
-    let _ = writeln!(o, "P.out_scale = {scale};");
+    let _ = writeln!(b, "P.out_scale = {scale};");
+    built_once(&mut o, &b);
     let _ = writeln!(o, "if nargin == 0\n  out = P;\n  return;\nend");
     let _ = writeln!(
         o,

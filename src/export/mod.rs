@@ -36,7 +36,7 @@ use controller::ControllerSet;
 pub enum Format {
     /// The tuned parameters and the derived constants of the update as JSON.
     Json,
-    /// A MATLAB/Octave function file that builds a struct and steps the update.
+    /// A MATLAB/Octave function file that builds a struct (once) and steps the update.
     Matlab,
     /// A Python module: `PARAMS` and `update(state, u, ts)` (a controller: `step(state, r, y)`).
     Python,

@@ -107,6 +107,38 @@ pub fn available(program: &str) -> bool {
         .is_ok()
 }
 
+/// The parameter struct of a generated MATLAB function is built once (a `persistent P`
+/// filled under `if isempty(P)`), not at every sample: every line before `if nargin == 0`
+/// that assigns to `P` lies inside that block.
+pub fn check_built_once(id: &str, text: &str) {
+    let head = text
+        .split("if nargin == 0")
+        .next()
+        .unwrap_or_else(|| panic!("{id}: no `if nargin == 0`"));
+    let (before, block) = head
+        .split_once("persistent P;\nif isempty(P)\n")
+        .unwrap_or_else(|| panic!("{id}: no `persistent P;` / `if isempty(P)`"));
+    let (inside, after) = block
+        .rsplit_once("\nend\n")
+        .unwrap_or_else(|| panic!("{id}: `if isempty(P)` not closed"));
+    let assigns = |s: &str| {
+        s.lines()
+            .any(|l| l.starts_with("P =") || l.starts_with("P."))
+    };
+    assert!(
+        !assigns(before) && !assigns(after),
+        "{id}: P assigned outside the block"
+    );
+    assert!(
+        inside.lines().all(|l| l.starts_with("  ")),
+        "{id}: block not indented"
+    );
+    assert!(
+        inside.contains("  P = struct();"),
+        "{id}: P not built in the block"
+    );
+}
+
 /// The block structure of a MATLAB function file: every `function`/`if` closed by
 /// `end`, every statement terminated by `;` — a lint for where Octave is missing, not
 /// an interpreter.

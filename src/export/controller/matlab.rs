@@ -9,6 +9,7 @@ use std::fmt::Write;
 use super::code::{code, Block, Code};
 use super::ControllerSet;
 use crate::export::law_code::Dialect;
+use crate::export::matlab::built_once;
 use crate::export::{lit, wrap};
 use sim::Scheme;
 
@@ -102,8 +103,9 @@ pub fn render(set: &ControllerSet) -> String {
         wrap(&intro, 90, "% "),
         wrap(&format!("Every Ts: {}.", set.stepping()), 90, "% "),
     );
+    let mut b = String::new();
     let _ = writeln!(
-        o,
+        b,
         "P = struct();\nP.name = '{}';\nP.method = '{}';\nP.scheme = '{}';\nP.ts = {};",
         set.name,
         set.kind,
@@ -111,20 +113,21 @@ pub fn render(set: &ControllerSet) -> String {
         lit(set.ts)
     );
     let _ = writeln!(
-        o,
+        b,
         "% The tuned parameters by config path (b0 from {}).\nP.params = struct();",
         set.b0_from
     );
     for p in &set.params {
-        let _ = writeln!(o, "P.params.{} = {}; % {}", p.path, lit(p.value), p.unit);
+        let _ = writeln!(b, "P.params.{} = {}; % {}", p.path, lit(p.value), p.unit);
     }
     let _ = writeln!(
-        o,
+        b,
         "% The blocks' constants, derived in Rust (double) from the parameters.\nP.const = struct();"
     );
     for c in &code.constants {
-        let _ = writeln!(o, "P.const.{} = {}; % {}", c.name, lit(c.value), c.from);
+        let _ = writeln!(b, "P.const.{} = {}; % {}", c.name, lit(c.value), c.from);
     }
+    built_once(&mut o, &b);
     let _ = writeln!(o, "if nargin == 0\n  out = P;\n  return;\nend");
     let _ = writeln!(
         o,
