@@ -224,8 +224,7 @@ fn pso_times(j: &tune::Job, particles: usize, rounds: usize, block: usize) -> Ps
         best: [0.0; 2],
     };
     for (k, t) in times.iter_mut().enumerate() {
-        t.sort_by(f64::total_cmp);
-        out.median[k] = t[t.len() / 2];
+        out.median[k] = median(t); // sorts `t`
         out.best[k] = t[0];
     }
     out
@@ -265,7 +264,7 @@ fn kernel_seconds(n: usize, rates: &[(usize, f64)]) -> f64 {
         .sum()
 }
 
-/// The median (the upper one of an even count). Panics on an empty slice.
+/// The median (the upper one of an even count), sorting `v`. Panics on an empty slice.
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
