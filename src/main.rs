@@ -3,6 +3,7 @@
 mod cli;
 mod commands;
 mod config;
+mod exit;
 mod export;
 mod fsutil;
 mod plot;
@@ -19,7 +20,7 @@ fn main() -> std::process::ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("Error: {e:#}");
-            std::process::ExitCode::FAILURE
+            std::process::ExitCode::from(exit::BAD_INPUT)
         }
     }
 }
