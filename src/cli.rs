@@ -97,7 +97,7 @@ pub struct CompareArgs {
     #[arg(long, conflicts_with = "markdown")]
     pub json: bool,
     /// Print the tables as Markdown (paper mode and converged, beside the paper's
-    /// figures), as pasted into README.md.
+    /// figures), as pasted into docs/results.md.
     #[arg(long)]
     pub markdown: bool,
     /// Also draw each method's input, estimate and error at the base step, and an
@@ -134,7 +134,7 @@ pub struct EvalArgs {
     /// Print JSON.
     #[arg(long, conflicts_with = "markdown")]
     pub json: bool,
-    /// Print one Markdown table row per record (as in the README).
+    /// Print one Markdown table row per record (as in docs/results.md).
     #[arg(long)]
     pub markdown: bool,
     /// Rerun each tuned set as a sampled-data filter (input held over the sample) in
@@ -168,7 +168,7 @@ pub struct SimulateArgs {
     /// Directory for `<name>.csv` (time series) and `<name>.metrics.json`.
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
-    /// Print the table as Markdown (as in the README).
+    /// Print the table as Markdown (as in docs/results.md).
     #[arg(long)]
     pub markdown: bool,
     /// Also draw the panels of the paper's Fig. 9 for each config (and an overlay of

@@ -1,9 +1,9 @@
-//! The README's tables are the commands' output, never typed by hand.
+//! The tables of docs/results.md are the commands' output, never typed by hand.
 
 use std::process::Command;
 
-fn readme() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
+fn results() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/results.md")).unwrap()
 }
 
 /// The text between `<!-- {tag}:start -->` and `<!-- {tag}:end -->`.
@@ -12,11 +12,11 @@ fn section(text: &str, tag: &str) -> String {
     let end = format!("<!-- {tag}:end -->");
     let a = text
         .find(&start)
-        .unwrap_or_else(|| panic!("README lacks {start}"))
+        .unwrap_or_else(|| panic!("docs/results.md lacks {start}"))
         + start.len();
     let b = text[a..]
         .find(&end)
-        .unwrap_or_else(|| panic!("README lacks {end}"))
+        .unwrap_or_else(|| panic!("docs/results.md lacks {end}"))
         + a;
     text[a..b].to_string()
 }
@@ -39,9 +39,9 @@ fn tuning_table_is_the_output_of_sond_eval() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = String::from_utf8(o.stdout).unwrap();
     assert_eq!(
-        section(&readme(), "eval-table"),
+        section(&results(), "eval-table"),
         table,
-        "README.md is stale: paste the output of the command above it"
+        "docs/results.md is stale: paste the output of the command above it"
     );
 }
 
@@ -60,8 +60,8 @@ fn honest_case2_tables_are_the_output_of_sond_compare() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = String::from_utf8(o.stdout).unwrap();
     assert_eq!(
-        section(&readme(), "honest-case2"),
+        section(&results(), "honest-case2"),
         table,
-        "README.md is stale: paste the output of the command above it"
+        "docs/results.md is stale: paste the output of the command above it"
     );
 }

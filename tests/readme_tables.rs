@@ -1,10 +1,10 @@
-//! README.md's "Tables II and III, reproduced" is the output of the command it shows:
-//! regenerate it and require it verbatim, so the README cannot drift from the code.
+//! docs/results.md's "Tables II and III, reproduced" is the output of the command it shows:
+//! regenerate it and require it verbatim, so the page cannot drift from the code.
 
 use std::process::Command;
 
 #[test]
-fn readme_contains_the_generated_tables_verbatim() {
+fn results_page_contains_the_generated_tables_verbatim() {
     let root = env!("CARGO_MANIFEST_DIR");
     let args = [
         "compare",
@@ -24,15 +24,15 @@ fn readme_contains_the_generated_tables_verbatim() {
     );
     let tables = String::from_utf8(out.stdout).unwrap();
     assert!(tables.contains("| SOND |") && tables.contains("REUCAOD\\*"));
-    let readme = std::fs::read_to_string(format!("{root}/README.md")).unwrap();
+    let results = std::fs::read_to_string(format!("{root}/docs/results.md")).unwrap();
     let command = format!("cargo run --release -- {}", args.join(" "));
     assert!(
-        readme.contains(&command),
-        "README shows the command `{command}`"
+        results.contains(&command),
+        "docs/results.md shows the command `{command}`"
     );
     assert!(
-        readme.contains(&tables),
-        "README.md is out of date: paste the output of `{command}` under \
+        results.contains(&tables),
+        "docs/results.md is out of date: paste the output of `{command}` under \
          \"## Tables II and III, reproduced\""
     );
 }

@@ -1,4 +1,4 @@
-//! `sond simulate` end to end: files written, errors reported, README table current.
+//! `sond simulate` end to end: files written, errors reported, results table current (docs/results.md).
 
 use std::process::{Command, Output};
 
@@ -135,7 +135,7 @@ fn a_diverging_loop_is_reported_with_its_time_not_as_nan() {
 }
 
 #[test]
-fn readme_holds_the_current_controller_table() {
+fn results_page_holds_the_current_controller_table() {
     let dir = tempfile::tempdir().unwrap();
     let mut args = vec!["simulate"];
     args.extend(BUNDLED);
@@ -143,10 +143,10 @@ fn readme_holds_the_current_controller_table() {
     let o = sond(&args);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let table = text(&o.stdout);
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let results =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/results.md")).unwrap();
     assert!(
-        readme.contains(&table),
-        "README.md's controller table is stale; replace it with:\n{table}"
+        results.contains(&table),
+        "docs/results.md's controller table is stale; replace it with:\n{table}"
     );
 }

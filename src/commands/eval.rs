@@ -127,7 +127,7 @@ fn render(path: &Path, r: &TunedRecord, tuned: &Assessment, reference: &Assessme
     out
 }
 
-/// One Markdown row per record, for the README.
+/// One Markdown row per record, for docs/results.md.
 fn markdown(rows: &[(PathBuf, TunedRecord, Assessment, Assessment)]) -> String {
     let mut out = String::from(
         "| tuning config | cost | h [s] | tuned cost | reference cost | tuned / reference | converged at h? (tuned; reference) | cost at the converged step (tuned; reference) |\n|---|---|---|---|---|---|---|---|\n",

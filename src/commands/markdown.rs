@@ -1,5 +1,5 @@
 //! `sond compare --markdown`: Tables II and III as Markdown, at the paper's step and
-//! converged, beside the paper's figures (the README's section is this output).
+//! converged, beside the paper's figures (docs/results.md's section is this output).
 
 use std::fmt::Write;
 use std::path::Path;

@@ -298,7 +298,7 @@ pub fn render(set: &ControllerSet) -> String {
         8 ulp of libm's, with fused multiply-adds). Compile without -ffast-math and with \
         -ffp-contract=off (GCC's default under -std=c99; clang's default is on) to keep the \
         order of operations. Float: the same operations in single \
-        precision (its drift from double: README, `sond export`).";
+        precision (its drift from double: docs/export.md, `sond export`).";
     let _ = writeln!(
         o,
         "/* {}\n *\n{}\n *\n\
