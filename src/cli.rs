@@ -48,6 +48,44 @@ pub enum Command {
     /// linearisation (SOND, HGTD, linear TD) and the empirical response of every method
     /// by sine-stream simulation; CSV, JSON and Bode plots (SVG and PNG).
     Freq(FreqArgs),
+    /// What a measured noise record is: RMS, mean, the Welch PSD, its tones and its
+    /// quantisation step, fitted as scenario noise components (a config fragment that
+    /// scenarios and tuning configs take as it is), checked band by band, and plotted.
+    Noise(NoiseArgs),
+}
+
+/// `sond noise`.
+#[derive(Debug, Args)]
+pub struct NoiseArgs {
+    /// The record (CSV: a header of column names, then one number per column a line; `#`
+    /// comments; a time column `t`, `time` or `time_s`, or a comment `# rate_hz = R`).
+    #[arg(value_name = "RECORD")]
+    pub record: PathBuf,
+    /// The column to analyse (default: the one column that is not the time).
+    #[arg(long, value_name = "NAME")]
+    pub column: Option<String>,
+    /// Sample rate in Hz, for a record without a time column or `# rate_hz`.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
+    /// Welch segment length in samples (default: the largest power of two up to 1/8 of the
+    /// record, 16 … 65536).
+    #[arg(long, value_name = "N")]
+    pub segment: Option<usize>,
+    /// Fraction of a Welch segment shared with the next (0 … 0.95).
+    #[arg(long, default_value_t = 0.5)]
+    pub overlap: f64,
+    /// A tone must stand this factor above the PSD's background (10 = 10 dB).
+    #[arg(long, default_value_t = 10.0)]
+    pub tone_threshold: f64,
+    /// Points of the fitted coloured PSD table (log-spaced).
+    #[arg(long, default_value_t = 32)]
+    pub points: usize,
+    /// Directory for `<record>.noise.json` (the fitted components) and `<record>.psd.svg|png`.
+    #[arg(long, default_value = "out", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print the whole analysis (PSD, background, tones, model, band check) as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `sond freq`.

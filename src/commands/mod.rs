@@ -8,6 +8,7 @@ mod f32_parity;
 mod figures;
 mod freq;
 mod markdown;
+mod noise;
 mod plot_log;
 mod schema;
 mod simulate;
@@ -34,5 +35,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Schema(args) => schema::run(&args),
         Command::Serve(args) => crate::serve::run(&args),
         Command::Freq(args) => freq::run(&args),
+        Command::Noise(args) => noise::run(&args),
     }
 }

@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 
 pub mod adrc;
+pub mod analysis;
 pub mod batch;
 pub mod checker;
 pub mod closed_loop;
@@ -25,6 +26,7 @@ pub mod noise;
 pub mod nonlinear;
 mod params;
 pub mod plant;
+pub mod record;
 pub mod refine;
 pub mod rng;
 pub mod run;
