@@ -241,3 +241,61 @@ fn plots_are_written_as_svg_and_png() {
         assert!(len > 10_000, "{f}: {len} bytes");
     }
 }
+
+/// A linear TD's estimate of a ramp's and of a held speed profile's slope is exact once its
+/// transient has died (its response to a constant derivative has DC gain 1, and RK4 integrates
+/// the first-order polynomial solution exactly): the new signal kinds' derivatives are the truth.
+#[test]
+fn a_linear_td_differentiates_ramps_and_profiles_exactly_in_steady_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = |name: &str, signal: serde_json::Value, start: f64, end: f64| -> PathBuf {
+        let c = serde_json::json!({
+            "name": name,
+            "signal": signal,
+            "step": 0.0005,
+            "horizon": 2.0,
+            "metrics": {"start": start, "end": end},
+            "refinement": {"max_halvings": 1},
+            "methods": [{"method": {"kind": "linear_td", "wn": 200.0, "zeta": 0.7071067811865476}}]
+        });
+        let p = dir.path().join(format!("{name}.json"));
+        std::fs::write(&p, c.to_string()).unwrap();
+        p
+    };
+    let ramp = config(
+        "ramp",
+        serde_json::json!({"kind": "polynomial", "coefficients": [0.3, 2.5], "time": 0.1}),
+        0.5,
+        2.0,
+    );
+    // inside the ramp down [1.0, 1.75) (slope −8), 0.25 s after its kink: e^(−ξωn·0.25) ≈ 4e-16;
+    // against a wrong truth (0) the MSE would be 64
+    let profile = config(
+        "profile",
+        serde_json::json!({"kind": "sum", "signals": [
+            {"kind": "offset", "value": 0.2},
+            {"kind": "piecewise_linear", "points": [[0.0, 0.0], [0.25, 0.0], [0.75, 10.0], [1.0, 10.0], [1.75, 4.0]]}
+        ]}),
+        1.25,
+        1.5,
+    );
+    for p in [ramp, profile] {
+        let o = sond(&["compare", p.to_str().unwrap(), "--json"]);
+        let (out, err) = text(&o);
+        assert!(o.status.success(), "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let mse = v["rows"][0]["mse"].as_f64().unwrap();
+        assert!(mse < 1e-20, "{}: MSE {mse:e}", p.display());
+    }
+}
+
+#[test]
+fn the_bundled_signal_config_runs() {
+    let o = sond(&["compare", "configs/signals/encoder_speed_profile.json"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("0.2 + piecewise linear through 6 points"),
+        "{out}"
+    );
+}

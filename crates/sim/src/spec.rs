@@ -17,7 +17,7 @@ use crate::noise::Noise;
 use crate::refine::RefinementSettings;
 use crate::rng::SplitMix64;
 use crate::scenario::{MethodEntry, PaperFigures, Scenario};
-use crate::signal::{Signal, Tone};
+use crate::signal::Signal;
 use crate::stepping::{auto_step, Mode, ModeSpec, StepChoice, StepSpec};
 
 /// The config schema version this build reads.
@@ -187,38 +187,7 @@ impl ScenarioSpec {
     pub fn validate(&self) -> Result<Scenario, Problems> {
         let mut c = Checker::default();
         c.header(self.schema_version, &self.name);
-        match &self.signal {
-            Signal::Sine {
-                amplitude,
-                frequency,
-                phase,
-            } => c.tone("signal", *amplitude, *frequency, *phase),
-            Signal::Tones { tones } => {
-                if tones.is_empty() {
-                    c.fail("signal.tones", "must list at least one tone");
-                }
-                for (
-                    i,
-                    Tone {
-                        amplitude,
-                        frequency,
-                        phase,
-                    },
-                ) in tones.iter().enumerate()
-                {
-                    c.tone(
-                        &format!("signal.tones[{i}]"),
-                        *amplitude,
-                        *frequency,
-                        *phase,
-                    );
-                }
-            }
-            Signal::Step { amplitude, time } => {
-                c.number("signal.amplitude", *amplitude, true, "");
-                c.number("signal.time", *time, *time >= 0.0, "must be ≥ 0 s");
-            }
-        }
+        self.signal.check(&mut c, "signal");
         let mut noise_ok = true;
         for (i, n) in self.noise.iter().enumerate() {
             for (path, message) in n.problems(&format!("noise[{i}]")) {
