@@ -256,7 +256,7 @@ fn a_linear_td_differentiates_ramps_and_profiles_exactly_in_steady_state() {
             "horizon": 2.0,
             "metrics": {"start": start, "end": end},
             "refinement": {"max_halvings": 1},
-            "methods": [{"method": {"kind": "linear_td", "wn": 200.0, "zeta": 0.7071067811865476}}]
+            "methods": [{"method": {"kind": "linear_td", "wn": 200.0, "zeta": std::f64::consts::FRAC_1_SQRT_2}}]
         });
         let p = dir.path().join(format!("{name}.json"));
         std::fs::write(&p, c.to_string()).unwrap();
