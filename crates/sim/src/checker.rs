@@ -25,6 +25,29 @@ impl Checker {
         }
     }
 
+    /// A list's length must lie in `range`; says whether it does. The message reads
+    /// "has 12 coefficients: from 1 to 11".
+    pub fn count(
+        &mut self,
+        path: impl Into<String>,
+        len: usize,
+        range: std::ops::RangeInclusive<usize>,
+        what: &str,
+    ) -> bool {
+        let ok = range.contains(&len);
+        if !ok {
+            self.fail(
+                path,
+                format!(
+                    "has {len} {what}: from {} to {}",
+                    range.start(),
+                    range.end()
+                ),
+            );
+        }
+        ok
+    }
+
     /// A model's parameter error, under `prefix`.
     pub fn param(&mut self, prefix: &str, e: ParamError) {
         self.fail(

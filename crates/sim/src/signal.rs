@@ -262,15 +262,8 @@ impl Signal {
             }
             Signal::Offset { value } => c.number(format!("{path}.value"), *value, true, ""),
             Signal::Polynomial { coefficients, time } => {
-                if !(1..=MAX_COEFFICIENTS).contains(&coefficients.len()) {
-                    c.fail(
-                        format!("{path}.coefficients"),
-                        format!(
-                            "has {} coefficients: from 1 to {MAX_COEFFICIENTS} (degree ≤ 10)",
-                            coefficients.len()
-                        ),
-                    );
-                } else {
+                let at = format!("{path}.coefficients");
+                if c.count(at, coefficients.len(), 1..=MAX_COEFFICIENTS, "coefficients") {
                     for (i, v) in coefficients.iter().enumerate() {
                         c.number(format!("{path}.coefficients[{i}]"), *v, true, "");
                     }
@@ -297,11 +290,12 @@ impl Signal {
                 c.number(format!("{path}.phase"), *phase, true, "");
             }
             Signal::PiecewiseLinear { points } => {
-                if !(2..=MAX_POINTS).contains(&points.len()) {
-                    c.fail(
-                        format!("{path}.points"),
-                        format!("has {} points: from 2 to {MAX_POINTS}", points.len()),
-                    );
+                if !c.count(
+                    format!("{path}.points"),
+                    points.len(),
+                    2..=MAX_POINTS,
+                    "points",
+                ) {
                     return;
                 }
                 for (i, [time, value]) in points.iter().enumerate() {
@@ -316,11 +310,12 @@ impl Signal {
                 }
             }
             Signal::Sum { signals } => {
-                if !(1..=MAX_TERMS).contains(&signals.len()) {
-                    c.fail(
-                        format!("{path}.signals"),
-                        format!("has {} terms: from 1 to {MAX_TERMS}", signals.len()),
-                    );
+                if !c.count(
+                    format!("{path}.signals"),
+                    signals.len(),
+                    1..=MAX_TERMS,
+                    "terms",
+                ) {
                     return;
                 }
                 for (i, s) in signals.iter().enumerate() {
