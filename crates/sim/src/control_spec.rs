@@ -12,11 +12,12 @@ use crate::closed_loop::{ClosedLoop, Mode, Setpoint};
 use crate::control_scenario::ControlScenario;
 use crate::differentiator::{Sond, SondParams};
 use crate::integrate::Scheme;
+use crate::limits::{self, Limits, RunSize};
 use crate::measurement::Measurement;
 use crate::noise::{Noise, SampleGrid};
 use crate::plant::{DtlHandling, Pmdc, PmdcParams, TorqueProfile, TorqueSpec};
 use crate::refine::RefinementSettings;
-use crate::spec::{Problems, MAX_FINEST_STEPS, SCHEMA_VERSION};
+use crate::spec::{Problems, SCHEMA_VERSION};
 
 /// A controller scenario as written in a config file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -164,8 +165,37 @@ fn default_controller_scheme() -> Scheme {
 }
 
 impl ControlScenarioSpec {
-    /// Check every rule and build the scenario, or list every problem found.
+    /// Check every rule under the commands' limits and build the scenario, or list
+    /// every problem found.
     pub fn validate(&self) -> Result<ControlScenario, Problems> {
+        self.validate_within(&Limits::CLI)
+    }
+
+    /// What a run of this closed loop asks for with `steps` base steps, from the fields
+    /// (nothing is realised): the loop evaluates the noise at every derivative
+    /// evaluation (4 per RK4 step, 1 per Euler step) and keeps one time-series sample
+    /// per `output_every` steps.
+    pub fn run_size(&self, steps: f64, output_every: f64) -> RunSize {
+        let per_step = match self.integrator {
+            Scheme::Rk4 => 4.0,
+            Scheme::Euler => 1.0,
+        };
+        RunSize {
+            steps,
+            halvings: self.refinement.max_halvings,
+            per_step,
+            runs: 1.0,
+            noise_terms: limits::noise_terms(&self.noise),
+            noise_in_loop: true,
+            noise_bytes: limits::noise_bytes(&self.noise, self.horizon + self.step),
+            grid_bytes_per_step: 0.0,
+            trace_bytes: (steps / output_every.max(1.0) + 1.0) * limits::CONTROL_SAMPLE_BYTES,
+        }
+    }
+
+    /// Check every rule, the resource limits first of all (before the noise is
+    /// realised), and build the scenario, or list every problem found.
+    pub fn validate_within(&self, limits: &Limits) -> Result<ControlScenario, Problems> {
         let mut c = Checker::default();
         c.header(self.schema_version, &self.name);
         c.params("plant", Pmdc::problems(&self.plant));
@@ -208,17 +238,23 @@ impl ControlScenarioSpec {
             "must satisfy 0 < band < 1",
         );
         let step_ok = h > 0.0 && h.is_finite();
+        let horizon_ok = self.horizon > 0.0 && self.horizon.is_finite();
+        let halvings_ok = (1..=16).contains(&self.refinement.max_halvings);
         let mut steps = 0;
         let mut every = 1;
         let mut mode = Mode::Continuous;
+        let mut admitted = false;
         if step_ok {
-            if self.horizon > 0.0 && self.horizon.is_finite() {
-                steps = c.multiple("horizon", self.horizon, h).unwrap_or(0);
+            let mut base = None;
+            if horizon_ok {
+                base = c.multiple("horizon", self.horizon, h);
             }
+            let mut every_f = 1.0;
             if self.output_interval > 0.0 && self.output_interval.is_finite() {
                 every = c
                     .multiple("output_interval", self.output_interval, h)
                     .unwrap_or(1);
+                every_f = (self.output_interval / h).round().max(1.0);
             }
             if let (Some(p), DtlHandling::Include) = (&torque, self.dtl_dt) {
                 for (tj, _) in p.jumps() {
@@ -234,7 +270,20 @@ impl ControlScenarioSpec {
                     }
                 }
             }
-            if noise_ok && self.horizon > 0.0 && self.horizon.is_finite() {
+            // Admission: the loop's size from the fields (steps as a float, never cast
+            // before the check), before any noise is realised.
+            if let (Some(_), true, true) = (base, halvings_ok, noise_ok) {
+                let n = (self.horizon / h).round();
+                let refused =
+                    self.run_size(n, every_f)
+                        .problems(limits, &self.noise, self.horizon + h, "");
+                if refused.is_empty() {
+                    steps = n as usize; // ≤ max_steps: exact
+                    admitted = true;
+                }
+                c.0.extend(refused);
+            }
+            if admitted {
                 let m = Measurement::new(&self.noise, self.noise_seed, self.horizon + h, None);
                 let grid = SampleGrid {
                     rate: self.integrator.grid_points_per_step() as f64 / h,
@@ -267,22 +316,10 @@ impl ControlScenarioSpec {
             }
         }
         let r = self.refinement;
-        if !(1..=16).contains(&r.max_halvings) {
+        if !halvings_ok {
             c.fail(
                 "refinement.max_halvings",
                 format!("{}: must be from 1 to 16", r.max_halvings),
-            );
-        } else if steps
-            .checked_shl(r.max_halvings)
-            .is_none_or(|s| s > MAX_FINEST_STEPS)
-        {
-            c.fail(
-                "refinement.max_halvings",
-                format!(
-                    "{}: the finest level would take {steps}·2^{} steps, more than the limit \
-                     of {MAX_FINEST_STEPS}",
-                    r.max_halvings, r.max_halvings
-                ),
             );
         }
         c.number(

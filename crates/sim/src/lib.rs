@@ -18,6 +18,7 @@ pub mod frequency;
 pub mod input;
 pub mod integrate;
 pub mod lanes;
+pub mod limits;
 pub mod linearised;
 pub mod measurement;
 pub mod metrics;

@@ -11,6 +11,7 @@ use crate::differentiator::{
     SondParams,
 };
 use crate::integrate::Scheme;
+use crate::limits::{self, Limits, RunSize};
 use crate::measurement::{Measurement, Quantisation};
 use crate::metrics::MetricWindow;
 use crate::noise::Noise;
@@ -22,9 +23,6 @@ use crate::stepping::{auto_step, Mode, ModeSpec, StepChoice, StepSpec};
 
 /// The config schema version this build reads.
 pub const SCHEMA_VERSION: u32 = 1;
-
-/// Most steps the finest refinement level may take.
-pub const MAX_FINEST_STEPS: usize = 20_000_000;
 
 /// A differentiator scenario as written in a config file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -183,8 +181,41 @@ impl std::fmt::Display for Problem {
 pub struct Problems(pub Vec<Problem>);
 
 impl ScenarioSpec {
-    /// Check every rule and build the scenario, or list every problem found.
+    /// Check every rule under the commands' limits and build the scenario, or list
+    /// every problem found.
     pub fn validate(&self) -> Result<Scenario, Problems> {
+        self.validate_within(&Limits::CLI)
+    }
+
+    /// What a run of this scenario asks for, with `steps` base steps (from the fields:
+    /// nothing is realised) in `mode`.
+    pub fn run_size(&self, steps: f64, h: f64, sampled: bool) -> RunSize {
+        let per_step = if sampled {
+            1.0
+        } else {
+            self.integrator.grid_points_per_step() as f64
+        };
+        let runs = self.methods.len() as f64;
+        RunSize {
+            steps,
+            halvings: if sampled {
+                0
+            } else {
+                self.refinement.max_halvings
+            },
+            per_step,
+            runs,
+            noise_terms: limits::noise_terms(&self.noise),
+            noise_in_loop: false,
+            noise_bytes: limits::noise_bytes(&self.noise, self.horizon + h),
+            grid_bytes_per_step: (per_step + 2.0) * 8.0,
+            trace_bytes: steps * runs * limits::SAMPLE_BYTES,
+        }
+    }
+
+    /// Check every rule, the resource limits first of all (before the noise is
+    /// realised), and build the scenario, or list every problem found.
+    pub fn validate_within(&self, limits: &Limits) -> Result<Scenario, Problems> {
         let mut c = Checker::default();
         c.header(self.schema_version, &self.name);
         match &self.signal {
@@ -336,7 +367,8 @@ impl ScenarioSpec {
                 step_choice = StepChoice::SamplePeriod;
             }
         }
-        let mut steps = 0;
+        // Base steps as a float: compared with the limits before it is ever cast.
+        let mut base_steps = None;
         if h > 0.0 && h.is_finite() && horizon_ok {
             let n = (self.horizon / h).round();
             if n < 1.0 || (n * h - self.horizon).abs() > 1e-9 * self.horizon {
@@ -348,29 +380,29 @@ impl ScenarioSpec {
                     ),
                 );
             } else {
-                steps = n as usize;
+                base_steps = Some(n);
             }
         }
 
         let r = self.refinement;
-        if !(1..=16).contains(&r.max_halvings) {
+        let halvings_ok = (1..=16).contains(&r.max_halvings);
+        if !halvings_ok {
             c.fail(
                 "refinement.max_halvings",
                 format!("{}: must be from 1 to 16", r.max_halvings),
             );
-        } else if mode == Mode::Continuous
-            && steps
-                .checked_shl(r.max_halvings)
-                .is_none_or(|s| s > MAX_FINEST_STEPS)
-        {
-            c.fail(
-                "refinement.max_halvings",
-                format!(
-                    "{}: the finest level would take {steps}·2^{} steps, more than the limit \
-                     of {MAX_FINEST_STEPS}; lower it or the horizon/step ratio",
-                    r.max_halvings, r.max_halvings
-                ),
-            );
+        }
+        // Admission: the run's size from the fields, before any noise is realised.
+        let mut steps = 0;
+        let mut admitted = false;
+        if let (Some(n), true, true) = (base_steps, halvings_ok, noise_ok) {
+            let size = self.run_size(n, h, mode != Mode::Continuous);
+            let refused = size.problems(limits, &self.noise, self.horizon + h, "");
+            if refused.is_empty() {
+                steps = n as usize; // ≤ max_steps: exact
+                admitted = true;
+            }
+            c.0.extend(refused);
         }
         c.number(
             "refinement.tolerance",
@@ -402,7 +434,7 @@ impl ScenarioSpec {
         );
 
         // The realised noise (tones and line frequencies do not depend on the seed).
-        let measurement = if noise_ok && horizon_ok && h > 0.0 && h.is_finite() {
+        let measurement = if admitted {
             Some(Measurement::new(
                 &self.noise,
                 self.noise_seed,
