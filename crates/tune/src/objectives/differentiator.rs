@@ -1,5 +1,7 @@
 //! A differentiator on a scenario: a weighted sum of its error indices.
 
+use std::sync::OnceLock;
+
 use serde::{Deserialize, Serialize};
 use sim::batch::sond_batch;
 use sim::spec::MethodParams;
@@ -76,8 +78,11 @@ pub struct DifferentiatorObjective {
     scenario: Scenario,
     template: MethodParams,
     names: Vec<String>,
-    /// The input of each noise seed, sampled once and shared by every evaluation.
-    grids: Vec<InputGrid>,
+    /// The noise seeds (empty: the scenario's own).
+    seeds: Vec<u64>,
+    /// The input of each noise seed, sampled once, at the first evaluation (so that
+    /// validating a config samples nothing), and shared by every evaluation after it.
+    grids: OnceLock<Vec<InputGrid>>,
     aggregate: Aggregate,
     weights: Weights,
     max_step_wn: Option<f64>,
@@ -99,20 +104,12 @@ impl DifferentiatorObjective {
         seeds: &[u64],
         aggregate: Aggregate,
     ) -> Self {
-        // The inputs are sampled once, here, and shared by every evaluation.
-        let grids = if seeds.is_empty() {
-            vec![scenario.grid(0)]
-        } else {
-            seeds
-                .iter()
-                .map(|s| scenario.grid_with_seed(0, *s))
-                .collect()
-        };
         Self {
             scenario,
             template,
             names,
-            grids,
+            seeds: seeds.to_vec(),
+            grids: OnceLock::new(),
             aggregate,
             weights,
             max_step_wn,
@@ -121,7 +118,21 @@ impl DifferentiatorObjective {
 
     /// Number of noise realisations each candidate runs on.
     pub fn seeds(&self) -> usize {
-        self.grids.len()
+        self.seeds.len().max(1)
+    }
+
+    /// The inputs, sampled at the first call.
+    fn grids(&self) -> &[InputGrid] {
+        self.grids.get_or_init(|| {
+            if self.seeds.is_empty() {
+                vec![self.scenario.grid(0)]
+            } else {
+                self.seeds
+                    .iter()
+                    .map(|s| self.scenario.grid_with_seed(0, *s))
+                    .collect()
+            }
+        })
     }
 
     /// The method's parameters with the free ones set to `x`.
@@ -138,7 +149,7 @@ impl DifferentiatorObjective {
     fn method(&self, x: &[f64]) -> Result<Method, String> {
         let method = self.params(x).build().map_err(|e| e.to_string())?;
         if let (Some(limit), Some(lin)) = (self.max_step_wn, method.linearisation()) {
-            let hw = lin.wn * self.grids[0].step();
+            let hw = lin.wn * self.scenario.step;
             if hw > limit {
                 return Err(format!(
                     "h·ωn = {hw:.4} exceeds max_step_wn = {limit}: the step does not resolve this candidate"
@@ -151,7 +162,7 @@ impl DifferentiatorObjective {
     /// The indices on every seed's input.
     fn metrics(&self, x: &[f64]) -> Result<Vec<Metrics>, String> {
         let m = self.method(x)?;
-        self.grids
+        self.grids()
             .iter()
             .map(|g| {
                 m.evaluate(g, self.scenario.window)
@@ -192,7 +203,7 @@ impl Objective for DifferentiatorObjective {
     fn cost_many(&self, xs: &[&[f64]]) -> Vec<f64> {
         let batchable = matches!(self.template, MethodParams::Sond(_))
             && matches!(self.scenario.mode, Mode::Continuous)
-            && self.grids[0].scheme() == Scheme::Rk4;
+            && self.scenario.scheme == Scheme::Rk4;
         if !batchable {
             return xs.iter().map(|x| self.cost(x)).collect();
         }
@@ -206,7 +217,7 @@ impl Objective for DifferentiatorObjective {
         let valid: Vec<Sond> = methods.iter().flatten().copied().collect();
         // costs[seed][candidate] over the valid candidates
         let per_seed: Vec<Vec<f64>> = self
-            .grids
+            .grids()
             .iter()
             .map(|g| {
                 sond_batch(&valid, g, self.scenario.window)
