@@ -41,6 +41,8 @@ pub struct Limits {
     pub max_robust_samples: u64,
     /// `objective.noise_seeds`.
     pub max_noise_seeds: u64,
+    /// `free`: parameters tuned at once (each bound is validated on its own).
+    pub max_free: u64,
     /// Work of one candidate evaluation of a tuning job, in input samples (noise terms
     /// included where the loop evaluates the noise).
     pub max_evaluation_work: u64,
@@ -62,6 +64,7 @@ impl Limits {
         max_starts: 10_000,
         max_robust_samples: 10_000,
         max_noise_seeds: 1_000,
+        max_free: 64,
         max_evaluation_work: 10_000_000_000,
         max_job_work: 1_000_000_000_000,
         max_memory_bytes: 4 << 30,

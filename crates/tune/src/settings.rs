@@ -1,6 +1,8 @@
 //! Solver settings and stopping rules, as written in tuning configs.
 
 use serde::{Deserialize, Serialize};
+use sim::limits::{at_most, Limits};
+use sim::spec::Problem;
 
 /// Particle swarm settings (argmin `ParticleSwarm`, SPSO-2011 defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -180,6 +182,58 @@ impl SolverSettings {
         }
         out.extend(nm_rules);
         out
+    }
+
+    /// The size-like fields above their limits (`solver.pso.particles`, `solver.starts`).
+    pub fn limit_problems(&self, limits: &Limits) -> Vec<Problem> {
+        let mut out = Vec::new();
+        match self {
+            SolverSettings::Pso { pso } | SolverSettings::PsoNm { pso, .. } => at_most(
+                &mut out,
+                "solver.pso.particles",
+                "particles",
+                pso.particles as f64,
+                limits.max_particles,
+                "max_particles",
+            ),
+            SolverSettings::MultistartNm { starts, .. } => at_most(
+                &mut out,
+                "solver.starts",
+                "starts",
+                *starts as f64,
+                limits.max_starts,
+                "max_starts",
+            ),
+            SolverSettings::NelderMead { .. } => {}
+        }
+        out
+    }
+
+    /// Most cost evaluations the stages can make with `dims` free parameters, from the
+    /// settings alone: a swarm evaluates every particle at its start and once per
+    /// iteration; a Nelder–Mead simplex its d + 1 vertices, then at most d + 2 points per
+    /// iteration (reflection, expansion or contraction, and a shrink's d).
+    pub fn max_evaluations(&self, dims: usize) -> f64 {
+        let d = dims as f64;
+        let pso = |p: &PsoSettings| p.particles as f64 * (p.iterations as f64 + 1.0);
+        let nm = |n: &NmSettings| (d + 1.0) + n.iterations as f64 * (d + 2.0);
+        match self {
+            SolverSettings::Pso { pso: p } => pso(p),
+            SolverSettings::NelderMead { nm: n } => nm(n),
+            SolverSettings::PsoNm { pso: p, polish } => pso(p) + nm(polish),
+            SolverSettings::MultistartNm { starts, nm: n } => *starts as f64 * nm(n),
+        }
+    }
+
+    /// Most cost evaluations of one iteration (a stop rule is checked after each).
+    pub fn evaluations_per_iteration(&self, dims: usize) -> f64 {
+        let step = dims as f64 + 2.0;
+        match self {
+            SolverSettings::Pso { pso } => pso.particles as f64,
+            SolverSettings::NelderMead { .. } => step,
+            SolverSettings::PsoNm { pso, .. } => (pso.particles as f64).max(step),
+            SolverSettings::MultistartNm { starts, .. } => *starts as f64 * step,
+        }
     }
 }
 

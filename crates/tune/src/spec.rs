@@ -1,6 +1,7 @@
 //! Tuning configs as written in JSON, and their validation into a [`Job`].
 
 use serde::{Deserialize, Serialize};
+use sim::limits::{self, at_most, figure, Limits, RunSize};
 use sim::spec::{MethodParams, Problem, Problems, ScenarioSpec};
 
 use crate::job::{Job, JobObjective};
@@ -122,11 +123,23 @@ impl Checker {
     fn free(
         &mut self,
         free: &[FreeParam],
-        known: &str,
+        (known, limit): (&str, u64),
         check: impl Fn(&str, f64) -> Option<Result<(), String>>,
     ) {
         if free.is_empty() {
             self.fail("free", "must list at least one parameter");
+        }
+        let before = self.0.len();
+        at_most(
+            &mut self.0,
+            "free",
+            "free parameters",
+            free.len() as f64,
+            limit,
+            "max_free",
+        );
+        if self.0.len() > before {
+            return; // each bound is checked on its own: not past the limit
         }
         for (i, p) in free.iter().enumerate() {
             let at = |f: &str| format!("free[{i}].{f}");
@@ -170,9 +183,18 @@ impl Checker {
 }
 
 impl TuneSpec {
-    /// Check every rule and build the job, or list every problem found.
+    /// Check every rule under the commands' limits and build the job, or list every
+    /// problem found.
     pub fn validate(&self) -> Result<Job, Problems> {
+        self.validate_within(&Limits::CLI)
+    }
+
+    /// Check every rule and the resource limits (the scenario's before its noise is
+    /// realised; the job's from the settings, before any input is sampled) and build
+    /// the job, or list every problem found.
+    pub fn validate_within(&self, limits: &Limits) -> Result<Job, Problems> {
         let mut c = Checker::default();
+        c.0.extend(self.solver.limit_problems(limits));
         if self.schema_version != SCHEMA_VERSION {
             c.fail(
                 "schema_version",
@@ -211,6 +233,7 @@ impl TuneSpec {
                 aggregate,
             } => self.differentiator(
                 &mut c,
+                limits,
                 scenario,
                 *method,
                 weights,
@@ -221,7 +244,7 @@ impl TuneSpec {
                 scenario,
                 weights,
                 robust,
-            } => self.controller(&mut c, scenario, weights, robust.as_ref()),
+            } => self.controller(&mut c, limits, scenario, weights, robust.as_ref()),
         };
         match built {
             Some((objective, reference, reference_label)) if c.0.is_empty() => Ok(Job {
@@ -235,22 +258,80 @@ impl TuneSpec {
         }
     }
 
+    /// The job's work and memory against the limits: `per_evaluation` is the work of
+    /// one candidate, `once` the work done once (inputs, final assessment).
+    fn job_limits(
+        &self,
+        c: &mut Checker,
+        limits: &Limits,
+        (per_evaluation, once, memory): (f64, f64, f64),
+        blame: &str,
+    ) {
+        let dims = self.free.len();
+        let solver = self.solver.max_evaluations(dims);
+        let evaluations = match self.stop.max_evaluations {
+            Some(n) => solver.min(n as f64 + self.solver.evaluations_per_iteration(dims)),
+            None => solver,
+        };
+        at_most(
+            &mut c.0,
+            format!("objective.{blame}"),
+            "work of one candidate evaluation in input samples",
+            per_evaluation,
+            limits.max_evaluation_work,
+            "max_evaluation_work",
+        );
+        let at = if self.stop.max_evaluations.is_some() {
+            "stop.max_evaluations"
+        } else {
+            "solver"
+        };
+        at_most(
+            &mut c.0,
+            at,
+            &format!(
+                "work of the job ({} evaluations × {} + {} for the inputs and the final \
+                 assessment)",
+                figure(evaluations),
+                figure(per_evaluation),
+                figure(once)
+            ),
+            evaluations * per_evaluation + once,
+            limits.max_job_work,
+            "max_job_work",
+        );
+        at_most(
+            &mut c.0,
+            format!("objective.{blame}"),
+            "memory of the job in bytes",
+            memory,
+            limits.max_memory_bytes,
+            "max_memory_bytes",
+        );
+    }
+
+    #[allow(clippy::too_many_arguments)]
     fn differentiator(
         &self,
         c: &mut Checker,
+        limits: &Limits,
         scenario: &ScenarioSpec,
         method: usize,
         weights: &Weights,
         max_step_wn: Option<f64>,
         (seeds, aggregate): (&[u64], Aggregate),
     ) -> Option<(JobObjective, Vec<f64>, String)> {
-        if seeds.len() > 1000 {
-            c.fail(
-                "objective.noise_seeds",
-                format!("{} seeds: at most 1000", seeds.len()),
-            );
-        }
-        if let Some(i) = (1..seeds.len()).find(|&i| seeds[..i].contains(&seeds[i])) {
+        at_most(
+            &mut c.0,
+            "objective.noise_seeds",
+            "noise seeds",
+            seeds.len() as f64,
+            limits.max_noise_seeds,
+            "max_noise_seeds",
+        );
+        // (Quadratic in the seeds: only within their limit.)
+        let few = seeds.len() as u64 <= limits.max_noise_seeds;
+        if let Some(i) = (1..seeds.len()).find(|&i| few && seeds[..i].contains(&seeds[i])) {
             c.fail(
                 format!("objective.noise_seeds[{i}]"),
                 format!("{} is listed twice", seeds[i]),
@@ -262,7 +343,7 @@ impl TuneSpec {
             }
         }
         c.weights("objective.weights", &weights.pairs());
-        let valid = match scenario.validate() {
+        let valid = match scenario.validate_within(limits) {
             Ok(s) => Some(s),
             Err(Problems(list)) => {
                 for p in list {
@@ -271,6 +352,37 @@ impl TuneSpec {
                 None
             }
         };
+        if let Some(s) = &valid {
+            // One method on each seed's input, sampled once; the assessment at the end
+            // refines the tuned and the reference set.
+            let size = RunSize {
+                runs: 1.0,
+                ..scenario.run_size(s.steps as f64, s.step, s.is_sampled())
+            };
+            let n = seeds.len().max(1) as f64;
+            let samples = size.steps * size.per_step;
+            at_most(
+                &mut c.0,
+                "objective.noise_seeds",
+                &format!(
+                    "noise work of the inputs ({} seeds × {} noise terms × {} input samples)",
+                    figure(n),
+                    figure(size.noise_terms),
+                    figure(samples)
+                ),
+                n * samples * size.noise_terms,
+                limits.max_noise_work,
+                "max_noise_work",
+            );
+            let memory = n * size.steps * size.grid_bytes_per_step + 2.0 * size.memory();
+            let once = n * samples * size.noise_terms + 2.0 * size.work();
+            let blame = if seeds.len() > 1 {
+                "noise_seeds"
+            } else {
+                "scenario.horizon"
+            };
+            self.job_limits(c, limits, (n * samples, once, memory), blame);
+        }
         let template: Option<MethodParams> = scenario.methods.get(method).map(|m| m.method.clone());
         if template.is_none() {
             c.fail(
@@ -283,7 +395,7 @@ impl TuneSpec {
         }
         if let Some(t) = &template {
             let known = format!("{} (it has {})", t.kind(), t.names().join(", "));
-            c.free(&self.free, &known, |name, v| {
+            c.free(&self.free, (&known, limits.max_free), |name, v| {
                 let mut q = t.clone();
                 q.set(name, v)
                     .then(|| q.build().map(|_| ()).map_err(|e| e.rule.to_string()))
@@ -311,12 +423,23 @@ impl TuneSpec {
     fn controller(
         &self,
         c: &mut Checker,
+        limits: &Limits,
         scenario: &ControlScenarioSpec,
         weights: &ControlWeights,
         robust: Option<&RobustSpec>,
     ) -> Option<(JobObjective, Vec<f64>, String)> {
         c.weights("objective.weights", &weights.pairs());
-        let valid = match scenario.validate() {
+        if let Some(r) = robust {
+            at_most(
+                &mut c.0,
+                "objective.robust.samples",
+                "varied plants",
+                r.samples as f64,
+                limits.max_robust_samples,
+                "max_robust_samples",
+            );
+        }
+        let valid = match scenario.validate_within(limits) {
             Ok(s) => Some(s),
             Err(Problems(list)) => {
                 for p in list {
@@ -325,6 +448,26 @@ impl TuneSpec {
                 None
             }
         };
+        if let Some(s) = &valid {
+            // Every candidate validates its scenario (realising the noise) and runs the
+            // loop on each plant; the assessment at the end refines on each plant.
+            let size = scenario.run_size(s.steps as f64, s.output_every as f64);
+            let plants = 1.0 + robust.map_or(0.0, |r| r.samples as f64);
+            let realise = limits::noise_draws(&scenario.noise, scenario.horizon + scenario.step);
+            let per_evaluation = plants * (size.base_work() + realise);
+            let memory = plants * 4096.0 + size.memory();
+            let blame = if robust.is_some() {
+                "robust.samples"
+            } else {
+                "scenario.horizon"
+            };
+            self.job_limits(
+                c,
+                limits,
+                (per_evaluation, 2.0 * plants * size.work(), memory),
+                blame,
+            );
+        }
         let doc = serde_json::to_value(scenario).expect("specs serialise");
         if let Some(r) = robust {
             if r.samples < 1 {
@@ -346,14 +489,25 @@ impl TuneSpec {
             }
         }
         let known = "the controller scenario (name a number by its path, e.g. controller.law.k11)";
-        c.free(&self.free, known, |name, v| {
+        c.free(&self.free, (known, limits.max_free), |name, v| {
             get_path(&doc, name)?;
             let mut d = doc.clone();
+            // The noise was checked with the scenario; a bound re-realises it only where
+            // it can change what the noise asks for or whether the step resolves it.
+            let noise_free =
+                !(name.starts_with("noise") || ["step", "horizon", "integrator"].contains(&name));
+            if noise_free {
+                d["noise"] = serde_json::Value::Array(Vec::new());
+            }
             crate::objectives::controller::set_path(&mut d, name, v);
             Some(
                 serde_json::from_value::<ControlScenarioSpec>(d)
                     .map_err(|e| e.to_string())
-                    .and_then(|s| s.validate().map(|_| ()).map_err(|e| e.to_string())),
+                    .and_then(|s| {
+                        s.validate_within(limits)
+                            .map(|_| ())
+                            .map_err(|e| e.to_string())
+                    }),
             )
         });
         let valid = valid?;
