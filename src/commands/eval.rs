@@ -178,6 +178,7 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode> {
     for path in &args.records {
         let r = load_record(path)?;
         let name = path.display().to_string();
+        super::validate::admit_record(&name, &r, None)?;
         let job = r.config.validate().map_err(|p| invalid(&name, &p))?;
         let x: Vec<f64> = job
             .space

@@ -66,6 +66,7 @@ fn metrics<T: Real>(est: &[T], truth: &[f64], window: MetricWindow, ts: f64) -> 
 
 /// The parity of one record at period `ts` (default: its scenario's step).
 pub fn parity(r: &TunedRecord, name: &str, ts: Option<f64>) -> Result<Parity> {
+    super::validate::admit_record(name, r, ts)?;
     let ObjectiveSpec::Differentiator { scenario, .. } = &r.config.objective else {
         bail!("{name}: --f32 checks differentiator sets; this record tunes a controller");
     };

@@ -110,9 +110,68 @@ fn semantic<T: serde::de::DeserializeOwned, F: Fn(&T) -> Option<Problems>>(
     }
 }
 
+/// A tuned record as `sond eval` and `sond export` admit it: every rule `sond validate`
+/// checks ([`record_problems`]), and the samples of a sample period `ts` given on the
+/// command line (horizon / ts) under the limit on steps; the error names the file, the
+/// field and the rule.
+pub fn admit_record(name: &str, r: &tune::TunedRecord, ts: Option<f64>) -> anyhow::Result<()> {
+    let mut problems = record_problems(r).map_or_else(Vec::new, |p| p.0);
+    if let Some(ts) = ts {
+        let (horizon, noise) = match &r.config.objective {
+            tune::spec::ObjectiveSpec::Differentiator { scenario, .. } => {
+                (scenario.horizon, &scenario.noise)
+            }
+            tune::spec::ObjectiveSpec::Controller { scenario, .. } => {
+                (scenario.horizon, &scenario.noise)
+            }
+        };
+        if !(ts.is_finite() && ts > 0.0) {
+            problems.push(Problem {
+                path: "(--ts)".into(),
+                message: format!("{ts}: the sample period must be a finite number > 0 s"),
+            });
+        } else {
+            let before = problems.len();
+            sim::limits::at_most(
+                &mut problems,
+                "(--ts)",
+                &format!(
+                    "samples over the scenario's horizon ({} s / {} s)",
+                    sim::limits::figure(horizon),
+                    sim::limits::figure(ts)
+                ),
+                horizon / ts,
+                sim::limits::Limits::CLI.max_steps,
+                "max_steps",
+            );
+            if problems.len() > before {
+                return Err(crate::config::invalid(name, &Problems(problems)));
+            }
+            let terms = sim::limits::noise_terms(noise);
+            sim::limits::at_most(
+                &mut problems,
+                "(--ts)",
+                &format!(
+                    "noise work of the sampled input ({} noise terms × {} samples)",
+                    sim::limits::figure(terms),
+                    sim::limits::figure(horizon / ts)
+                ),
+                terms * horizon / ts,
+                sim::limits::Limits::CLI.max_noise_work,
+                "max_noise_work",
+            );
+        }
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(crate::config::invalid(name, &Problems(problems)))
+    }
+}
+
 /// A tuned record's rules: its version, its config's rules, and that both parameter
 /// sets are valid parameters of its method.
-fn record_problems(r: &tune::TunedRecord) -> Option<Problems> {
+pub fn record_problems(r: &tune::TunedRecord) -> Option<Problems> {
     let mut out = Vec::new();
     if r.schema_version != tune::job::RECORD_VERSION {
         out.push(Problem {
