@@ -272,4 +272,17 @@ pub struct ServeArgs {
     /// to jobs that set none.
     #[arg(long, value_name = "N", default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_evaluations: u64,
+    /// Most steps one simulation of a job may take at its finest refinement level
+    /// (docs/configs.md, "Limits"); past it 400.
+    #[arg(long, value_name = "N", default_value_t = sim::limits::Limits::CLI.max_steps, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_steps: u64,
+    /// Most work a job may ask for, in input samples (its evaluations × the work of
+    /// each, plus its inputs and final assessment); also caps the work of one
+    /// evaluation and the noise work. Past it 400.
+    #[arg(long, value_name = "N", default_value_t = sim::limits::Limits::CLI.max_job_work, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_work: u64,
+    /// Most memory a job's largest allocations may take, in bytes (input grids,
+    /// realised noise, traces); past it 400.
+    #[arg(long, value_name = "BYTES", default_value_t = 1 << 30, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_memory: u64,
 }

@@ -44,6 +44,9 @@ pub struct Limits {
     /// Largest `stop.max_evaluations` a job may ask for (and the value given to jobs
     /// that set none); past it 400.
     pub max_evaluations: u64,
+    /// The resource limits a submitted config is admitted under (`--max-steps`,
+    /// `--max-work`, `--max-memory`; the rest as the commands'); past them 400.
+    pub admission: sim::limits::Limits,
 }
 
 /// What the handlers share.
@@ -74,6 +77,7 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         queue: args.queue as usize,
         max_body_bytes: usize::try_from(args.max_body).unwrap_or(usize::MAX),
         max_evaluations: args.max_evaluations,
+        admission: sim::limits::Limits::server(args.max_steps, args.max_work, args.max_memory),
     };
     let store = Store::open(&args.data)?;
     let jobs = Arc::new(Jobs::open(store, limits.queue, threads_per_job)?);

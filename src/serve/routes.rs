@@ -188,7 +188,8 @@ fn result(jobs: &Jobs, id: &str) -> Reply {
     }
 }
 
-/// `POST /v1/jobs`: parse, apply the evaluation limit, validate, queue.
+/// `POST /v1/jobs`: parse, apply the evaluation limit, validate under the server's
+/// resource limits (the one admission check, `sim::limits`), queue.
 fn submit(server: &Server, body: Body) -> Reply {
     let bytes = match body {
         Body::Complete(b) => b,
@@ -222,7 +223,7 @@ fn submit(server: &Server, body: Body) -> Reply {
         }
         Some(_) => {}
     }
-    if let Err(p) = spec.validate() {
+    if let Err(p) = spec.validate_within(&server.limits.admission) {
         return Reply::invalid(
             p.0.into_iter()
                 .map(|p| FieldProblem {
