@@ -304,8 +304,16 @@ impl ControlScenarioSpec {
         match self.mode {
             ModeSpec::Continuous => {}
             ModeSpec::Sampled { period, scheme } => {
-                c.number("mode.period", period, period > 0.0, "must be > 0 s");
-                if step_ok && period > 0.0 && period.is_finite() {
+                // Ts ≤ horizon keeps period_steps ≤ steps, so that it scales with the
+                // halvings (period_steps << halvings) within the step limit.
+                let in_range = period > 0.0 && period <= self.horizon;
+                c.number(
+                    "mode.period",
+                    period,
+                    in_range,
+                    "must satisfy 0 < period ≤ horizon",
+                );
+                if step_ok && in_range && period.is_finite() {
                     if let Some(m) = c.multiple("mode.period", period, h) {
                         mode = Mode::Sampled {
                             period_steps: m,
