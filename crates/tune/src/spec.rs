@@ -401,7 +401,11 @@ impl TuneSpec {
                     .then(|| q.build().map(|_| ()).map_err(|e| e.rule.to_string()))
             });
         }
+        // Nothing is built for a refused config (its sizes may be absurd).
         let (scenario, template) = (valid?, template?);
+        if !c.0.is_empty() {
+            return None;
+        }
         let names: Vec<String> = self.free.iter().map(|p| p.name.clone()).collect();
         let reference = names
             .iter()
@@ -510,7 +514,12 @@ impl TuneSpec {
                     }),
             )
         });
+        // Nothing is built for a refused config: plant_variants would allocate
+        // `robust.samples` plants.
         let valid = valid?;
+        if !c.0.is_empty() {
+            return None;
+        }
         let names: Vec<String> = self.free.iter().map(|p| p.name.clone()).collect();
         let reference = names
             .iter()
