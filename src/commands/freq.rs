@@ -81,6 +81,64 @@ fn linearisation(l: &SecondOrder) -> Linearisation {
     }
 }
 
+/// The sine streams' size under the commands' limits, from the settings alone: each
+/// stream's steps under `max_steps` (which bounds its grid), and all of them (every
+/// method, frequency and amplitude) under `max_job_work`, before any frequency is
+/// listed or any input sampled.
+fn admit(s: &sim::Scenario, args: &FreqArgs) -> Result<()> {
+    use sim::limits::{at_most, figure, Limits};
+    let l = Limits::CLI;
+    let mut problems = Vec::new();
+    let (points, amplitudes) = (args.points as f64, args.amplitudes.len() as f64);
+    // Every stream takes at least (min_periods + periods)·steps_per_period steps.
+    let least = s.methods.iter().map(|e| {
+        let st = SineStream::for_method(&e.method);
+        ((st.min_periods + st.periods) * st.steps_per_period) as f64
+    });
+    let least: f64 = least.sum::<f64>() * amplitudes * 2.0;
+    at_most(
+        &mut problems,
+        "(--points)",
+        &format!(
+            "work of the sine streams, at least {} input samples per point",
+            figure(least)
+        ),
+        points * least,
+        l.max_job_work,
+        "max_job_work",
+    );
+    if problems.is_empty() {
+        let mut work = 0.0;
+        for (i, e) in s.methods.iter().enumerate() {
+            let st = SineStream::for_method(&e.method);
+            for k in 0..args.points {
+                let f = args.f_min * (args.f_max / args.f_min).powf(k as f64 / (points - 1.0));
+                let steps = st.size(&e.method, f).2;
+                let at = format!("methods[{i}].method");
+                let what = format!("steps of its sine stream at {} Hz", figure(f));
+                at_most(&mut problems, &at, &what, steps, l.max_steps, "max_steps");
+                work += steps * 2.0 * amplitudes;
+            }
+        }
+        at_most(
+            &mut problems,
+            "(--points)",
+            "work of the sine streams (input samples of every method, frequency and amplitude)",
+            work,
+            l.max_job_work,
+            "max_job_work",
+        );
+        problems.dedup_by(|a, b| a.path == b.path);
+    }
+    if problems.is_empty() {
+        return Ok(());
+    }
+    Err(crate::config::invalid(
+        &args.config.display().to_string(),
+        &sim::spec::Problems(problems),
+    ))
+}
+
 pub fn run(args: &FreqArgs) -> Result<ExitCode> {
     let s = load_scenario(&args.config, &args.overrides.overrides)?;
     if !(args.f_min > 0.0 && args.f_max > args.f_min && args.f_max.is_finite()) {
@@ -100,6 +158,7 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
     {
         bail!("--amplitudes: each must be > 0 (got {a})");
     }
+    admit(&s, args)?;
     let n = args.points;
     let freqs: Vec<f64> = (0..n)
         .map(|i| args.f_min * (args.f_max / args.f_min).powf(i as f64 / (n - 1) as f64))

@@ -114,6 +114,24 @@ impl SineStream {
             steps_per_period: 200,
         }
     }
+
+    /// The sine stream of `m` at `frequency`, from the settings alone and in f64 (for
+    /// the resource limits, before anything is cast or allocated): (steps per period,
+    /// settling periods, steps in all).
+    pub fn size(&self, m: &Method, frequency: f64) -> (f64, f64, f64) {
+        let hmax = m
+            .linearisation()
+            .map_or(FALLBACK_STEP, |l| RK4_WN_STEP / l.wn);
+        let per = (self.steps_per_period as f64).max((1.0 / (frequency * hmax)).ceil());
+        let settle_periods = (self.settle * frequency)
+            .ceil()
+            .max(self.min_periods as f64);
+        (
+            per,
+            settle_periods,
+            (settle_periods + self.periods as f64) * per,
+        )
+    }
 }
 
 /// The empirical response of `m` to `A·sin(2πft)` under RK4, through the one loop:
@@ -125,13 +143,9 @@ pub fn empirical(
     frequency: f64,
     s: SineStream,
 ) -> Result<EmpiricalPoint, SimError> {
-    let hmax = m
-        .linearisation()
-        .map_or(FALLBACK_STEP, |l| RK4_WN_STEP / l.wn);
-    let per = (s.steps_per_period as f64).max((1.0 / (frequency * hmax)).ceil()) as usize;
+    let (per, settle_periods, steps) = s.size(m, frequency);
+    let (per, settle_periods, steps) = (per as usize, settle_periods as usize, steps as usize);
     let h = 1.0 / (frequency * per as f64);
-    let settle_periods = ((s.settle * frequency).ceil() as usize).max(s.min_periods);
-    let steps = (settle_periods + s.periods) * per;
     let signal = Signal::Sine {
         amplitude,
         frequency,
