@@ -114,8 +114,8 @@ pub fn at_most(
     limit: u64,
     name: &str,
 ) {
-    // `!(v <= l)` so that NaN is refused too; the limit as f64 rounds by < 1 ulp.
-    if !(value <= limit as f64) {
+    // NaN is refused too; the limit as f64 rounds by < 1 ulp.
+    if value.is_nan() || value > limit as f64 {
         out.push(Problem {
             path: path.into(),
             message: format!(
