@@ -12,6 +12,9 @@ use sim::Scenario;
 use tune::objectives::differentiator::Weights;
 use tune::{NmSettings, PsoSettings, TuneSpec};
 
+use crate::fsutil::read_input;
+use crate::strict_json::first_duplicate;
+
 /// One `--set path.to.field=value` override.
 #[derive(Debug, Clone)]
 pub struct Override {
@@ -135,10 +138,10 @@ impl fmt::Display for Override {
     }
 }
 
-/// Read `file` as JSON, apply the overrides and deserialise it as `T`.
+/// Read `file` as JSON (up to the input size limit), apply the overrides and deserialise
+/// it as `T`.
 pub fn load_json<T: DeserializeOwned>(file: &Path, overrides: &[Override]) -> Result<T> {
-    let text =
-        std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
+    let text = read_input(file)?;
     parse_json(&file.display().to_string(), &text, overrides)
 }
 
@@ -159,7 +162,10 @@ pub fn parse_json_as<T>(
     overrides: &[Override],
     decode: impl FnOnce(Value) -> Result<T, DocError>,
 ) -> Result<T> {
-    let mut doc = document(text).map_err(|e| anyhow!("{name}: {}", e.message))?;
+    let mut doc = document(text).map_err(|e| match e.field {
+        Some(field) => anyhow!("{name}: {field}: {}", e.message),
+        None => anyhow!("{name}: {}", e.message),
+    })?;
     for o in overrides {
         o.apply(&mut doc).with_context(|| name.to_string())?;
     }
@@ -222,8 +228,10 @@ fn inside_tagged(v: &Value, at: &str) -> Option<DocError> {
     })
 }
 
+/// `text` as a JSON document: well-formed, and no object repeating a key (refused with
+/// the key's path: serde_json would keep the last one silently).
 fn document(text: &str) -> Result<Value, DocError> {
-    serde_json::from_str(text).map_err(|e| DocError {
+    let doc = serde_json::from_str(text).map_err(|e| DocError {
         field: None,
         message: format!(
             "malformed JSON at line {}, column {}: {}",
@@ -231,7 +239,18 @@ fn document(text: &str) -> Result<Value, DocError> {
             e.column(),
             strip_position(&e.to_string())
         ),
-    })
+    })?;
+    match first_duplicate(text) {
+        Some(d) => Err(DocError {
+            field: Some(d.path),
+            message: format!(
+                "the key appears twice in one object (again at line {}, column {}); a key may \
+                 be given once",
+                d.line, d.column
+            ),
+        }),
+        None => Ok(doc),
+    }
 }
 
 fn typed<T: DeserializeOwned>(doc: Value) -> Result<T, DocError> {
@@ -344,6 +363,24 @@ mod tests {
             e.message
         );
         assert!(parse_document::<Outer>(r#"{"inner": {"n": 1}}"#).is_ok());
+    }
+
+    #[test]
+    fn a_repeated_key_is_refused_with_its_path_for_every_reader() {
+        let e = parse_document::<Outer>(r#"{"inner": {"n": 1, "n": 2}}"#).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("inner.n"));
+        assert!(e.message.contains("appears twice"), "{}", e.message);
+        // the tuning config parser (the server's POST body) and parse_json (every command)
+        let text = include_str!("../configs/tune/sond_paper_case1.json")
+            .replace(r#""itae": 1.0"#, r#""itae": 1.0, "itae": 0.0"#);
+        let e = parse_tune(&text).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("objective.weights.itae"));
+        let e = parse_json::<TuneSpec>("case1.json", &text, &[]).unwrap_err();
+        let msg = format!("{e:#}");
+        assert!(
+            msg.starts_with("case1.json: objective.weights.itae: the key appears twice"),
+            "{msg}"
+        );
     }
 
     #[test]

@@ -11,6 +11,7 @@ mod runner;
 mod schema;
 mod schema_check;
 mod serve;
+mod strict_json;
 
 use clap::Parser;
 

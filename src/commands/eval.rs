@@ -5,7 +5,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use tune::spec::ObjectiveSpec;
 use tune::{Assessment, TunedRecord};
 
@@ -160,14 +160,10 @@ fn markdown(rows: &[(PathBuf, TunedRecord, Assessment, Assessment)]) -> String {
     out
 }
 
-/// Read a tuned record.
+/// Read a tuned record (through the input size limit and the strict JSON reader:
+/// a repeated key is refused with its path, as in every config).
 pub fn load_record(path: &Path) -> Result<TunedRecord> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text)).map_err(|e| {
-        let at = e.path().to_string();
-        anyhow!("{}: {at}: {}", path.display(), e.into_inner())
-    })
+    crate::config::load_json(path, &[])
 }
 
 pub fn run(args: &EvalArgs) -> Result<ExitCode> {

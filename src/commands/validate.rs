@@ -179,13 +179,13 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
     let mut bad = 0;
     for file in &args.files {
         let name = file.display().to_string();
-        let (kind, problems) = match std::fs::read_to_string(file) {
+        let (kind, problems) = match crate::fsutil::read_input(file) {
             Ok(text) => validate_text(&name, &text, &args.config.overrides),
             Err(e) => (
                 None,
                 vec![Problem {
                     path: "(file)".into(),
-                    message: format!("cannot read: {e}"),
+                    message: format!("{e:#}"),
                 }],
             ),
         };
