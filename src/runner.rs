@@ -1,15 +1,18 @@
 //! Running one tuning job to its files: the rayon pool, the NDJSON log, the checkpoints
 //! and the tuned record, each written atomically. `sond tune` and `sond serve` both run
-//! their jobs through [`run_job`], so that a job gives the same record either way.
+//! their jobs through [`run_job`], so that a job gives the same record either way, and
+//! both resume through it: a checkpoint is checked here (sealed file, config, dimensions)
+//! before anything of the run is touched.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
 use tune::{Checkpoint, Flow, Job, LogRecord, Monitor, SolverSettings, TunedRecord};
 
-use crate::fsutil::write_atomic;
+use crate::fsutil::{read_input, write_atomic};
 
 /// Where a job's files go.
 #[derive(Debug, Clone)]
@@ -22,11 +25,12 @@ pub struct JobFiles {
     pub checkpoint: PathBuf,
 }
 
-/// Writes the log and the checkpoints; hands every log record to `watch`.
+/// Writes the log, hands the checkpoints to the writer thread ([`write_latest`]) and
+/// every log record to `watch`.
 struct FileMonitor<'a> {
     log: BufWriter<File>,
     log_path: &'a Path,
-    checkpoint: &'a Path,
+    checkpoints: mpsc::Sender<String>,
     watch: &'a mut (dyn FnMut(&LogRecord) -> Flow + Send),
     error: Option<String>,
 }
@@ -42,9 +46,25 @@ impl Monitor for FileMonitor<'_> {
     }
 
     fn checkpoint(&mut self, ck: &Checkpoint) -> Result<(), String> {
-        let text = serde_json::to_string(ck).map_err(|e| e.to_string())?;
-        write_atomic(self.checkpoint, text.as_bytes()).map_err(|e| format!("{e:#}"))
+        let text = tune::integrity::seal(ck).map_err(|e| e.to_string())?;
+        self.checkpoints
+            .send(text)
+            .map_err(|_| "the checkpoint writer stopped".to_string())
     }
+}
+
+/// Write each checkpoint text received to `path` (atomically and durably), skipping to
+/// the latest of those that arrived during a write: every checkpoint is exact, so the
+/// latest is the one worth the disk's time, and the run never waits for an fsync. Ends
+/// when the sender is dropped, after writing the last one sent.
+fn write_latest(path: &Path, texts: mpsc::Receiver<String>) -> Result<()> {
+    while let Ok(mut text) = texts.recv() {
+        while let Ok(newer) = texts.try_recv() {
+            text = newer;
+        }
+        write_atomic(path, text.as_bytes())?;
+    }
+    Ok(())
 }
 
 /// Total iteration budget over the solver's stages (stalls end sooner).
@@ -58,11 +78,11 @@ pub fn budget(s: &SolverSettings) -> u64 {
     }
 }
 
-/// Read a checkpoint written by [`run_job`].
+/// Read a checkpoint written by [`run_job`]: a sealed file of this build's format whose
+/// checksum matches (whether it belongs to the job, [`run_job`] checks).
 pub fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the checkpoint {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{}: not a checkpoint", path.display()))
+    let text = read_input(path).context("cannot read the checkpoint")?;
+    tune::integrity::open(&text).map_err(|e| anyhow!("{}: refused: {e}", path.display()))
 }
 
 /// Keep the first `n` lines of the log (a resume continues it from the checkpoint).
@@ -81,6 +101,10 @@ fn truncate_log(path: &Path, n: u64) -> Result<()> {
 /// finally the record. `watch` sees every log record once it is written and may stop
 /// the run ([`Flow::Interrupt`]): the best so far is then written, marked interrupted,
 /// and the checkpoint is kept; a run that ends otherwise removes its checkpoint.
+///
+/// A `resume` checkpoint that does not belong to `job` (another config: the error names
+/// every field that changed; or dimensions that do not fit) is refused before the log
+/// is touched.
 pub fn run_job(
     job: &Job,
     files: &JobFiles,
@@ -88,6 +112,11 @@ pub fn run_job(
     resume: Option<Checkpoint>,
     watch: &mut (dyn FnMut(&LogRecord) -> Flow + Send),
 ) -> Result<TunedRecord> {
+    let run = job.run();
+    if let Some(ck) = &resume {
+        run.check(ck)
+            .map_err(|e| anyhow!("{}: refused: {e}", files.checkpoint.display()))?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -102,20 +131,31 @@ pub fn run_job(
         .truncate(resume.is_none())
         .open(&files.log)
         .with_context(|| format!("cannot write {}", files.log.display()))?;
-    let mut monitor = FileMonitor {
-        log: BufWriter::new(log),
-        log_path: &files.log,
-        checkpoint: &files.checkpoint,
-        watch,
-        error: None,
-    };
-    let run = job.run();
-    let outcome = match resume {
-        Some(ck) => run.resume(ck, &pool, &mut monitor),
-        None => run.start(&pool, &mut monitor),
-    };
-    if let Some(e) = monitor.error.take() {
-        bail!(e);
+    let (outcome, log_error, written) = std::thread::scope(|s| {
+        let (checkpoints, texts) = mpsc::channel();
+        let path = files.checkpoint.as_path();
+        let writer = s.spawn(move || write_latest(path, texts));
+        let mut monitor = FileMonitor {
+            log: BufWriter::new(log),
+            log_path: &files.log,
+            checkpoints,
+            watch,
+            error: None,
+        };
+        let outcome = match resume {
+            Some(ck) => run.resume(ck, &pool, &mut monitor),
+            None => run.start(&pool, &mut monitor),
+        };
+        let log_error = monitor.error.take();
+        drop(monitor); // the writer writes what it has and ends
+        let written = writer
+            .join()
+            .unwrap_or_else(|_| Err(anyhow!("the checkpoint writer panicked")));
+        (outcome, log_error, written)
+    });
+    written?;
+    if let Some(e) = log_error {
+        return Err(anyhow!(e));
     }
     let outcome = outcome.with_context(|| format!("tuning {}", job.spec.name))?;
     let record = job.record(&outcome, threads, env!("CARGO_PKG_VERSION"));

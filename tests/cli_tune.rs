@@ -173,10 +173,35 @@ fn ctrl_c_keeps_the_best_and_resume_ends_where_an_uninterrupted_run_does() {
     );
     assert_eq!(rec["termination"], "interrupted");
     assert!(rec["tuned"]["cost"].is_f64());
-    assert!(cut.path().join("sond_paper_case1.checkpoint.json").exists());
+    let checkpoint = cut.path().join("sond_paper_case1.checkpoint.json");
+    let sealed = std::fs::read_to_string(&checkpoint).unwrap();
+    let log_before = std::fs::read_to_string(&log).unwrap();
 
     let mut args = vec!["tune", "--resume", "--out", cut.path().to_str().unwrap()];
     args.extend(long);
+    // Another config is refused, naming what changed, and the log is left as it was.
+    let mut changed = args.clone();
+    changed.extend(["--set", "objective.weights.itae=2", "--set", "seed=7"]);
+    let o = sond(&changed);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("the config changed"), "{err}");
+    assert!(err.contains("objective.weights.itae: 1.0 → 2"), "{err}");
+    assert!(err.contains("seed: 2026 → 7"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), log_before);
+    // So is a checkpoint changed by hand (a number of its content), by its checksum.
+    let best = json(&checkpoint)["checkpoint"]["best_cost"].to_string();
+    std::fs::write(&checkpoint, sealed.replacen(&best, "0.5", 1)).unwrap();
+    let o = sond(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("sond_paper_case1.checkpoint.json") && err.contains("checksum"),
+        "{err}"
+    );
+    std::fs::write(&checkpoint, &sealed).unwrap();
+
     let o = sond(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let resumed = timeless(json(&cut.path().join("sond_paper_case1.json")));
@@ -262,7 +287,7 @@ fn tune_config_errors_name_the_field() {
     for (set, field, rule) in cases {
         let o = sond(&["tune", "--set", set, "--out", "/nonexistent/never-written"]);
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success(), "{set} accepted");
+        assert_eq!(o.status.code(), Some(1), "{set}: {err}");
         assert!(err.contains("sond_paper_case1.json"), "{set}: {err}");
         assert!(err.contains(field) && err.contains(rule), "{set}: {err}");
         assert!(!err.contains("panicked"), "{err}");
@@ -275,8 +300,36 @@ fn tune_config_errors_name_the_field() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && err.contains("cannot read the checkpoint"),
+        o.status.code() == Some(1) && err.contains("cannot read the checkpoint"),
         "{err}"
+    );
+}
+
+/// The tuned record names its config by the hash its checkpoints carry.
+#[test]
+fn the_record_carries_the_config_hash() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec!["tune", "--out", dir.path().to_str().unwrap()];
+    args.extend(SHORT);
+    assert!(sond(&args).status.success());
+    let rec = json(&dir.path().join("sond_paper_case1.json"));
+    let hash = rec["config_hash"].as_str().unwrap();
+    assert_eq!(hash.len(), 64);
+    // another config (one weight) gives another hash; the description does not count
+    let mut other = args.clone();
+    other.extend(["--set", "description=changed"]);
+    let dir2 = tempfile::tempdir().unwrap();
+    other[2] = dir2.path().to_str().unwrap();
+    assert!(sond(&other).status.success());
+    assert_eq!(
+        json(&dir2.path().join("sond_paper_case1.json"))["config_hash"],
+        hash
+    );
+    other.extend(["--set", "objective.weights.itae=2"]);
+    assert!(sond(&other).status.success());
+    assert_ne!(
+        json(&dir2.path().join("sond_paper_case1.json"))["config_hash"],
+        hash
     );
 }
 

@@ -6,13 +6,14 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::error::TuneError;
+use crate::integrity::{differences, ConfigStamp};
 use crate::objective::Objective;
 use crate::settings::{SolverSettings, StopRules};
 use crate::space::Space;
-use crate::stage::{random_starts, Ctx, Stage};
+use crate::stage::{random_starts, Ctx, Shape, Stage};
 
-/// Checkpoint format version.
-pub const CHECKPOINT_VERSION: u32 = 1;
+/// Checkpoint format version (2: the config stamp, and files sealed with a checksum).
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 /// Everything a run needs.
 pub struct Run<'a> {
@@ -30,6 +31,9 @@ pub struct Run<'a> {
     pub reference: Option<Vec<f64>>,
     /// Write a checkpoint every this many iterations (0 = never).
     pub checkpoint_every: u64,
+    /// The config the run is made from (a [`crate::Job`]'s), carried by its checkpoints: a
+    /// resume from a checkpoint of another config is refused, naming what changed.
+    pub config: Option<ConfigStamp>,
 }
 
 /// One line of the convergence log.
@@ -100,6 +104,8 @@ pub struct Stall {
 pub struct Checkpoint {
     /// Format version.
     pub version: u32,
+    /// The config of the run that wrote it (`None` for a run made without one).
+    pub config: Option<ConfigStamp>,
     /// The run's seed.
     pub seed: u64,
     /// The run's solver settings (a resume with other settings is refused).
@@ -199,32 +205,111 @@ impl Run<'_> {
         self.go(pool, monitor, None)
     }
 
-    /// Continue from a checkpoint written by a run of the same job.
+    /// Continue from a checkpoint written by a run of the same job (see [`Run::check`]).
     pub fn resume(
         &self,
         ck: Checkpoint,
         pool: &rayon::ThreadPool,
         monitor: &mut (dyn Monitor + Send),
     ) -> Result<Outcome, TuneError> {
+        self.check(&ck)?;
+        self.go(pool, monitor, Some(ck))
+    }
+
+    /// Whether `ck` can be resumed by this run: its version, its config (the same hash
+    /// as this run's; if not, the error lists every field that changed), seed and solver,
+    /// and every dimension and counter the loop indexes or subtracts with (an error, never
+    /// a panic, for a checkpoint that does not fit).
+    pub fn check(&self, ck: &Checkpoint) -> Result<(), TuneError> {
+        let refuse = |m: String| Err(TuneError::Checkpoint(m));
         if ck.version != CHECKPOINT_VERSION {
-            return Err(TuneError::Checkpoint(format!(
+            return refuse(format!(
                 "version {} is not {CHECKPOINT_VERSION}",
                 ck.version
-            )));
-        }
-        if ck.seed != self.seed || ck.solver != self.solver {
-            return Err(TuneError::Checkpoint(
-                "it was written by a run with another seed or other solver settings".into(),
             ));
         }
-        if ck.best_unit.len() != self.space.dim() {
-            return Err(TuneError::Checkpoint(format!(
-                "it has {} free parameters, the config {}",
-                ck.best_unit.len(),
-                self.space.dim()
-            )));
+        if let Some(mine) = &self.config {
+            match &ck.config {
+                None => return refuse("it does not say which config wrote it".into()),
+                Some(theirs) if !theirs.is_consistent() => {
+                    return refuse(
+                        "its config hash is not the hash of the config it holds: the file was \
+                         edited or damaged"
+                            .into(),
+                    )
+                }
+                Some(theirs) if theirs.hash != mine.hash => {
+                    let changes = differences(&theirs.canonical, &mine.canonical);
+                    let shown: Vec<String> =
+                        changes.iter().take(12).map(|c| c.to_string()).collect();
+                    let more = match changes.len().saturating_sub(shown.len()) {
+                        0 => String::new(),
+                        n => format!("; and {n} more"),
+                    };
+                    return refuse(format!(
+                        "the config changed since it was written (config hash {} → {}): {}{more}; \
+                         resume with the config it was written with, or start again without --resume",
+                        short(&theirs.hash),
+                        short(&mine.hash),
+                        shown.join("; ")
+                    ));
+                }
+                Some(_) => {}
+            }
         }
-        self.go(pool, monitor, Some(ck))
+        if ck.seed != self.seed || ck.solver != self.solver {
+            return refuse(
+                "it was written by a run with another seed or other solver settings".into(),
+            );
+        }
+        self.check_shape(ck).map_err(TuneError::Checkpoint)
+    }
+
+    /// The dimensions and counters of `ck` against this run's space and solver.
+    fn check_shape(&self, ck: &Checkpoint) -> Result<(), String> {
+        let dim = self.space.dim();
+        if ck.best_unit.len() != dim {
+            return Err(format!(
+                "best_unit has {} coordinates; the config has {dim} free parameters",
+                ck.best_unit.len()
+            ));
+        }
+        if let Some(z) = ck.best_unit.iter().find(|z| !(0.0..=1.0).contains(*z)) {
+            return Err(format!("best_unit: {z} is outside the unit box [0, 1]"));
+        }
+        if !ck.best_cost.is_finite() || !ck.elapsed_s.is_finite() || ck.elapsed_s < 0.0 {
+            return Err("best_cost and elapsed_s must be finite (elapsed_s ≥ 0)".into());
+        }
+        if ck.stage_index >= self.stages() {
+            return Err(format!(
+                "stage_index {}: the solver has {} stage(s)",
+                ck.stage_index,
+                self.stages()
+            ));
+        }
+        if ck.stage_iteration > ck.iteration || ck.stall.since > ck.stage_iteration {
+            return Err(format!(
+                "its counters do not fit: stall.since {} ≤ stage_iteration {} ≤ iteration {} \
+                 does not hold",
+                ck.stall.since, ck.stage_iteration, ck.iteration
+            ));
+        }
+        ck.stage
+            .check(dim, self.stage_shape(ck.stage_index))
+            .map_err(|e| format!("stage: {e}"))
+    }
+
+    /// What stage `index` of the solver's sequence is made of.
+    fn stage_shape(&self, index: usize) -> Shape {
+        match (self.solver, index) {
+            (SolverSettings::Pso { pso }, _) | (SolverSettings::PsoNm { pso, .. }, 0) => {
+                Shape::Swarm(pso.particles)
+            }
+            (SolverSettings::MultistartNm { starts, .. }, _) => Shape::Simplices(starts.max(1)),
+            (SolverSettings::NelderMead { .. } | SolverSettings::PsoNm { .. }, _) => {
+                Shape::Simplices(1)
+            }
+        }
     }
 
     fn go(
@@ -266,6 +351,7 @@ impl Run<'_> {
                 (
                     Checkpoint {
                         version: CHECKPOINT_VERSION,
+                        config: self.config.clone(),
                         seed: self.seed,
                         solver: self.solver,
                         stage_index: 0,
@@ -368,4 +454,9 @@ impl Run<'_> {
             }
         }
     }
+}
+
+/// The first characters of a hash, enough to tell two apart in a message.
+fn short(hash: &str) -> &str {
+    hash.get(..12).unwrap_or(hash)
 }

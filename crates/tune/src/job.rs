@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use sim::scenario::MethodEntry;
 
 use crate::driver::{Outcome, Run, Termination};
+use crate::integrity::ConfigStamp;
 use crate::objective::{Evaluation, Objective};
 use crate::objectives::controller::{numbers, ControllerObjective};
 use crate::objectives::differentiator::DifferentiatorObjective;
@@ -106,6 +107,10 @@ pub struct TunedRecord {
     pub cost_ratio: Option<f64>,
     /// The whole tuning config: objective, scenario, bounds, solver settings, stop rules, seed.
     pub config: TuneSpec,
+    /// SHA-256 of the config's canonical form (see `tune::integrity`; the hash its
+    /// checkpoints carry). Records written before it existed have none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub config_hash: Option<String>,
     /// Iterations done.
     pub iterations: u64,
     /// Cost evaluations done.
@@ -131,7 +136,13 @@ impl Job {
             seed: self.spec.seed,
             reference: Some(self.reference.clone()),
             checkpoint_every: self.spec.checkpoint_every,
+            config: Some(self.stamp()),
         }
+    }
+
+    /// The config's canonical form and hash.
+    pub fn stamp(&self) -> ConfigStamp {
+        ConfigStamp::of(&self.spec)
     }
 
     /// Every parameter of the tuned thing, by name, with the free ones set to `x`:
@@ -264,6 +275,7 @@ impl Job {
             reference,
             cost_ratio,
             config: self.spec.clone(),
+            config_hash: Some(self.stamp().hash),
             iterations: out.iterations,
             evaluations: out.evaluations,
             termination: out.termination,

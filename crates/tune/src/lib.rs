@@ -8,6 +8,7 @@
 pub mod bridge;
 pub mod driver;
 pub mod error;
+pub mod integrity;
 pub mod job;
 pub mod objective;
 pub mod objectives;
@@ -19,6 +20,7 @@ pub mod stage;
 
 pub use driver::{Checkpoint, Flow, LogRecord, Monitor, Outcome, Run, Termination};
 pub use error::TuneError;
+pub use integrity::ConfigStamp;
 pub use job::{Assessment, Job, TunedRecord};
 pub use objective::{Evaluation, Objective};
 pub use settings::{NmSettings, PsoSettings, SolverSettings, StopRules};

@@ -8,6 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use crate::bridge::{Bridge, Coordinates};
 use crate::error::TuneError;
@@ -60,6 +61,15 @@ pub struct SimplexRun {
     best: Point,
     best_cost: f64,
     converged: bool,
+}
+
+/// What a stage of a solver's sequence is made of: what a checkpoint's stage must match.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// A swarm of this many particles.
+    Swarm(usize),
+    /// This many Nelder–Mead simplices.
+    Simplices(usize),
 }
 
 /// A stage between iterations.
@@ -232,6 +242,71 @@ impl Stage {
                         .unwrap_or(0.0)
                 })
                 .fold(0.0, f64::max),
+        }
+    }
+
+    /// Whether this stage (read from a checkpoint) has `shape` over `dim` coordinates
+    /// everywhere the solvers index: every point of a swarm (positions, velocities, bests,
+    /// bounds) or of a simplex (dim + 1 vertices). argmin keeps its solvers' fields
+    /// private; their serialised form is public, so that is what is measured.
+    pub fn check(&self, dim: usize, shape: Shape) -> Result<(), String> {
+        let v = serde_json::to_value(self).map_err(|e| e.to_string())?;
+        let points = |at: &str, v: &Value| -> Result<(), String> {
+            match v.as_array() {
+                Some(a) if a.len() == dim => Ok(()),
+                Some(a) => Err(format!("{at} has {} coordinates, not {dim}", a.len())),
+                None => Err(format!("{at} is not a list of coordinates")),
+            }
+        };
+        let particle = |at: &str, p: &Value| -> Result<(), String> {
+            for f in ["position", "velocity", "best_position"] {
+                points(&format!("{at}.{f}"), &p[f])?;
+            }
+            Ok(())
+        };
+        match (self, shape) {
+            (Stage::Pso(sw), Shape::Swarm(n)) => {
+                if sw.population.len() != n || v["solver"]["num_particles"] != n {
+                    return Err(format!(
+                        "the swarm has {} particles; the config asks for {n}",
+                        sw.population.len()
+                    ));
+                }
+                points("solver.bounds[0]", &v["solver"]["bounds"][0])?;
+                points("solver.bounds[1]", &v["solver"]["bounds"][1])?;
+                for (i, p) in v["population"].as_array().into_iter().flatten().enumerate() {
+                    particle(&format!("population[{i}]"), p)?;
+                }
+                particle("best", &v["best"])
+            }
+            (Stage::Nm { runs }, Shape::Simplices(n)) => {
+                if runs.len() != n {
+                    return Err(format!("{} simplices; the config asks for {n}", runs.len()));
+                }
+                for (i, r) in v["runs"].as_array().into_iter().flatten().enumerate() {
+                    points(&format!("runs[{i}].best"), &r["best"])?;
+                    let vertices = r["solver"]["params"].as_array();
+                    if vertices.map(Vec::len) != Some(dim + 1) {
+                        return Err(format!(
+                            "runs[{i}]: the simplex has {} vertices, not {}",
+                            vertices.map_or(0, Vec::len),
+                            dim + 1
+                        ));
+                    }
+                    for (j, p) in vertices.into_iter().flatten().enumerate() {
+                        points(&format!("runs[{i}].solver.params[{j}]"), &p[0])?;
+                    }
+                }
+                Ok(())
+            }
+            (stage, Shape::Swarm(_)) => Err(format!(
+                "a {} stage where the solver runs a particle swarm",
+                stage.name()
+            )),
+            (stage, Shape::Simplices(_)) => Err(format!(
+                "a {} stage where the solver runs Nelder–Mead",
+                stage.name()
+            )),
         }
     }
 

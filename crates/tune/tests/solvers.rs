@@ -138,6 +138,7 @@ fn run_with(
         seed,
         reference: None,
         checkpoint_every: 10,
+        config: None,
     };
     run.start(&pool(threads), monitor).unwrap()
 }
@@ -291,6 +292,7 @@ fn interrupt_and_resume_equals_an_uninterrupted_run() {
             seed: 9,
             reference: None,
             checkpoint_every: 10,
+            config: None,
         };
         let mut second = Keep::default();
         let resumed = run.resume(ck, &pool(1), &mut second).unwrap();
