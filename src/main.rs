@@ -13,15 +13,28 @@ mod schema_check;
 mod serve;
 mod strict_json;
 
+use std::process::ExitCode;
+
 use clap::Parser;
 
-fn main() -> std::process::ExitCode {
-    let cli = cli::Cli::parse();
+fn main() -> ExitCode {
+    let cli = match cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version print to stdout and are done; anything else is usage.
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                exit::USAGE
+            } else {
+                exit::DONE
+            });
+        }
+    };
     match commands::run(cli) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("Error: {e:#}");
-            std::process::ExitCode::from(exit::BAD_INPUT)
+            ExitCode::from(exit::code(&e))
         }
     }
 }

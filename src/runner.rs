@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 
 use anyhow::{anyhow, Context, Result};
-use tune::{Checkpoint, Flow, Job, LogRecord, Monitor, SolverSettings, TunedRecord};
+use tune::{Checkpoint, Flow, Job, LogRecord, Monitor, SolverSettings, Termination, TunedRecord};
 
+use crate::exit::RunFailed;
 use crate::fsutil::{read_input, write_atomic};
 
 /// Where a job's files go.
@@ -104,7 +105,8 @@ fn truncate_log(path: &Path, n: u64) -> Result<()> {
 ///
 /// A `resume` checkpoint that does not belong to `job` (another config: the error names
 /// every field that changed; or dimensions that do not fit) is refused before the log
-/// is touched.
+/// is touched. A run whose every candidate failed writes its record (termination
+/// `diverged`) and returns an error marked [`RunFailed`], as does a failure to write.
 pub fn run_job(
     job: &Job,
     files: &JobFiles,
@@ -120,9 +122,10 @@ pub fn run_job(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .context("cannot start the worker threads")?;
+        .context("cannot start the worker threads")
+        .context(RunFailed)?;
     if let Some(ck) = &resume {
-        truncate_log(&files.log, ck.iteration)?;
+        truncate_log(&files.log, ck.iteration).context(RunFailed)?;
     }
     let log = OpenOptions::new()
         .create(true)
@@ -130,7 +133,8 @@ pub fn run_job(
         .append(resume.is_some())
         .truncate(resume.is_none())
         .open(&files.log)
-        .with_context(|| format!("cannot write {}", files.log.display()))?;
+        .with_context(|| format!("cannot write {}", files.log.display()))
+        .context(RunFailed)?;
     let (outcome, log_error, written) = std::thread::scope(|s| {
         let (checkpoints, texts) = mpsc::channel();
         let path = files.checkpoint.as_path();
@@ -153,17 +157,32 @@ pub fn run_job(
             .unwrap_or_else(|_| Err(anyhow!("the checkpoint writer panicked")));
         (outcome, log_error, written)
     });
-    written?;
+    written.context(RunFailed)?;
     if let Some(e) = log_error {
-        return Err(anyhow!(e));
+        return Err(anyhow!(e).context(RunFailed));
     }
-    let outcome = outcome.with_context(|| format!("tuning {}", job.spec.name))?;
+    let outcome = outcome
+        .context(RunFailed)
+        .with_context(|| format!("tuning {}", job.spec.name))?;
     let record = job.record(&outcome, threads, env!("CARGO_PKG_VERSION"));
     let text = serde_json::to_string_pretty(&record)?;
-    write_atomic(&files.record, text.as_bytes())?;
+    write_atomic(&files.record, text.as_bytes()).context(RunFailed)?;
     if !record.interrupted && files.checkpoint.exists() {
         std::fs::remove_file(&files.checkpoint)
-            .with_context(|| format!("cannot remove {}", files.checkpoint.display()))?;
+            .with_context(|| format!("cannot remove {}", files.checkpoint.display()))
+            .context(RunFailed)?;
+    }
+    if record.termination == Termination::Diverged {
+        return Err(anyhow!(
+            "tuning {}: every candidate failed (cost NaN or at the penalty) in {} evaluations, \
+             so there is no result (the record {} says `diverged`); the best candidate failed with: \
+             {}",
+            job.spec.name,
+            record.evaluations,
+            files.record.display(),
+            record.tuned.failure.as_deref().unwrap_or("(no message)")
+        )
+        .context(RunFailed));
     }
     Ok(record)
 }

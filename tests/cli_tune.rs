@@ -162,9 +162,10 @@ fn ctrl_c_keeps_the_best_and_resume_ends_where_an_uninterrupted_run_does() {
         .status()
         .unwrap();
     assert!(sent.success());
-    assert!(
-        child.wait().unwrap().success(),
-        "an interrupted run exits cleanly"
+    assert_eq!(
+        child.wait().unwrap().code(),
+        Some(130),
+        "an interrupted run exits 130"
     );
     let rec = json(&cut.path().join("sond_paper_case1.json"));
     assert_eq!(
@@ -301,6 +302,54 @@ fn tune_config_errors_name_the_field() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         o.status.code() == Some(1) && err.contains("cannot read the checkpoint"),
+        "{err}"
+    );
+    // a flag that does not exist is a usage error
+    assert_eq!(sond(&["tune", "--no-such-flag"]).status.code(), Some(2));
+}
+
+/// A run in which every candidate fails (here: every one is refused by `max_step_wn`)
+/// exits 3, and its record says `diverged`, with no convergence verdict for either set.
+#[test]
+fn a_run_whose_every_candidate_diverged_exits_3_and_is_not_converged() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let mut args = vec!["tune", "--out", out, "--set", "objective.max_step_wn=1e-9"];
+    args.extend(SHORT);
+    let o = sond(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("every candidate failed"), "{err}");
+    let rec = json(&dir.path().join("sond_paper_case1.json"));
+    assert_eq!(rec["termination"], "diverged");
+    assert_eq!(rec["interrupted"], false);
+    for set in ["tuned", "reference"] {
+        assert!(rec[set]["cost"].is_null(), "{set}");
+        assert!(rec[set]["converged"].is_null(), "{set}");
+        assert!(
+            !rec[set]["convergence"]
+                .as_str()
+                .unwrap()
+                .starts_with("converged"),
+            "{set}"
+        );
+    }
+}
+
+/// A result that cannot be written (its path is taken by a directory) exits 3.
+#[test]
+fn a_result_that_cannot_be_written_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocked = dir.path().join("sond_paper_case1.json");
+    std::fs::create_dir(&blocked).unwrap();
+    std::fs::write(blocked.join("keep"), "x").unwrap();
+    let mut args = vec!["tune", "--out", dir.path().to_str().unwrap()];
+    args.extend(SHORT);
+    let o = sond(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("the run failed") && err.contains("sond_paper_case1.json"),
         "{err}"
     );
 }

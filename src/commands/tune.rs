@@ -1,5 +1,7 @@
 //! `sond tune`: run a tuning config, with a progress bar, an NDJSON convergence log,
-//! checkpoints, Ctrl-C and `--resume`.
+//! checkpoints, Ctrl-C and `--resume`. Exits 130 when interrupted (the best so far is
+//! written), 3 when the run fails (every candidate diverged, or a result cannot be
+//! written), 1 for a refused config or checkpoint.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -13,7 +15,8 @@ use tune::{Checkpoint, Flow, Job, LogRecord, TuneSpec};
 use super::eval::print_record;
 use crate::cli::TuneArgs;
 use crate::config::{invalid, parse_json_as, tune_spec, Override};
-use crate::fsutil::ensure_dir;
+use crate::exit::INTERRUPTED;
+use crate::fsutil::{ensure_dir, read_input};
 use crate::runner::{budget, read_checkpoint, run_job, JobFiles};
 
 /// The tuning config `sond tune` runs when it is given none.
@@ -27,7 +30,7 @@ pub fn load_job(file: Option<&Path>, overrides: &[Override]) -> Result<(String, 
     let (name, spec): (String, TuneSpec) = match file {
         Some(f) => {
             let name = f.display().to_string();
-            let text = std::fs::read_to_string(f).with_context(|| format!("cannot read {name}"))?;
+            let text = read_input(f)?;
             let spec = parse_json_as(&name, &text, overrides, tune_spec)?;
             (name, spec)
         }
@@ -120,7 +123,11 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
             String::new()
         }
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(if record.interrupted {
+        ExitCode::from(INTERRUPTED)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 /// The process's peak resident set size (VmHWM), where the OS tells it (Linux).

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::bridge::PENALTY;
 use crate::error::TuneError;
 use crate::integrity::{differences, ConfigStamp};
 use crate::objective::Objective;
@@ -90,6 +91,9 @@ pub enum Termination {
     WallTime,
     /// Stopped from outside (Ctrl-C); the best so far is kept.
     Interrupted,
+    /// Every candidate failed (cost NaN or at the penalty): there is no result, whatever
+    /// the stopping rule said.
+    Diverged,
 }
 
 /// Improvement tracking for the stall rule.
@@ -421,7 +425,11 @@ impl Run<'_> {
                 None
             };
             let finished = global.or(stage_end.filter(|_| ck.stage_index + 1 >= self.stages()));
-            if let Some(termination) = finished {
+            if let Some(mut termination) = finished {
+                // The best is the least cost of every candidate: at the penalty, all failed.
+                if termination != Termination::Interrupted && ck.best_cost >= PENALTY {
+                    termination = Termination::Diverged;
+                }
                 if termination == Termination::Interrupted
                     || (self.checkpoint_every > 0 && ck.iteration % self.checkpoint_every == 0)
                 {

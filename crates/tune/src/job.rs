@@ -174,6 +174,7 @@ impl Job {
     /// Cost, breakdown and step-halving check of free-parameter values `x`.
     pub fn assess(&self, x: &[f64]) -> Assessment {
         let ev = self.objective.evaluate(x);
+        let failed = !ev.cost.is_finite();
         let mut a = Assessment {
             parameters: self.parameters(x),
             cost: ev.cost.is_finite().then_some(ev.cost),
@@ -184,6 +185,11 @@ impl Job {
             converged_cost: None,
             converged_step: None,
         };
+        if failed {
+            // No verdict on a candidate that has no cost: nothing was converged.
+            a.convergence = "not checked: the evaluation failed".into();
+            return a;
+        }
         // (converged at the base step, converged step and cost there, max halvings)
         type Verdict = (bool, Option<(u32, f64, f64)>, u32);
         let verdict: Result<Verdict, String> = match &self.objective {
