@@ -19,17 +19,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temp_path(path, "tmp");
     let written = File::create(&tmp)
         .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
-        .with_context(|| format!("cannot write {}", tmp.display()));
+        .with_context(|| format!("cannot write {}", tmp.display()))
+        .and_then(|()| {
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("cannot move {} over it", tmp.display()))
+        });
     if let Err(e) = written {
         let _ = std::fs::remove_file(&tmp);
-        return Err(e);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
     }
-    if let Err(e) = std::fs::rename(&tmp, path) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e)
-            .with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()));
-    }
-    sync_dir(path)
+    sync_dir(path).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Sync the directory that holds `path`, so that a rename into it is on the disk.

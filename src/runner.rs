@@ -26,12 +26,12 @@ pub struct JobFiles {
     pub checkpoint: PathBuf,
 }
 
-/// Writes the log, hands the checkpoints to the writer thread ([`write_latest`]) and
+/// Writes the log, hands the checkpoints to the writer thread ([`write_each`]) and
 /// every log record to `watch`.
 struct FileMonitor<'a> {
     log: BufWriter<File>,
     log_path: &'a Path,
-    checkpoints: mpsc::Sender<String>,
+    checkpoints: mpsc::SyncSender<String>,
     watch: &'a mut (dyn FnMut(&LogRecord) -> Flow + Send),
     error: Option<String>,
 }
@@ -54,15 +54,13 @@ impl Monitor for FileMonitor<'_> {
     }
 }
 
-/// Write each checkpoint text received to `path` (atomically and durably), skipping to
-/// the latest of those that arrived during a write: every checkpoint is exact, so the
-/// latest is the one worth the disk's time, and the run never waits for an fsync. Ends
-/// when the sender is dropped, after writing the last one sent.
-fn write_latest(path: &Path, texts: mpsc::Receiver<String>) -> Result<()> {
-    while let Ok(mut text) = texts.recv() {
-        while let Ok(newer) = texts.try_recv() {
-            text = newer;
-        }
+/// Write each checkpoint text received to `path` (atomically and durably) while the run
+/// goes on. The channel is a rendezvous: a checkpoint is handed over only once the one
+/// before it is on the disk, so the run waits for the disk only when checkpoints come
+/// faster than it writes them, and the checkpoint on the disk is never more than one
+/// behind the last one handed over. Ends when the sender is dropped.
+fn write_each(path: &Path, texts: mpsc::Receiver<String>) -> Result<()> {
+    for text in texts {
         write_atomic(path, text.as_bytes())?;
     }
     Ok(())
@@ -136,9 +134,9 @@ pub fn run_job(
         .with_context(|| format!("cannot write {}", files.log.display()))
         .context(RunFailed)?;
     let (outcome, log_error, written) = std::thread::scope(|s| {
-        let (checkpoints, texts) = mpsc::channel();
+        let (checkpoints, texts) = mpsc::sync_channel(0);
         let path = files.checkpoint.as_path();
-        let writer = s.spawn(move || write_latest(path, texts));
+        let writer = s.spawn(move || write_each(path, texts));
         let mut monitor = FileMonitor {
             log: BufWriter::new(log),
             log_path: &files.log,
