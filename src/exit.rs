@@ -1,4 +1,4 @@
-//! The process's exit codes, one meaning each (documented in the README). `sond serve`
+//! The process's exit codes, one meaning each (documented in docs/guide.md, "Exit codes"). `sond serve`
 //! reads a worker process's exit code by the same table to state a failed job's cause.
 
 use std::fmt;
