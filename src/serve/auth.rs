@@ -3,6 +3,7 @@
 use std::net::SocketAddr;
 
 use anyhow::{bail, Result};
+use subtle::ConstantTimeEq;
 
 /// The token every request must carry, if any.
 #[derive(Clone)]
@@ -44,16 +45,10 @@ impl Auth {
     }
 }
 
-/// `a == b` in a time that depends on the lengths only, never on where they differ.
+/// `a == b` in a time that depends on the lengths only, never on where they differ
+/// (subtle's `ConstantTimeEq`; unequal lengths are unequal, which reveals only the length).
 pub fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
-    let mut diff = (a.len() ^ b.len()) as u64;
-    // Walk the expected token's length whatever was given, so that the time does not
-    // tell how much of a prefix matched.
-    for (i, &y) in b.iter().enumerate() {
-        let x = a.get(i).copied().unwrap_or(0);
-        diff |= u64::from(x ^ y);
-    }
-    std::hint::black_box(diff) == 0
+    bool::from(a.ct_eq(b))
 }
 
 #[cfg(test)]
