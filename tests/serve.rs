@@ -594,3 +594,54 @@ fn a_failing_job_is_failed_and_the_server_goes_on() {
     let s = wait_for(server.addr, next["id"].as_str().unwrap(), 60, ended);
     assert_eq!(s["state"], "done", "{s}");
 }
+
+/// Two servers started at the same moment on one --data: exactly one serves, every time;
+/// and a pid file naming an unrelated live process (pid 1) does not block start-up.
+#[test]
+fn two_simultaneous_starts_on_one_data_never_both_serve() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    std::fs::create_dir_all(&data).unwrap();
+    std::fs::write(data.join("server.pid"), "1").unwrap();
+    let t0 = Instant::now();
+    for round in 0..100 {
+        let mut pair: Vec<Child> = (0..2)
+            .map(|_| {
+                Command::new(env!("CARGO_BIN_EXE_sond"))
+                    .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+                    .arg(&data)
+                    .env_remove("SOND_TOKEN")
+                    .stdout(Stdio::piped())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        let firsts: Vec<String> = pair
+            .iter_mut()
+            .map(|c| {
+                let mut line = String::new();
+                BufReader::new(c.stdout.take().unwrap())
+                    .read_line(&mut line)
+                    .unwrap();
+                line
+            })
+            .collect();
+        let serving = firsts.iter().filter(|l| l.contains("listening")).count();
+        for c in &mut pair {
+            let _ = c.kill();
+        }
+        let mut refused = 0;
+        for c in &mut pair {
+            let mut err = String::new();
+            c.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+            let status = c.wait().unwrap();
+            if err.contains("in use by another sond serve") {
+                assert_eq!(status.code(), Some(1), "{err}");
+                refused += 1;
+            }
+        }
+        assert_eq!((serving, refused), (1, 1), "round {round}: {firsts:?}");
+    }
+    assert!(t0.elapsed() < Duration::from_secs(60));
+}

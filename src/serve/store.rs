@@ -1,10 +1,13 @@
 //! The jobs on disk: `<data>/jobs/<id>/` holds `config.json` (the submitted tuning
 //! config), `state.json` (its [`Status`]), `log.ndjson`, `checkpoint.json` and
-//! `result.json` (the tuned record); `<data>/server.pid` names the server using it.
+//! `result.json` (the tuned record); `<data>/lock` is held locked by the server using
+//! it, and `<data>/server.pid` names that server (informational only).
 //! Every file but the log (appended line by line, and cut back to the checkpoint on
 //! resume) is written atomically.
 
+use std::fs::{File, OpenOptions, TryLockError};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 use tune::TuneSpec;
@@ -17,6 +20,8 @@ use crate::runner::JobFiles;
 #[derive(Debug, Clone)]
 pub struct Store {
     jobs: PathBuf,
+    /// `<data>/lock`, locked exclusively for the store's life.
+    _lock: Arc<File>,
 }
 
 /// A job read back from disk.
@@ -28,26 +33,45 @@ pub struct Stored {
 }
 
 impl Store {
-    /// Open (creating) `<data>/jobs`, and claim `<data>` for this process: a live
-    /// server's `<data>/server.pid` is refused (two servers would run the same jobs), a
-    /// dead one's (after a crash or `kill -9`) is taken over.
+    /// Open (creating) `<data>/jobs`, and claim `<data>` for this process by an
+    /// exclusive lock on `<data>/lock`, held as long as the store lives (the kernel drops
+    /// it when the process ends, also by `kill -9`): a second server on the same `<data>`
+    /// is refused, however close in time the two start. `<data>/server.pid` is written
+    /// after the lock is taken and only tells who holds it.
     pub fn open(data: &Path) -> Result<Self> {
         let jobs = data.join("jobs");
         ensure_dir(&jobs)?;
+        let lock_path = data.join("lock");
+        let lock = OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .read(true)
+            .write(true)
+            .open(&lock_path)
+            .with_context(|| format!("cannot open {}", lock_path.display()))?;
         let pid_file = data.join("server.pid");
-        if let Some(pid) = std::fs::read_to_string(&pid_file)
-            .ok()
-            .and_then(|t| t.trim().parse::<u32>().ok())
-        {
-            if pid != std::process::id() && Path::new(&format!("/proc/{pid}")).exists() {
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => {
+                let holder = std::fs::read_to_string(&pid_file)
+                    .ok()
+                    .and_then(|t| t.trim().parse::<u32>().ok())
+                    .map_or(String::new(), |pid| format!(" (pid {pid})"));
                 bail!(
-                    "{} is in use by another sond serve (pid {pid}); stop it or choose another --data",
-                    data.display()
+                    "{} is in use by another sond serve{holder}: {} is locked; stop it or choose another --data",
+                    data.display(),
+                    lock_path.display()
                 );
+            }
+            Err(TryLockError::Error(e)) => {
+                return Err(e).with_context(|| format!("cannot lock {}", lock_path.display()))
             }
         }
         write_atomic(&pid_file, std::process::id().to_string().as_bytes())?;
-        Ok(Self { jobs })
+        Ok(Self {
+            jobs,
+            _lock: Arc::new(lock),
+        })
     }
 
     fn dir(&self, id: &str) -> PathBuf {
