@@ -48,6 +48,30 @@ pub enum Command {
     /// linearisation (SOND, HGTD, linear TD) and the empirical response of every method
     /// by sine-stream simulation; CSV, JSON and Bode plots (SVG and PNG).
     Freq(FreqArgs),
+    /// One job of `sond serve`, in a worker process of its own (started by the server;
+    /// not for use by hand).
+    #[command(name = "__job", hide = true)]
+    Job(JobArgs),
+}
+
+/// `sond __job` (hidden): what `sond serve` gives a worker process.
+#[derive(Debug, Args)]
+pub struct JobArgs {
+    /// The job's directory (config.json; log, checkpoint and result are written there).
+    #[arg(long, value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Rayon threads of the run.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: u16,
+    /// Data memory limit in MiB (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub memory_mib: u64,
+    /// CPU time limit in s (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub cpu_s: u64,
+    /// The server's pid: the worker dies with it.
+    #[arg(long)]
+    pub parent: u32,
 }
 
 /// `sond freq`.
@@ -272,4 +296,16 @@ pub struct ServeArgs {
     /// to jobs that set none.
     #[arg(long, value_name = "N", default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_evaluations: u64,
+    /// Memory (data: heap and private mappings) each job's worker process may use, in
+    /// MiB; past it the job fails. 0: no limit.
+    #[arg(long, value_name = "MIB", default_value_t = 4096)]
+    pub worker_memory_mib: u64,
+    /// CPU time each start of a job's worker process may use (over all its threads), in
+    /// s; past it the job fails (SIGXCPU). 0: no limit.
+    #[arg(long, value_name = "S", default_value_t = 86_400)]
+    pub worker_cpu_s: u64,
+    /// Time a job has to stop after `DELETE` or its `stop.wall_time_s` before its worker
+    /// is killed, in s.
+    #[arg(long, value_name = "S", default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub stop_grace_s: u64,
 }

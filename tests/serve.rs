@@ -21,12 +21,15 @@ impl Serve {
         cmd.args(["serve", "--addr", "127.0.0.1:0", "--data"])
             .arg(data)
             .args(extra)
-            .env_remove("SOND_TOKEN")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null());
+            .env_remove("SOND_TOKEN");
         for (k, v) in env {
             cmd.env(k, v);
         }
+        Self::spawn(cmd)
+    }
+
+    fn spawn(mut cmd: Command) -> Self {
+        cmd.stdout(Stdio::piped()).stderr(Stdio::null());
         let mut child = cmd.spawn().expect("sond serve starts");
         let mut line = String::new();
         BufReader::new(child.stdout.take().unwrap())
@@ -593,6 +596,131 @@ fn a_failing_job_is_failed_and_the_server_goes_on() {
     assert_eq!(code, 202, "{next}");
     let s = wait_for(server.addr, next["id"].as_str().unwrap(), 60, ended);
     assert_eq!(s["state"], "done", "{s}");
+}
+
+/// A config whose first iteration takes far longer than the tests wait (20,000
+/// particles over a 50,000-step horizon and its halving: 3·10^9 RK4 steps before the
+/// first log line).
+fn stuck_config() -> Value {
+    let mut c = config(5000, 10, 1);
+    c["name"] = "stuck".into();
+    c["solver"]["pso"]["particles"] = 20_000.into();
+    c["objective"]["scenario"]["horizon"] = 100.0.into();
+    c
+}
+
+/// The job's state as saved in `<data>/jobs/<id>/state.json`.
+fn saved_state(data: &Path, id: &str) -> Value {
+    let text = std::fs::read_to_string(data.join("jobs").join(id).join("state.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// A job that takes its worker down (over the worker's CPU limit) ends `failed` with the
+/// signal named, the server goes on, and a restart does not run it again.
+#[test]
+fn a_poison_job_fails_with_its_cause_and_stays_failed_across_restarts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let server = Serve::start(&data, &["--worker-cpu-s", "1"], &[]);
+    let (code, job) = post(server.addr, &config(5000, 10, 1));
+    assert_eq!(code, 202, "{job}");
+    let id = job["id"].as_str().unwrap().to_string();
+    let s = wait_for(server.addr, &id, 60, ended);
+    assert_eq!(s["state"], "failed", "{s}");
+    let message = s["message"].as_str().unwrap().to_string();
+    assert!(message.contains("SIGXCPU"), "{message}");
+    assert!(message.contains("--worker-cpu-s"), "{message}");
+    assert_eq!(s["starts"], 1, "{s}");
+    assert_eq!(get(server.addr, "/v1/health").0, 200);
+    // the server goes on: a small job still runs to its end
+    let (code, small) = post(server.addr, &config(2, 2, 1));
+    assert_eq!(code, 202, "{small}");
+    let small = wait_for(server.addr, small["id"].as_str().unwrap(), 60, ended);
+    assert_eq!(small["state"], "done", "{small}");
+    drop(server);
+
+    let server = Serve::start(&data, &[], &[]);
+    std::thread::sleep(Duration::from_millis(300));
+    let (code, s) = get(server.addr, &format!("/v1/jobs/{id}"));
+    assert_eq!(code, 200, "{s}");
+    assert_eq!(s["state"], "failed", "re-queued after a restart: {s}");
+    assert_eq!(s["message"].as_str(), Some(message.as_str()));
+    assert_eq!(s["starts"], 1, "started again: {s}");
+    assert_eq!(saved_state(&data, &id)["state"], "failed");
+}
+
+/// A job under which the whole server dies twice is quarantined on the next start:
+/// `failed`, never run again (the start count is saved before each start).
+#[test]
+fn a_job_that_took_the_server_down_twice_is_quarantined() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let mut id = String::new();
+    for round in 1..=2 {
+        let server = Serve::start(&data, &[], &[]);
+        if round == 1 {
+            let (code, job) = post(server.addr, &config(5000, 10, 1));
+            assert_eq!(code, 202, "{job}");
+            id = job["id"].as_str().unwrap().to_string();
+        }
+        let s = wait_for(server.addr, &id, 60, |s| {
+            s["state"] == "running" && s["starts"] == round || ended(s)
+        });
+        assert_eq!(s["state"], "running", "{s}");
+        server.kill();
+    }
+    let server = Serve::start(&data, &[], &[]);
+    let (code, s) = get(server.addr, &format!("/v1/jobs/{id}"));
+    assert_eq!(code, 200, "{s}");
+    assert_eq!(s["state"], "failed", "{s}");
+    assert!(
+        s["message"].as_str().unwrap().contains("quarantined"),
+        "{s}"
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(saved_state(&data, &id)["starts"], 2);
+    assert_eq!(get(server.addr, "/v1/health").1["running"], 0);
+}
+
+/// `DELETE` and `stop.wall_time_s` stop a job stuck inside its first iteration (it never
+/// reaches a point where it could stop by itself): asked, then killed after the grace.
+#[test]
+fn delete_and_wall_time_stop_a_job_stuck_in_a_long_iteration() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let server = Serve::start(
+        &data,
+        &["--workers", "2", "--threads", "1", "--stop-grace-s", "1"],
+        &[],
+    );
+    let (code, a) = post(server.addr, &stuck_config());
+    assert_eq!(code, 202, "{a}");
+    let a = a["id"].as_str().unwrap().to_string();
+    let mut timed = stuck_config();
+    timed["stop"]["wall_time_s"] = 1.0.into();
+    let (code, b) = post(server.addr, &timed);
+    assert_eq!(code, 202, "{b}");
+    let b = b["id"].as_str().unwrap().to_string();
+    wait_for(server.addr, &a, 30, |s| s["state"] == "running");
+
+    let t0 = Instant::now();
+    let (code, _, body) = call(server.addr, "DELETE", &format!("/v1/jobs/{a}"), None, b"");
+    assert_eq!(code, 202, "{body}");
+    let s = wait_for(server.addr, &a, 30, ended);
+    let took = t0.elapsed();
+    assert_eq!(s["state"], "cancelled", "{s}");
+    assert_eq!(s["progress"]["iteration"], 0, "it was not stuck: {s}");
+    assert!(s["message"].as_str().unwrap().contains("was killed"), "{s}");
+    assert!(took < Duration::from_secs(15), "took {took:?}");
+
+    // 1 s of wall time, 1 s of margin, 1 s of grace
+    let s = wait_for(server.addr, &b, 30, ended);
+    assert_eq!(s["state"], "failed", "{s}");
+    assert!(
+        s["message"].as_str().unwrap().contains("stop.wall_time_s"),
+        "{s}"
+    );
+    assert_eq!(get(server.addr, "/v1/health").1["running"], 0);
 }
 
 /// Two servers started at the same moment on one --data: exactly one serves, every time;

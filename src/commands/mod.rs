@@ -7,6 +7,7 @@ mod export;
 mod f32_parity;
 mod figures;
 mod freq;
+mod job_worker;
 mod markdown;
 mod plot_log;
 mod schema;
@@ -34,5 +35,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Schema(args) => schema::run(&args),
         Command::Serve(args) => crate::serve::run(&args),
         Command::Freq(args) => freq::run(&args),
+        Command::Job(args) => job_worker::run(&args),
     }
 }

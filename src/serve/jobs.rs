@@ -1,20 +1,33 @@
-//! The job table, the queue and the workers. A job runs on a worker thread of its own
-//! (with its own rayon pool, through [`crate::runner::run_job`], exactly as `sond tune`
-//! runs it); a panic or an error in it makes the job `failed`, never the server.
+//! The job table, the queue and the workers. A worker thread takes a queued job and runs
+//! it in a worker process ([`super::worker`]: `sond __job`, which runs it through
+//! [`crate::runner::run_job`] exactly as `sond tune` does), following its progress;
+//! whatever ends the process (an error, an abort, a signal, a limit) makes the job
+//! `failed` with its cause, never the server. Each start is counted in `state.json`
+//! before it happens: a job not ended after [`MAX_STARTS`] starts is quarantined.
 
 use std::collections::{BTreeMap, VecDeque};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
-use std::time::{Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{anyhow, Result};
-use tune::{Flow, LogRecord, TuneSpec};
+use tune::{TuneSpec, TunedRecord};
 
-use super::status::{Progress, State, Status};
+use super::status::{Progress, State, Status, MAX_STARTS};
 use super::store::Store;
-use crate::config::invalid;
-use crate::runner::{budget, read_checkpoint, run_job};
+use super::worker::{self, Ending, Line, Stop, WorkerLimits};
+use crate::exit;
+use crate::runner::budget;
+
+/// How long past its `stop.wall_time_s` a job may go before the server asks its worker
+/// to stop (the run itself stops at the first iteration's end past it).
+const WALL_TIME_MARGIN_S: f64 = 1.0;
+
+/// How long a job's final state is retried when it cannot be saved (a full or failing
+/// disk), so that a restart does not run a failed job on as if it had never ended.
+const SAVE_RETRY: Duration = Duration::from_secs(300);
 
 /// Why a submission or a cancellation was refused.
 #[derive(Debug, PartialEq, Eq)]
@@ -49,6 +62,22 @@ pub struct Jobs {
     store: Store,
     queue_limit: usize,
     threads: usize,
+    /// The binary the workers run (this one).
+    exe: PathBuf,
+    limits: WorkerLimits,
+}
+
+/// How a job's run ended.
+enum End {
+    /// With a record (`by_deadline`: stopped by the server at `stop.wall_time_s`).
+    Record {
+        record: Box<TunedRecord>,
+        by_deadline: bool,
+    },
+    /// Cancelled without a record.
+    Cancelled(String),
+    /// Failed, for this cause.
+    Failed(String),
 }
 
 fn now_unix_s() -> u64 {
@@ -75,8 +104,16 @@ pub fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
 impl Jobs {
     /// Load the jobs kept in `store`: ended ones are served as they are; queued and
     /// running ones (the server stopped under them) go back on the queue, running ones
-    /// first, and resume from their last checkpoint when a worker takes them.
-    pub fn open(store: Store, queue_limit: usize, threads: usize) -> Result<Self> {
+    /// first, and resume from their last checkpoint when a worker takes them, unless
+    /// they have been started [`MAX_STARTS`] times already: those are quarantined.
+    /// Workers run `exe` under `limits`, with `threads` threads each.
+    pub fn open(
+        store: Store,
+        queue_limit: usize,
+        threads: usize,
+        exe: PathBuf,
+        limits: WorkerLimits,
+    ) -> Result<Self> {
         let mut table = Table::default();
         let mut requeue: Vec<(bool, String)> = Vec::new();
         for stored in store.load()? {
@@ -99,6 +136,9 @@ impl Jobs {
                         State::Done
                     };
                     status.progress = final_progress(&status.progress, &r);
+                } else if status.starts >= MAX_STARTS {
+                    status.state = State::Failed;
+                    status.message = Some(quarantined(status.starts));
                 } else {
                     requeue.push((status.state != State::Running, id.clone()));
                     status.state = State::Queued;
@@ -123,6 +163,8 @@ impl Jobs {
             store,
             queue_limit,
             threads,
+            exe,
+            limits,
         })
     }
 
@@ -146,6 +188,7 @@ impl Jobs {
             message: None,
             submitted_unix_s: now_unix_s(),
             cancel_requested: false,
+            starts: 0,
             progress: Progress {
                 iterations_budget: budget(&spec.solver),
                 max_evaluations: spec.stop.max_evaluations,
@@ -234,9 +277,9 @@ impl Jobs {
         }
     }
 
-    /// Take the next job (waiting for one), run it, save how it ended.
+    /// Take the next job (waiting for one), count its start, run it, save how it ended.
     fn work_one(&self) {
-        let (id, spec, cancel) = {
+        let (id, spec, cancel, elapsed_s) = {
             let mut t = self.lock();
             let id = loop {
                 if let Some(id) = t.queue.pop_front() {
@@ -246,72 +289,172 @@ impl Jobs {
             };
             let entry = t.entries.get_mut(&id).expect("queued ids are in the table");
             entry.status.state = State::Running;
+            entry.status.starts = entry.status.starts.saturating_add(1);
             if let Err(e) = self.store.save(&entry.status) {
+                // Not counted, so not started: the job ends here.
+                entry.status.state = State::Failed;
+                entry.status.message =
+                    Some(format!("not started: its start could not be saved: {e:#}"));
                 eprintln!("sond serve: {id}: {e:#}");
+                return;
             }
-            (id, entry.spec.clone(), entry.cancel.clone())
+            let elapsed_s = entry.status.progress.elapsed_s;
+            (id, entry.spec.clone(), entry.cancel.clone(), elapsed_s)
         };
-        let outcome = guarded(|| self.execute(&id, &spec, &cancel));
-        let mut t = self.lock();
-        let entry = t
-            .entries
-            .get_mut(&id)
-            .expect("running ids are in the table");
-        let status = &mut entry.status;
-        match outcome {
-            Ok(record) => {
-                status.progress = final_progress(&status.progress, &record);
-                if record.interrupted {
+        let end = guarded(|| Ok(self.execute(&id, &spec, &cancel, elapsed_s)))
+            .unwrap_or_else(|e| End::Failed(format!("{e:#}")));
+        let status = {
+            let mut t = self.lock();
+            let entry = t
+                .entries
+                .get_mut(&id)
+                .expect("running ids are in the table");
+            let status = &mut entry.status;
+            match end {
+                End::Record {
+                    record,
+                    by_deadline,
+                } => {
+                    status.progress = final_progress(&status.progress, &record);
+                    (status.state, status.message) = if !record.interrupted {
+                        (State::Done, None)
+                    } else if status.cancel_requested {
+                        (
+                            State::Cancelled,
+                            Some("cancelled: the result is the best so far".into()),
+                        )
+                    } else if by_deadline {
+                        (
+                            State::Done,
+                            Some("stopped by the server at stop.wall_time_s: the result is the best so far (marked interrupted)".into()),
+                        )
+                    } else {
+                        (
+                            State::Cancelled,
+                            Some("interrupted from outside the server: the result is the best so far".into()),
+                        )
+                    };
+                }
+                End::Cancelled(m) => {
                     status.state = State::Cancelled;
-                    status.message = Some("cancelled: the result is the best so far".into());
-                } else {
-                    status.state = State::Done;
-                    status.message = None;
+                    status.message = Some(m);
+                }
+                End::Failed(m) => {
+                    status.state = State::Failed;
+                    status.message = Some(if status.starts >= MAX_STARTS {
+                        format!("{m}; {}", quarantined(status.starts))
+                    } else {
+                        m
+                    });
                 }
             }
-            Err(e) => {
-                status.state = State::Failed;
-                status.message = Some(format!("{e:#}"));
+            status.progress.eta_s = None;
+            status.clone()
+        };
+        self.save_final(&status);
+    }
+
+    /// Save a job's final state, retrying for a while if the disk refuses it; while its
+    /// directory lasts (a removed job is gone for a restart too).
+    fn save_final(&self, status: &Status) {
+        let t0 = Instant::now();
+        let mut said = false;
+        while let Err(e) = self.store.save(status) {
+            if !said {
+                eprintln!("sond serve: {}: {e:#} (retrying)", status.id);
+                said = true;
             }
-        }
-        status.progress.eta_s = None;
-        if let Err(e) = self.store.save(status) {
-            eprintln!("sond serve: {id}: {e:#}");
+            let gone = !self.store.dir(&status.id).join("config.json").exists();
+            if gone || t0.elapsed() >= SAVE_RETRY {
+                eprintln!("sond serve: {}: its final state is not saved", status.id);
+                return;
+            }
+            std::thread::sleep(Duration::from_secs(1));
         }
     }
 
-    /// Run job `id` to its record, from its checkpoint if it has one.
-    fn execute(&self, id: &str, spec: &TuneSpec, cancel: &AtomicBool) -> Result<tune::TunedRecord> {
-        let job = spec.validate().map_err(|p| invalid(id, &p))?;
-        let files = self.store.files(id);
-        let resume = if files.checkpoint.exists() {
-            Some(read_checkpoint(&files.checkpoint)?)
-        } else {
-            None
-        };
+    /// Run job `id` in a worker process to its end (from its checkpoint if it has one),
+    /// following its progress, stopping it on cancellation or at its wall time.
+    fn execute(&self, id: &str, spec: &TuneSpec, cancel: &AtomicBool, elapsed_s: f64) -> End {
         let started = Instant::now();
-        let (it0, ev0) = resume
-            .as_ref()
-            .map_or((0, 0), |ck| (ck.iteration, ck.evaluations));
-        let mut watch = |rec: &LogRecord| {
-            let secs = started.elapsed().as_secs_f64();
-            let mut t = self.lock();
-            if let Some(e) = t.entries.get_mut(id) {
-                let p = &mut e.status.progress;
-                p.iteration = rec.iteration;
-                p.evaluations = rec.evaluations;
-                p.best_cost = Some(rec.best_cost);
-                p.elapsed_s = rec.elapsed_s;
-                p.eta_s = eta(p, secs, rec.iteration - it0, rec.evaluations - ev0);
-            }
-            if cancel.load(Ordering::SeqCst) {
-                Flow::Interrupt
-            } else {
-                Flow::Continue
+        // The run's own clock counts over restarts; so does this deadline.
+        let deadline = spec.stop.wall_time_s.and_then(|w| {
+            let left = (w - elapsed_s).max(0.0) + WALL_TIME_MARGIN_S;
+            started.checked_add(Duration::try_from_secs_f64(left).ok()?)
+        });
+        let mut base = (0, 0);
+        let mut on_line = |line: Line| match line {
+            Line::Start {
+                iteration,
+                evaluations,
+            } => base = (iteration, evaluations),
+            Line::Tick {
+                iteration,
+                evaluations,
+                best_cost,
+                elapsed_s,
+            } => {
+                let secs = started.elapsed().as_secs_f64();
+                let mut t = self.lock();
+                if let Some(e) = t.entries.get_mut(id) {
+                    let p = &mut e.status.progress;
+                    p.iteration = iteration;
+                    p.evaluations = evaluations;
+                    p.best_cost = Some(best_cost);
+                    p.elapsed_s = elapsed_s;
+                    let (it, ev) = (
+                        iteration.saturating_sub(base.0),
+                        evaluations.saturating_sub(base.1),
+                    );
+                    p.eta_s = eta(p, secs, it, ev);
+                }
             }
         };
-        run_job(&job, &files, self.threads, resume, &mut watch)
+        let stop = || {
+            if cancel.load(Ordering::SeqCst) {
+                Some(Stop::Cancel)
+            } else if deadline.is_some_and(|d| Instant::now() >= d) {
+                Some(Stop::WallTime)
+            } else {
+                None
+            }
+        };
+        let dir = self.store.dir(id);
+        let finished = worker::run(
+            &self.exe,
+            &dir,
+            self.threads,
+            &self.limits,
+            &mut on_line,
+            &stop,
+        );
+        let grace = self.limits.stop_grace_s;
+        match finished.ending {
+            Ending::Exited(c) if c == i32::from(exit::DONE) || c == i32::from(exit::INTERRUPTED) => match self.store.result(id).map(|t| serde_json::from_str(&t)) {
+                Some(Ok(record)) => End::Record {
+                    record: Box::new(record),
+                    by_deadline: stop() == Some(Stop::WallTime),
+                },
+                Some(Err(e)) => End::Failed(format!("the worker ended, but its result is not a tuned record: {e}")),
+                None => End::Failed("the worker ended, but wrote no result".into()),
+            },
+            Ending::Killed(Stop::Cancel) => End::Cancelled(format!(
+                "cancelled: the worker did not stop within {grace} s of the request and was killed; no result"
+            )),
+            Ending::Killed(Stop::WallTime) => End::Failed(format!(
+                "stop.wall_time_s ({} s) passed and the worker did not stop within {grace} s: killed; no result",
+                spec.stop.wall_time_s.unwrap_or_default()
+            )),
+            _ => End::Failed(finished.cause()),
+        }
     }
+}
+
+/// The message of a quarantined job.
+fn quarantined(starts: u32) -> String {
+    format!(
+        "quarantined: started {starts} times without ending (its worker or the server died each time); it is not run again"
+    )
 }
 
 /// Time left at the rates seen over `secs` (iterations and evaluations since the start

@@ -1,14 +1,19 @@
 //! `sond serve`: tuning jobs over HTTP (JSON), kept under `--data` so that nothing is
 //! lost across restarts. The HTTP side is axum on a small tokio runtime (the handlers'
-//! file I/O runs on its blocking threads); every job runs on a worker thread with its own
-//! rayon pool, never on the executor.
+//! file I/O runs on its blocking threads); every job runs in a worker process of its own
+//! (`sond __job`, under memory and CPU limits), followed by a worker thread.
 
 mod auth;
 mod jobs;
+mod os;
 mod reply;
 mod routes;
 mod status;
 mod store;
+mod worker;
+
+pub use self::store::job_files;
+pub use self::worker::Line;
 
 use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -25,6 +30,7 @@ use self::auth::Auth;
 use self::jobs::Jobs;
 use self::reply::Reply;
 use self::store::Store;
+use self::worker::WorkerLimits;
 use crate::cli::ServeArgs;
 
 /// Executor threads of the HTTP side (each answer takes microseconds; jobs run elsewhere).
@@ -44,6 +50,8 @@ pub struct Limits {
     /// Largest `stop.max_evaluations` a job may ask for (and the value given to jobs
     /// that set none); past it 400.
     pub max_evaluations: u64,
+    /// Each job's worker process's limits.
+    pub worker: WorkerLimits,
 }
 
 /// What the handlers share.
@@ -74,9 +82,21 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         queue: args.queue as usize,
         max_body_bytes: usize::try_from(args.max_body).unwrap_or(usize::MAX),
         max_evaluations: args.max_evaluations,
+        worker: WorkerLimits {
+            memory_mib: args.worker_memory_mib,
+            cpu_s: args.worker_cpu_s,
+            stop_grace_s: args.stop_grace_s,
+        },
     };
+    let exe = std::env::current_exe().context("cannot find this program for the workers")?;
     let store = Store::open(&args.data)?;
-    let jobs = Arc::new(Jobs::open(store, limits.queue, threads_per_job)?);
+    let jobs = Arc::new(Jobs::open(
+        store,
+        limits.queue,
+        threads_per_job,
+        exe,
+        limits.worker.clone(),
+    )?);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(HTTP_THREADS)
         .thread_name("sond-http")
@@ -104,6 +124,13 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
             .context("the HTTP server stopped")
     })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// What a worker process does first: die with the server `parent`, then limit itself to
+/// `memory_mib` MiB of data and `cpu_s` s of CPU (0: no limit).
+pub fn limit_worker(memory_mib: u64, cpu_s: u64, parent: u32) -> Result<()> {
+    os::die_with_parent(parent)?;
+    os::limit_self(memory_mib, cpu_s)
 }
 
 /// The body of a request, read up to the limit.

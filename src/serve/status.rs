@@ -2,6 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Starts after which a job that has not ended is quarantined.
+pub const MAX_STARTS: u32 = 2;
+
 /// Where a job is in its life.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -60,6 +63,11 @@ pub struct Status {
     pub submitted_unix_s: u64,
     /// `DELETE` was asked for (kept so that a restart does not run a cancelled job on).
     pub cancel_requested: bool,
+    /// Worker starts so far, saved before each start, so that a job that took its worker
+    /// or the whole server down is counted even then; a job not ended after
+    /// [`MAX_STARTS`] starts is quarantined (`failed`, never run again).
+    #[serde(default)]
+    pub starts: u32,
     /// How far it has got.
     pub progress: Progress,
 }

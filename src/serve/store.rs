@@ -74,18 +74,14 @@ impl Store {
         })
     }
 
-    fn dir(&self, id: &str) -> PathBuf {
+    /// Job `id`'s directory.
+    pub fn dir(&self, id: &str) -> PathBuf {
         self.jobs.join(id)
     }
 
     /// The runner's files of job `id`.
     pub fn files(&self, id: &str) -> JobFiles {
-        let dir = self.dir(id);
-        JobFiles {
-            record: dir.join("result.json"),
-            log: dir.join("log.ndjson"),
-            checkpoint: dir.join("checkpoint.json"),
-        }
+        job_files(&self.dir(id))
     }
 
     /// Create job `status.id`'s directory with its config, then its state (a directory
@@ -138,6 +134,15 @@ impl Store {
             }
         }
         Ok(out)
+    }
+}
+
+/// The runner's files in a job's directory (the server's and its worker's view).
+pub fn job_files(dir: &Path) -> JobFiles {
+    JobFiles {
+        record: dir.join("result.json"),
+        log: dir.join("log.ndjson"),
+        checkpoint: dir.join("checkpoint.json"),
     }
 }
 

@@ -1,0 +1,101 @@
+//! `sond __job` (hidden): one job of `sond serve`, run in a worker process of its own so
+//! that a job that aborts, runs out of memory or CPU time, or never ends takes only
+//! itself down. It limits itself first (memory, CPU), dies with the server, then runs
+//! the job in its directory exactly as `sond tune` would ([`crate::runner::run_job`]:
+//! the same log, checkpoints and record, resumed from the checkpoint if there is one),
+//! printing a [`Line`] per iteration on stdout. SIGINT stops it at the end of the
+//! iteration with the best so far written, marked interrupted. Exit codes: src/exit.rs.
+
+use std::io::Write;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{Context, Result};
+use tune::{Flow, LogRecord, TuneSpec};
+
+use crate::cli::JobArgs;
+use crate::config::invalid;
+use crate::exit;
+use crate::runner::{read_checkpoint, run_job};
+use crate::serve::{job_files, limit_worker, Line};
+
+/// Run the job; every failure is reported on stderr and by the exit code.
+pub fn run(args: &JobArgs) -> Result<ExitCode> {
+    let code = match limit_worker(args.memory_mib, args.cpu_s, args.parent) {
+        Err(e) => fail(exit::RUN_FAILED, &e),
+        Ok(()) => match prepare(args) {
+            Err(e) => fail(exit::BAD_INPUT, &e),
+            Ok((job, resume)) => execute(args, &job, resume),
+        },
+    };
+    Ok(ExitCode::from(code))
+}
+
+fn fail(code: u8, e: &anyhow::Error) -> u8 {
+    eprintln!("Error: {e:#}");
+    code
+}
+
+/// The job's validated config and its checkpoint, if it has one.
+fn prepare(args: &JobArgs) -> Result<(tune::Job, Option<tune::Checkpoint>)> {
+    let path = args.dir.join("config.json");
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {name}"))?;
+    let spec: TuneSpec = serde_json::from_str(&text).with_context(|| name.clone())?;
+    let job = spec.validate().map_err(|p| invalid(&name, &p))?;
+    let files = job_files(&args.dir);
+    let resume = if files.checkpoint.exists() {
+        Some(read_checkpoint(&files.checkpoint)?)
+    } else {
+        None
+    };
+    Ok((job, resume))
+}
+
+fn execute(args: &JobArgs, job: &tune::Job, resume: Option<tune::Checkpoint>) -> u8 {
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)) {
+            return fail(exit::RUN_FAILED, &e.into());
+        }
+    }
+    let (iteration, evaluations) = resume
+        .as_ref()
+        .map_or((0, 0), |ck| (ck.iteration, ck.evaluations));
+    let mut out = std::io::stdout();
+    // A server that has gone cannot read on: the worker dies with it anyway.
+    let mut say = |line: &Line| {
+        let text = serde_json::to_string(line).expect("lines serialise");
+        let _ = writeln!(out, "{text}").and_then(|_| out.flush());
+    };
+    say(&Line::Start {
+        iteration,
+        evaluations,
+    });
+    let mut watch = |rec: &LogRecord| {
+        say(&Line::Tick {
+            iteration: rec.iteration,
+            evaluations: rec.evaluations,
+            best_cost: rec.best_cost,
+            elapsed_s: rec.elapsed_s,
+        });
+        if stop.load(Ordering::SeqCst) {
+            Flow::Interrupt
+        } else {
+            Flow::Continue
+        }
+    };
+    match run_job(
+        job,
+        &job_files(&args.dir),
+        usize::from(args.threads),
+        resume,
+        &mut watch,
+    ) {
+        Ok(record) if record.interrupted => exit::INTERRUPTED,
+        Ok(_) => exit::DONE,
+        Err(e) => fail(exit::RUN_FAILED, &e),
+    }
+}
