@@ -308,4 +308,19 @@ pub struct ServeArgs {
     /// is killed, in s.
     #[arg(long, value_name = "S", default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=3600))]
     pub stop_grace_s: u64,
+    /// Connections served at once (default: what the open-file limit leaves, at most
+    /// 4096); one past it gets 503 with Retry-After. Must leave room under `ulimit -n`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_connections: Option<u64>,
+    /// Time a request's head may take to arrive (from the connection's start or the
+    /// previous answer), in s; past it the connection is closed.
+    #[arg(long, value_name = "S", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub header_timeout_s: u64,
+    /// Time a request's body may take to arrive, in s; past it 408.
+    #[arg(long, value_name = "S", default_value_t = 30, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub body_timeout_s: u64,
+    /// Time a connection may pass without a byte read or written, in s; past it the
+    /// connection is closed.
+    #[arg(long, value_name = "S", default_value_t = 60, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub idle_timeout_s: u64,
 }

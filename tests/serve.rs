@@ -28,6 +28,19 @@ impl Serve {
         Self::spawn(cmd)
     }
 
+    /// Start `sond serve` under an open-file limit of `nofile` (by the shell's ulimit).
+    fn start_limited(data: &Path, extra: &[&str], nofile: u64) -> Self {
+        let mut cmd = Command::new("sh");
+        cmd.arg("-c")
+            .arg(format!("ulimit -n {nofile} && exec \"$0\" \"$@\""))
+            .arg(env!("CARGO_BIN_EXE_sond"))
+            .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+            .arg(data)
+            .args(extra)
+            .env_remove("SOND_TOKEN");
+        Self::spawn(cmd)
+    }
+
     fn spawn(mut cmd: Command) -> Self {
         cmd.stdout(Stdio::piped()).stderr(Stdio::null());
         let mut child = cmd.spawn().expect("sond serve starts");
@@ -772,4 +785,123 @@ fn two_simultaneous_starts_on_one_data_never_both_serve() {
         assert_eq!((serving, refused), (1, 1), "round {round}: {firsts:?}");
     }
     assert!(t0.elapsed() < Duration::from_secs(60));
+}
+
+/// Raise this process's soft open-file limit to `n` if it is lower (for the clients).
+fn want_open_files(n: u64) {
+    use nix::sys::resource::{getrlimit, setrlimit, Resource};
+    let (soft, hard) = getrlimit(Resource::RLIMIT_NOFILE).unwrap();
+    if soft < n {
+        assert!(hard >= n, "the open-file limit {hard} is below {n}");
+        setrlimit(Resource::RLIMIT_NOFILE, n, hard).unwrap();
+    }
+}
+
+/// Whatever answer comes on a fresh connection, as text ("" if it was closed or reset).
+fn try_get(addr: SocketAddr, path: &str) -> String {
+    let Ok(mut s) = TcpStream::connect(addr) else {
+        return String::new();
+    };
+    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let head = format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
+    if s.write_all(head.as_bytes()).is_err() {
+        return String::new();
+    }
+    let mut out = Vec::new();
+    let _ = s.read_to_end(&mut out);
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// 2,000 connections held open (silent, half-sent headers, a byte at a time, idle after
+/// an answer) against a server whose open-file limit is 1,024: those past its connection
+/// limit get 503 with Retry-After, the rest are closed by the server within its
+/// timeouts, and it answers `/v1/health` all along and afterwards.
+#[test]
+fn two_thousand_held_connections_are_shed_timed_out_and_survived() {
+    want_open_files(4096);
+    let tmp = tempfile::tempdir().unwrap();
+    let server = Serve::start_limited(
+        &tmp.path().join("data"),
+        &[
+            "--header-timeout-s",
+            "1",
+            "--body-timeout-s",
+            "1",
+            "--idle-timeout-s",
+            "2",
+        ],
+        1024,
+    );
+    let addr = server.addr;
+    let (code, health) = get(addr, "/v1/health");
+    assert_eq!(code, 200);
+    // 1,024 files less those kept for jobs and files
+    assert_eq!(health["limits"]["connections"]["max_connections"], 704);
+    // a body that stops coming: 408 after the body timeout
+    let t0 = Instant::now();
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    s.write_all(b"POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{\"name\"")
+        .unwrap();
+    let mut out = Vec::new();
+    let _ = s.read_to_end(&mut out);
+    let text = String::from_utf8_lossy(&out);
+    assert!(text.starts_with("HTTP/1.1 408"), "{text}");
+    assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+    let t0 = Instant::now();
+    let mut held = Vec::new();
+    for batch in 0..8 {
+        for i in 0..250 {
+            let mut s = TcpStream::connect(addr).unwrap();
+            let sent: &[u8] = match (batch * 250 + i) % 4 {
+                0 => b"",
+                1 => b"GET /v1/health HTTP/1.1\r\nHost: x\r\n",
+                2 => b"G",
+                _ => b"GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n",
+            };
+            // a connection shed at once may be closed already
+            let _ = s.write_all(sent);
+            held.push(s);
+        }
+    }
+    let opened = t0.elapsed();
+    // a byte at a time: the slow ones go on sending, and are cut all the same
+    for s in held.iter_mut().skip(2).step_by(4) {
+        let _ = s.write_all(b"E");
+    }
+    let mut shed = 0;
+    let mut closed = 0;
+    for mut s in held {
+        assert!(
+            t0.elapsed() < Duration::from_secs(40),
+            "connections left open"
+        );
+        s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        let mut out = Vec::new();
+        match s.read_to_end(&mut out) {
+            Ok(_) => {}
+            Err(e) => assert!(
+                !matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ),
+                "a connection was never closed: {e}"
+            ),
+        }
+        let text = String::from_utf8_lossy(&out);
+        if text.starts_with("HTTP/1.1 503") {
+            assert!(text.contains("Retry-After: 1"), "{text}");
+            shed += 1;
+        } else {
+            closed += 1;
+        }
+    }
+    let all_closed = t0.elapsed();
+    eprintln!(
+        "opened in {opened:?}, all closed after {all_closed:?}: {shed} shed with 503, {closed} closed by the server (timed out, or dropped past the limit and its 503s)"
+    );
+    assert!(shed > 0, "no connection was shed");
+    assert!(all_closed < Duration::from_secs(40), "{all_closed:?}");
+    let answer = try_get(addr, "/v1/health");
+    assert!(answer.starts_with("HTTP/1.1 200"), "{answer}");
 }

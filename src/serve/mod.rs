@@ -4,6 +4,7 @@
 //! (`sond __job`, under memory and CPU limits), followed by a worker thread.
 
 mod auth;
+mod conn;
 mod jobs;
 mod os;
 mod reply;
@@ -19,6 +20,7 @@ use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::{Context, Result};
 use axum::extract::State;
@@ -27,6 +29,7 @@ use axum::http::HeaderMap;
 use serde::Serialize;
 
 use self::auth::Auth;
+use self::conn::ConnLimits;
 use self::jobs::Jobs;
 use self::reply::Reply;
 use self::store::Store;
@@ -52,6 +55,8 @@ pub struct Limits {
     pub max_evaluations: u64,
     /// Each job's worker process's limits.
     pub worker: WorkerLimits,
+    /// The connections' limits.
+    pub connections: ConnLimits,
 }
 
 /// What the handlers share.
@@ -87,6 +92,12 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
             cpu_s: args.worker_cpu_s,
             stop_grace_s: args.stop_grace_s,
         },
+        connections: ConnLimits {
+            max_connections: conn::max_connections(args.max_connections, os::open_file_limit())?,
+            header_timeout_s: args.header_timeout_s,
+            body_timeout_s: args.body_timeout_s,
+            idle_timeout_s: args.idle_timeout_s,
+        },
     };
     let exe = std::env::current_exe().context("cannot find this program for the workers")?;
     let store = Store::open(&args.data)?;
@@ -101,6 +112,7 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         .worker_threads(HTTP_THREADS)
         .thread_name("sond-http")
         .enable_io()
+        .enable_time()
         .build()
         .context("cannot start the HTTP threads")?;
     runtime.block_on(async move {
@@ -117,11 +129,11 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
             if auth.required() { ", bearer token required" } else { "" }
         );
         std::io::stdout().flush().ok();
+        let connections = limits.connections.clone();
         let server = Arc::new(Server { jobs, limits, auth });
         let app = axum::Router::new().fallback(answer).with_state(server);
-        axum::serve(listener, app)
-            .await
-            .context("the HTTP server stopped")
+        conn::serve(listener, app, connections).await;
+        Ok::<(), anyhow::Error>(())
     })?;
     Ok(ExitCode::SUCCESS)
 }
@@ -141,9 +153,16 @@ pub enum Body {
     TooLarge,
     /// Cut short or otherwise unreadable.
     Broken(String),
+    /// Not all there within the body timeout (answered 408 before routing).
+    Late,
 }
 
-async fn read_body(headers: &HeaderMap, body: axum::body::Body, limit: usize) -> Body {
+async fn read_body(
+    headers: &HeaderMap,
+    body: axum::body::Body,
+    limit: usize,
+    timeout: Duration,
+) -> Body {
     // An announced length over the limit is refused before a byte is read.
     let announced = headers
         .get(CONTENT_LENGTH)
@@ -152,7 +171,10 @@ async fn read_body(headers: &HeaderMap, body: axum::body::Body, limit: usize) ->
     if announced.is_some_and(|n| n > limit as u64) {
         return Body::TooLarge;
     }
-    match axum::body::to_bytes(body, limit).await {
+    let Ok(read) = tokio::time::timeout(timeout, axum::body::to_bytes(body, limit)).await else {
+        return Body::Late;
+    };
+    match read {
         Ok(bytes) => Body::Complete(bytes.to_vec()),
         Err(e) => {
             let inner = e.into_inner();
@@ -194,10 +216,23 @@ async fn answer(
             .map_or("/", |p| p.as_str())
             .to_string();
         let body = if parts.method == axum::http::Method::POST {
-            read_body(&parts.headers, body, server.limits.max_body_bytes).await
+            let timeout = Duration::from_secs(server.limits.connections.body_timeout_s);
+            read_body(&parts.headers, body, server.limits.max_body_bytes, timeout).await
         } else {
             Body::Complete(Vec::new())
         };
+        if let Body::Late = body {
+            let reply = Reply::error(
+                408,
+                format!(
+                    "the body did not arrive within {} s",
+                    server.limits.connections.body_timeout_s
+                ),
+                None,
+            )
+            .with_header("Connection", "close");
+            return response(reply);
+        }
         let panicked = || Reply::error(500, "internal error (the request panicked)", None);
         let s = server.clone();
         tokio::task::spawn_blocking(move || {
@@ -207,6 +242,11 @@ async fn answer(
         .await
         .unwrap_or_else(|_| panicked())
     };
+    response(reply)
+}
+
+/// The HTTP response of a reply.
+fn response(reply: Reply) -> axum::response::Response {
     let mut response = axum::response::Response::builder()
         .status(reply.status)
         .header(CONTENT_TYPE, reply.content_type);

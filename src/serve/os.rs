@@ -1,10 +1,11 @@
 //! What `sond serve` asks of the operating system, all through nix's safe wrappers (no
 //! `unsafe` here): a worker process's memory and CPU limits (`setrlimit` on itself,
 //! before it reads its job), its death with the server (`PR_SET_PDEATHSIG`), the signal
-//! that asks it to stop, and the names of the signals that end one.
+//! that asks it to stop, the names of the signals that end one, and the server's
+//! file-descriptor limit (`RLIMIT_NOFILE`).
 
 use anyhow::{bail, Context, Result};
-use nix::sys::resource::{setrlimit, Resource};
+use nix::sys::resource::{getrlimit, setrlimit, Resource, RLIM_INFINITY};
 use nix::sys::signal::{kill, Signal};
 use nix::unistd::{getppid, Pid};
 
@@ -70,6 +71,14 @@ pub fn signal_meaning(n: i32) -> Option<&'static str> {
     })
 }
 
+/// The soft limit on this process's open files (`RLIMIT_NOFILE`), if it has one.
+pub fn open_file_limit() -> Option<u64> {
+    match getrlimit(Resource::RLIMIT_NOFILE) {
+        Ok((soft, _)) if soft != RLIM_INFINITY => Some(soft),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,5 +91,17 @@ mod tests {
         assert_eq!(signal_name(999), "signal 999");
         assert!(signal_meaning(24).unwrap().contains("--worker-cpu-s"));
         assert_eq!(signal_meaning(999), None);
+    }
+
+    /// Against the kernel's own account of the limit, /proc/self/limits.
+    #[test]
+    fn the_open_file_limit_is_the_kernels() {
+        let limits = std::fs::read_to_string("/proc/self/limits").unwrap();
+        let line = limits
+            .lines()
+            .find(|l| l.starts_with("Max open files"))
+            .unwrap();
+        let soft = line.split_whitespace().nth(3).unwrap();
+        assert_eq!(open_file_limit(), soft.parse::<u64>().ok());
     }
 }

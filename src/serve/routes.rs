@@ -203,6 +203,7 @@ fn submit(server: &Server, body: Body) -> Reply {
             )
         }
         Body::Broken(e) => return Reply::error(400, format!("cannot read the body: {e}"), None),
+        Body::Late => return Reply::error(408, "the body did not arrive in time", None),
     };
     let Ok(text) = std::str::from_utf8(&bytes) else {
         return Reply::error(400, "the body is not UTF-8", None);
