@@ -1,8 +1,6 @@
 //! The process's exit codes, one meaning each (documented in the README). `sond serve`
 //! reads a worker process's exit code by the same table to state a failed job's cause.
 
-#![allow(dead_code)] // the codes come into use one command at a time
-
 /// The command did what it was asked.
 pub const DONE: u8 = 0;
 /// Bad input: a config, record or file that is refused (the message names the file,

@@ -662,6 +662,25 @@ fn a_poison_job_fails_with_its_cause_and_stays_failed_across_restarts() {
     assert_eq!(saved_state(&data, &id)["state"], "failed");
 }
 
+/// A job that needs more memory than its worker may have (8 MiB; its finest input grid
+/// alone, 3.2·10^6 steps, takes tens of MB) ends `failed`, the failed allocation and the
+/// abort named.
+#[test]
+fn a_job_over_the_worker_memory_limit_fails_naming_the_abort() {
+    let tmp = tempfile::tempdir().unwrap();
+    let server = Serve::start(&tmp.path().join("data"), &["--worker-memory-mib", "8"], &[]);
+    let mut big = config(50, 10, 6);
+    big["objective"]["scenario"]["horizon"] = 100.0.into();
+    let (code, job) = post(server.addr, &big);
+    assert_eq!(code, 202, "{job}");
+    let s = wait_for(server.addr, job["id"].as_str().unwrap(), 60, ended);
+    assert_eq!(s["state"], "failed", "{s}");
+    let message = s["message"].as_str().unwrap();
+    assert!(message.contains("SIGABRT"), "{message}");
+    assert!(message.contains("memory allocation of"), "{message}");
+    assert_eq!(get(server.addr, "/v1/health").0, 200);
+}
+
 /// A job under which the whole server dies twice is quarantined on the next start:
 /// `failed`, never run again (the start count is saved before each start).
 #[test]

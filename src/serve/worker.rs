@@ -235,7 +235,12 @@ fn tail_of(mut err: ChildStderr) -> String {
     let lines: Vec<&str> = text
         .lines()
         .map(str::trim)
-        .filter(|l| !l.is_empty() && !l.starts_with("note: run with"))
+        .filter(|l| {
+            !l.is_empty()
+                && !["note: run with", "stack backtrace:", "skipping backtrace"]
+                    .iter()
+                    .any(|p| l.starts_with(p))
+        })
         .collect();
     let from = lines.len().saturating_sub(3);
     lines[from..].join(" / ")
