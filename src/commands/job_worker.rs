@@ -22,11 +22,20 @@ use crate::serve::{job_files, limit_worker, Line};
 
 /// Run the job; every failure is reported on stderr and by the exit code.
 pub fn run(args: &JobArgs) -> Result<ExitCode> {
-    let code = match limit_worker(args.memory_mib, args.cpu_s, args.parent) {
+    // First of all, so that a stop asked for at once is a stop, not a death by SIGINT.
+    let stop = Arc::new(AtomicBool::new(false));
+    let handler = {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
+    };
+    let code = match handler
+        .map_err(anyhow::Error::from)
+        .and_then(|()| limit_worker(args.memory_mib, args.cpu_s, args.parent))
+    {
         Err(e) => fail(exit::RUN_FAILED, &e),
         Ok(()) => match prepare(args) {
             Err(e) => fail(exit::BAD_INPUT, &e),
-            Ok((job, resume)) => execute(args, &job, resume),
+            Ok((job, resume)) => execute(args, &job, resume, &stop),
         },
     };
     Ok(ExitCode::from(code))
@@ -53,14 +62,12 @@ fn prepare(args: &JobArgs) -> Result<(tune::Job, Option<tune::Checkpoint>)> {
     Ok((job, resume))
 }
 
-fn execute(args: &JobArgs, job: &tune::Job, resume: Option<tune::Checkpoint>) -> u8 {
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)) {
-            return fail(exit::RUN_FAILED, &e.into());
-        }
-    }
+fn execute(
+    args: &JobArgs,
+    job: &tune::Job,
+    resume: Option<tune::Checkpoint>,
+    stop: &AtomicBool,
+) -> u8 {
     let (iteration, evaluations) = resume
         .as_ref()
         .map_or((0, 0), |ck| (ck.iteration, ck.evaluations));

@@ -445,6 +445,11 @@ impl Jobs {
                 "stop.wall_time_s ({} s) passed and the worker did not stop within {grace} s: killed; no result",
                 spec.stop.wall_time_s.unwrap_or_default()
             )),
+            // Asked to stop, it died before it could write a result (e.g. SIGINT came
+            // before its handler was set): what was asked for happened.
+            Ending::Signalled(_) if stop() == Some(Stop::Cancel) => {
+                End::Cancelled(format!("cancelled: {}; no result", finished.cause()))
+            }
             _ => End::Failed(finished.cause()),
         }
     }
