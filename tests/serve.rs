@@ -42,7 +42,10 @@ impl Serve {
     }
 
     fn spawn(mut cmd: Command) -> Self {
-        cmd.stdout(Stdio::piped()).stderr(Stdio::null());
+        // stderr to a file, shown if the server does not start
+        let err = tempfile::tempfile().unwrap();
+        cmd.stdout(Stdio::piped())
+            .stderr(Stdio::from(err.try_clone().unwrap()));
         let mut child = cmd.spawn().expect("sond serve starts");
         let mut line = String::new();
         BufReader::new(child.stdout.take().unwrap())
@@ -51,7 +54,14 @@ impl Serve {
         let addr = line
             .trim()
             .strip_prefix("sond serve: listening on http://")
-            .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
+            .unwrap_or_else(|| {
+                let mut text = String::new();
+                let mut err = err;
+                use std::io::Seek;
+                err.rewind().unwrap();
+                err.read_to_string(&mut text).unwrap();
+                panic!("unexpected first line {line:?}; stderr: {text}")
+            })
             .parse()
             .unwrap();
         Self { child, addr }
@@ -663,8 +673,8 @@ fn a_poison_job_fails_with_its_cause_and_stays_failed_across_restarts() {
 }
 
 /// A job that needs more memory than its worker may have (8 MiB; its finest input grid
-/// alone, 3.2·10^6 steps, takes tens of MB) ends `failed`, the failed allocation and the
-/// abort named.
+/// alone, 3.2·10^6 steps, takes tens of MB) ends `failed`, the abort and the failed
+/// allocation named.
 #[test]
 fn a_job_over_the_worker_memory_limit_fails_naming_the_abort() {
     let tmp = tempfile::tempdir().unwrap();
@@ -677,7 +687,12 @@ fn a_job_over_the_worker_memory_limit_fails_naming_the_abort() {
     assert_eq!(s["state"], "failed", "{s}");
     let message = s["message"].as_str().unwrap();
     assert!(message.contains("SIGABRT"), "{message}");
-    assert!(message.contains("memory allocation of"), "{message}");
+    // Rust's "memory allocation of N bytes failed", or glibc's own "out of memory" when
+    // the allocation that fails is its own
+    assert!(
+        message.contains("memory allocation of") || message.contains("out of memory"),
+        "{message}"
+    );
     assert_eq!(get(server.addr, "/v1/health").0, 200);
 }
 
@@ -699,6 +714,9 @@ fn a_job_that_took_the_server_down_twice_is_quarantined() {
             s["state"] == "running" && s["starts"] == round || ended(s)
         });
         assert_eq!(s["state"], "running", "{s}");
+        // past the worker's start (a kill between its fork and its exec would leave the
+        // lock on --data held by the child for that moment, and the restart refused)
+        std::thread::sleep(Duration::from_millis(300));
         server.kill();
     }
     let server = Serve::start(&data, &[], &[]);
@@ -832,30 +850,35 @@ fn try_get(addr: SocketAddr, path: &str) -> String {
 }
 
 /// 2,000 connections held open (silent, half-sent headers, a byte at a time, idle after
-/// an answer) against a server whose open-file limit is 1,024: those past its connection
-/// limit get 503 with Retry-After, the rest are closed by the server within its
-/// timeouts, and it answers `/v1/health` all along and afterwards.
+/// an answer) against a server whose open-file limit is 1,024 and that serves 200 at
+/// once: those past its limit get 503 with Retry-After (or are closed), the rest are
+/// closed by the server within its timeouts, and it answers `/v1/health` afterwards.
 #[test]
 fn two_thousand_held_connections_are_shed_timed_out_and_survived() {
     want_open_files(4096);
     let tmp = tempfile::tempdir().unwrap();
+    // the default connection limit: 1,024 files less those kept for jobs and files
+    let server = Serve::start_limited(&tmp.path().join("default"), &[], 1024);
+    let (code, health) = get(server.addr, "/v1/health");
+    assert_eq!(code, 200);
+    assert_eq!(health["limits"]["connections"]["max_connections"], 704);
+    drop(server);
+    // 200 at once, so that the 2,000 exceed them well within the header timeout
     let server = Serve::start_limited(
         &tmp.path().join("data"),
         &[
+            "--max-connections",
+            "200",
             "--header-timeout-s",
-            "1",
+            "2",
             "--body-timeout-s",
             "1",
             "--idle-timeout-s",
-            "2",
+            "3",
         ],
         1024,
     );
     let addr = server.addr;
-    let (code, health) = get(addr, "/v1/health");
-    assert_eq!(code, 200);
-    // 1,024 files less those kept for jobs and files
-    assert_eq!(health["limits"]["connections"]["max_connections"], 704);
     // a body that stops coming: 408 after the body timeout
     let t0 = Instant::now();
     let mut s = TcpStream::connect(addr).unwrap();
