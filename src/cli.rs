@@ -52,6 +52,10 @@ pub enum Command {
     /// quantisation step, fitted as scenario noise components (a config fragment that
     /// scenarios and tuning configs take as it is), checked band by band, and plotted.
     Noise(NoiseArgs),
+    /// One job of `sond serve`, in a worker process of its own (started by the server;
+    /// not for use by hand).
+    #[command(name = "__job", hide = true)]
+    Job(JobArgs),
 }
 
 /// `sond noise`.
@@ -86,6 +90,26 @@ pub struct NoiseArgs {
     /// Print the whole analysis (PSD, background, tones, model, band check) as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `sond __job` (hidden): what `sond serve` gives a worker process.
+#[derive(Debug, Args)]
+pub struct JobArgs {
+    /// The job's directory (config.json; log, checkpoint and result are written there).
+    #[arg(long, value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Rayon threads of the run.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: u16,
+    /// Data memory limit in MiB (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub memory_mib: u64,
+    /// CPU time limit in s (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub cpu_s: u64,
+    /// The server's pid: the worker dies with it.
+    #[arg(long)]
+    pub parent: u32,
 }
 
 /// `sond freq`.
@@ -323,4 +347,31 @@ pub struct ServeArgs {
     /// realised noise, traces); past it 400.
     #[arg(long, value_name = "BYTES", default_value_t = 1 << 30, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_memory: u64,
+    /// Memory (data: heap and private mappings) each job's worker process may use, in
+    /// MiB; past it the job fails. 0: no limit.
+    #[arg(long, value_name = "MIB", default_value_t = 4096)]
+    pub worker_memory_mib: u64,
+    /// CPU time each start of a job's worker process may use (over all its threads), in
+    /// s; past it the job fails (SIGXCPU). 0: no limit.
+    #[arg(long, value_name = "S", default_value_t = 86_400)]
+    pub worker_cpu_s: u64,
+    /// Time a job has to stop after `DELETE` or its `stop.wall_time_s` before its worker
+    /// is killed, in s.
+    #[arg(long, value_name = "S", default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub stop_grace_s: u64,
+    /// Connections served at once (default: what the open-file limit leaves, at most
+    /// 4096); one past it gets 503 with Retry-After. Must leave room under `ulimit -n`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_connections: Option<u64>,
+    /// Time a request's head may take to arrive (from the connection's start or the
+    /// previous answer), in s; past it the connection is closed.
+    #[arg(long, value_name = "S", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub header_timeout_s: u64,
+    /// Time a request's body may take to arrive, in s; past it 408.
+    #[arg(long, value_name = "S", default_value_t = 30, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub body_timeout_s: u64,
+    /// Time a connection may pass without a byte read or written, in s; past it the
+    /// connection is closed.
+    #[arg(long, value_name = "S", default_value_t = 60, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub idle_timeout_s: u64,
 }

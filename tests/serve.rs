@@ -21,12 +21,31 @@ impl Serve {
         cmd.args(["serve", "--addr", "127.0.0.1:0", "--data"])
             .arg(data)
             .args(extra)
-            .env_remove("SOND_TOKEN")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null());
+            .env_remove("SOND_TOKEN");
         for (k, v) in env {
             cmd.env(k, v);
         }
+        Self::spawn(cmd)
+    }
+
+    /// Start `sond serve` under an open-file limit of `nofile` (by the shell's ulimit).
+    fn start_limited(data: &Path, extra: &[&str], nofile: u64) -> Self {
+        let mut cmd = Command::new("sh");
+        cmd.arg("-c")
+            .arg(format!("ulimit -n {nofile} && exec \"$0\" \"$@\""))
+            .arg(env!("CARGO_BIN_EXE_sond"))
+            .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+            .arg(data)
+            .args(extra)
+            .env_remove("SOND_TOKEN");
+        Self::spawn(cmd)
+    }
+
+    fn spawn(mut cmd: Command) -> Self {
+        // stderr to a file, shown if the server does not start
+        let err = tempfile::tempfile().unwrap();
+        cmd.stdout(Stdio::piped())
+            .stderr(Stdio::from(err.try_clone().unwrap()));
         let mut child = cmd.spawn().expect("sond serve starts");
         let mut line = String::new();
         BufReader::new(child.stdout.take().unwrap())
@@ -35,7 +54,14 @@ impl Serve {
         let addr = line
             .trim()
             .strip_prefix("sond serve: listening on http://")
-            .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
+            .unwrap_or_else(|| {
+                let mut text = String::new();
+                let mut err = err;
+                use std::io::Seek;
+                err.rewind().unwrap();
+                err.read_to_string(&mut text).unwrap();
+                panic!("unexpected first line {line:?}; stderr: {text}")
+            })
             .parse()
             .unwrap();
         Self { child, addr }
@@ -593,4 +619,331 @@ fn a_failing_job_is_failed_and_the_server_goes_on() {
     assert_eq!(code, 202, "{next}");
     let s = wait_for(server.addr, next["id"].as_str().unwrap(), 60, ended);
     assert_eq!(s["state"], "done", "{s}");
+}
+
+/// A config whose first iteration takes far longer than the tests wait (20,000
+/// particles over a 50,000-step horizon and its halving: 3·10^9 RK4 steps before the
+/// first log line).
+fn stuck_config() -> Value {
+    let mut c = config(5000, 10, 1);
+    c["name"] = "stuck".into();
+    c["solver"]["pso"]["particles"] = 20_000.into();
+    c["objective"]["scenario"]["horizon"] = 100.0.into();
+    c
+}
+
+/// The job's state as saved in `<data>/jobs/<id>/state.json`.
+fn saved_state(data: &Path, id: &str) -> Value {
+    let text = std::fs::read_to_string(data.join("jobs").join(id).join("state.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// A job that takes its worker down (over the worker's CPU limit) ends `failed` with the
+/// signal named, the server goes on, and a restart does not run it again.
+#[test]
+fn a_poison_job_fails_with_its_cause_and_stays_failed_across_restarts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let server = Serve::start(&data, &["--worker-cpu-s", "1"], &[]);
+    let (code, job) = post(server.addr, &config(5000, 10, 1));
+    assert_eq!(code, 202, "{job}");
+    let id = job["id"].as_str().unwrap().to_string();
+    let s = wait_for(server.addr, &id, 60, ended);
+    assert_eq!(s["state"], "failed", "{s}");
+    let message = s["message"].as_str().unwrap().to_string();
+    assert!(message.contains("SIGXCPU"), "{message}");
+    assert!(message.contains("--worker-cpu-s"), "{message}");
+    assert_eq!(s["starts"], 1, "{s}");
+    assert_eq!(get(server.addr, "/v1/health").0, 200);
+    // the server goes on: a small job still runs to its end
+    let (code, small) = post(server.addr, &config(2, 2, 1));
+    assert_eq!(code, 202, "{small}");
+    let small = wait_for(server.addr, small["id"].as_str().unwrap(), 60, ended);
+    assert_eq!(small["state"], "done", "{small}");
+    drop(server);
+
+    let server = Serve::start(&data, &[], &[]);
+    std::thread::sleep(Duration::from_millis(300));
+    let (code, s) = get(server.addr, &format!("/v1/jobs/{id}"));
+    assert_eq!(code, 200, "{s}");
+    assert_eq!(s["state"], "failed", "re-queued after a restart: {s}");
+    assert_eq!(s["message"].as_str(), Some(message.as_str()));
+    assert_eq!(s["starts"], 1, "started again: {s}");
+    assert_eq!(saved_state(&data, &id)["state"], "failed");
+}
+
+/// A job that needs more memory than its worker may have (8 MiB; its finest input grid
+/// alone, 3.2·10^6 steps, takes tens of MB) ends `failed`, the abort and the failed
+/// allocation named.
+#[test]
+fn a_job_over_the_worker_memory_limit_fails_naming_the_abort() {
+    let tmp = tempfile::tempdir().unwrap();
+    let server = Serve::start(&tmp.path().join("data"), &["--worker-memory-mib", "8"], &[]);
+    let mut big = config(50, 10, 6);
+    big["objective"]["scenario"]["horizon"] = 100.0.into();
+    let (code, job) = post(server.addr, &big);
+    assert_eq!(code, 202, "{job}");
+    let s = wait_for(server.addr, job["id"].as_str().unwrap(), 60, ended);
+    assert_eq!(s["state"], "failed", "{s}");
+    let message = s["message"].as_str().unwrap();
+    assert!(message.contains("SIGABRT"), "{message}");
+    // Rust's "memory allocation of N bytes failed", or glibc's own "out of memory" when
+    // the allocation that fails is its own
+    assert!(
+        message.contains("memory allocation of") || message.contains("out of memory"),
+        "{message}"
+    );
+    assert_eq!(get(server.addr, "/v1/health").0, 200);
+}
+
+/// A job under which the whole server dies twice is quarantined on the next start:
+/// `failed`, never run again (the start count is saved before each start).
+#[test]
+fn a_job_that_took_the_server_down_twice_is_quarantined() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let mut id = String::new();
+    for round in 1..=2 {
+        let server = Serve::start(&data, &[], &[]);
+        if round == 1 {
+            let (code, job) = post(server.addr, &config(5000, 10, 1));
+            assert_eq!(code, 202, "{job}");
+            id = job["id"].as_str().unwrap().to_string();
+        }
+        let s = wait_for(server.addr, &id, 60, |s| {
+            s["state"] == "running" && s["starts"] == round || ended(s)
+        });
+        assert_eq!(s["state"], "running", "{s}");
+        // past the worker's start (a kill between its fork and its exec would leave the
+        // lock on --data held by the child for that moment, and the restart refused)
+        std::thread::sleep(Duration::from_millis(300));
+        server.kill();
+    }
+    let server = Serve::start(&data, &[], &[]);
+    let (code, s) = get(server.addr, &format!("/v1/jobs/{id}"));
+    assert_eq!(code, 200, "{s}");
+    assert_eq!(s["state"], "failed", "{s}");
+    assert!(
+        s["message"].as_str().unwrap().contains("quarantined"),
+        "{s}"
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(saved_state(&data, &id)["starts"], 2);
+    assert_eq!(get(server.addr, "/v1/health").1["running"], 0);
+}
+
+/// `DELETE` and `stop.wall_time_s` stop a job stuck inside its first iteration (it never
+/// reaches a point where it could stop by itself): asked, then killed after the grace.
+#[test]
+fn delete_and_wall_time_stop_a_job_stuck_in_a_long_iteration() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    let server = Serve::start(
+        &data,
+        &["--workers", "2", "--threads", "1", "--stop-grace-s", "1"],
+        &[],
+    );
+    let (code, a) = post(server.addr, &stuck_config());
+    assert_eq!(code, 202, "{a}");
+    let a = a["id"].as_str().unwrap().to_string();
+    let mut timed = stuck_config();
+    timed["stop"]["wall_time_s"] = 1.0.into();
+    let (code, b) = post(server.addr, &timed);
+    assert_eq!(code, 202, "{b}");
+    let b = b["id"].as_str().unwrap().to_string();
+    wait_for(server.addr, &a, 30, |s| s["state"] == "running");
+
+    let t0 = Instant::now();
+    let (code, _, body) = call(server.addr, "DELETE", &format!("/v1/jobs/{a}"), None, b"");
+    assert_eq!(code, 202, "{body}");
+    let s = wait_for(server.addr, &a, 30, ended);
+    let took = t0.elapsed();
+    assert_eq!(s["state"], "cancelled", "{s}");
+    assert_eq!(s["progress"]["iteration"], 0, "it was not stuck: {s}");
+    assert!(s["message"].as_str().unwrap().contains("was killed"), "{s}");
+    assert!(took < Duration::from_secs(15), "took {took:?}");
+
+    // 1 s of wall time, 1 s of margin, 1 s of grace
+    let s = wait_for(server.addr, &b, 30, ended);
+    assert_eq!(s["state"], "failed", "{s}");
+    assert!(
+        s["message"].as_str().unwrap().contains("stop.wall_time_s"),
+        "{s}"
+    );
+    assert_eq!(get(server.addr, "/v1/health").1["running"], 0);
+}
+
+/// Two servers started at the same moment on one --data: exactly one serves, every time;
+/// and a pid file naming an unrelated live process (pid 1) does not block start-up.
+#[test]
+fn two_simultaneous_starts_on_one_data_never_both_serve() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    std::fs::create_dir_all(&data).unwrap();
+    std::fs::write(data.join("server.pid"), "1").unwrap();
+    let t0 = Instant::now();
+    for round in 0..100 {
+        let mut pair: Vec<Child> = (0..2)
+            .map(|_| {
+                Command::new(env!("CARGO_BIN_EXE_sond"))
+                    .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+                    .arg(&data)
+                    .env_remove("SOND_TOKEN")
+                    .stdout(Stdio::piped())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        let firsts: Vec<String> = pair
+            .iter_mut()
+            .map(|c| {
+                let mut line = String::new();
+                BufReader::new(c.stdout.take().unwrap())
+                    .read_line(&mut line)
+                    .unwrap();
+                line
+            })
+            .collect();
+        let serving = firsts.iter().filter(|l| l.contains("listening")).count();
+        for c in &mut pair {
+            let _ = c.kill();
+        }
+        let mut refused = 0;
+        for c in &mut pair {
+            let mut err = String::new();
+            c.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+            let status = c.wait().unwrap();
+            if err.contains("in use by another sond serve") {
+                assert_eq!(status.code(), Some(1), "{err}");
+                refused += 1;
+            }
+        }
+        assert_eq!((serving, refused), (1, 1), "round {round}: {firsts:?}");
+    }
+    assert!(t0.elapsed() < Duration::from_secs(60));
+}
+
+/// Raise this process's soft open-file limit to `n` if it is lower (for the clients).
+fn want_open_files(n: u64) {
+    use nix::sys::resource::{getrlimit, setrlimit, Resource};
+    let (soft, hard) = getrlimit(Resource::RLIMIT_NOFILE).unwrap();
+    if soft < n {
+        assert!(hard >= n, "the open-file limit {hard} is below {n}");
+        setrlimit(Resource::RLIMIT_NOFILE, n, hard).unwrap();
+    }
+}
+
+/// Whatever answer comes on a fresh connection, as text ("" if it was closed or reset).
+fn try_get(addr: SocketAddr, path: &str) -> String {
+    let Ok(mut s) = TcpStream::connect(addr) else {
+        return String::new();
+    };
+    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let head = format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
+    if s.write_all(head.as_bytes()).is_err() {
+        return String::new();
+    }
+    let mut out = Vec::new();
+    let _ = s.read_to_end(&mut out);
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// 2,000 connections held open (silent, half-sent headers, a byte at a time, idle after
+/// an answer) against a server whose open-file limit is 1,024 and that serves 200 at
+/// once: those past its limit get 503 with Retry-After (or are closed), the rest are
+/// closed by the server within its timeouts, and it answers `/v1/health` afterwards.
+#[test]
+fn two_thousand_held_connections_are_shed_timed_out_and_survived() {
+    want_open_files(4096);
+    let tmp = tempfile::tempdir().unwrap();
+    // the default connection limit: 1,024 files less those kept for jobs and files
+    let server = Serve::start_limited(&tmp.path().join("default"), &[], 1024);
+    let (code, health) = get(server.addr, "/v1/health");
+    assert_eq!(code, 200);
+    assert_eq!(health["limits"]["connections"]["max_connections"], 704);
+    drop(server);
+    // 200 at once, so that the 2,000 exceed them well within the header timeout
+    let server = Serve::start_limited(
+        &tmp.path().join("data"),
+        &[
+            "--max-connections",
+            "200",
+            "--header-timeout-s",
+            "2",
+            "--body-timeout-s",
+            "1",
+            "--idle-timeout-s",
+            "3",
+        ],
+        1024,
+    );
+    let addr = server.addr;
+    // a body that stops coming: 408 after the body timeout
+    let t0 = Instant::now();
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    s.write_all(b"POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{\"name\"")
+        .unwrap();
+    let mut out = Vec::new();
+    let _ = s.read_to_end(&mut out);
+    let text = String::from_utf8_lossy(&out);
+    assert!(text.starts_with("HTTP/1.1 408"), "{text}");
+    assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+    let t0 = Instant::now();
+    let mut held = Vec::new();
+    for batch in 0..8 {
+        for i in 0..250 {
+            let mut s = TcpStream::connect(addr).unwrap();
+            let sent: &[u8] = match (batch * 250 + i) % 4 {
+                0 => b"",
+                1 => b"GET /v1/health HTTP/1.1\r\nHost: x\r\n",
+                2 => b"G",
+                _ => b"GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n",
+            };
+            // a connection shed at once may be closed already
+            let _ = s.write_all(sent);
+            held.push(s);
+        }
+    }
+    let opened = t0.elapsed();
+    // a byte at a time: the slow ones go on sending, and are cut all the same
+    for s in held.iter_mut().skip(2).step_by(4) {
+        let _ = s.write_all(b"E");
+    }
+    let mut shed = 0;
+    let mut closed = 0;
+    for mut s in held {
+        assert!(
+            t0.elapsed() < Duration::from_secs(40),
+            "connections left open"
+        );
+        s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        let mut out = Vec::new();
+        match s.read_to_end(&mut out) {
+            Ok(_) => {}
+            Err(e) => assert!(
+                !matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ),
+                "a connection was never closed: {e}"
+            ),
+        }
+        let text = String::from_utf8_lossy(&out);
+        if text.starts_with("HTTP/1.1 503") {
+            assert!(text.contains("Retry-After: 1"), "{text}");
+            shed += 1;
+        } else {
+            closed += 1;
+        }
+    }
+    let all_closed = t0.elapsed();
+    eprintln!(
+        "opened in {opened:?}, all closed after {all_closed:?}: {shed} shed with 503, {closed} closed by the server (timed out, or dropped past the limit and its 503s)"
+    );
+    assert!(shed > 0, "no connection was shed");
+    assert!(all_closed < Duration::from_secs(40), "{all_closed:?}");
+    let answer = try_get(addr, "/v1/health");
+    assert!(answer.starts_with("HTTP/1.1 200"), "{answer}");
 }

@@ -7,6 +7,7 @@ mod export;
 mod f32_parity;
 mod figures;
 mod freq;
+mod job_worker;
 mod markdown;
 mod noise;
 mod plot_log;
@@ -36,5 +37,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Serve(args) => crate::serve::run(&args),
         Command::Freq(args) => freq::run(&args),
         Command::Noise(args) => noise::run(&args),
+        Command::Job(args) => job_worker::run(&args),
     }
 }
