@@ -47,6 +47,10 @@ fn record_of(dir: &Path, p: &MethodParams, scheme: Scheme) -> PathBuf {
     v["name"] = format!("t_{}", p.kind()).into();
     v["tuned"]["parameters"] = params.clone().into();
     v["reference"]["parameters"] = params.into();
+    // A record sond validate admits: its free parameter is one of the method's.
+    let (name, x) = p.values()[0];
+    v["config"]["free"] =
+        serde_json::json!([{ "name": name, "lower": 0.99 * x, "upper": 1.01 * x }]);
     let sc = &mut v["config"]["objective"]["scenario"];
     sc["methods"][0]["method"] = serde_json::to_value(p).unwrap();
     sc["integrator"] = scheme.name().into();
