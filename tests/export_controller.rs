@@ -37,8 +37,15 @@ fn record(controller: Option<Value>) -> Value {
         v["config"]["objective"]["scenario"]["controller"] = c;
         v["tuned"]["parameters"] = serde_json::to_value(&params).unwrap();
         v["reference"]["parameters"] = serde_json::to_value(&params).unwrap();
-        // the free parameters of the bundled run do not all exist in another controller
-        v["config"]["free"] = serde_json::json!([]);
+        // the free parameters of the bundled run do not all exist in another controller:
+        // free its first positive number, so that sond validate admits the record
+        let (name, x) = params
+            .iter()
+            .find(|(_, x)| **x > 0.0)
+            .map(|(n, x)| (n.clone(), *x))
+            .unwrap();
+        v["config"]["free"] =
+            serde_json::json!([{ "name": name, "lower": 0.99 * x, "upper": 1.01 * x }]);
     }
     v
 }
@@ -495,8 +502,10 @@ fn bad_controller_records_and_periods_are_refused_with_their_field() {
     let mut bad = good.clone();
     bad["tuned"]["parameters"]["controller.law.k11"] = (-1.0).into();
     let e = refused(&bad, &["--ts", "0.001"]);
+    // (k11 is free: the check sond validate shares refuses it outside its bounds first)
     assert!(
-        e.contains("tuned.parameters.controller.law.k11") && e.contains("must be > 0"),
+        e.contains("tuned.parameters.controller.law.k11")
+            && (e.contains("must be > 0") || e.contains("outside its bounds")),
         "{e}"
     );
     let mut bad = good.clone();
