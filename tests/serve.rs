@@ -263,17 +263,23 @@ fn a_submitted_job_gives_the_cli_record_and_log() {
     let (code, list) = get(server.addr, "/v1/jobs");
     assert_eq!(code, 200);
     assert_eq!(list["jobs"][0]["id"], id.as_str());
-    // nothing left but the job's files, and no temporary file
+    // nothing left but the job's files, and no temporary file (a state.json being
+    // replaced just now shows for a moment as its temporary file)
     let dir = tmp.path().join("data/jobs").join(&id);
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    assert_eq!(
-        names,
-        ["config.json", "log.ndjson", "result.json", "state.json"]
-    );
+    let listing = || {
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let want = ["config.json", "log.ndjson", "result.json", "state.json"];
+    let t0 = Instant::now();
+    while listing() != want && t0.elapsed() < Duration::from_secs(5) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_eq!(listing(), want);
 }
 
 #[test]
@@ -627,7 +633,7 @@ fn a_failing_job_is_failed_and_the_server_goes_on() {
 fn stuck_config() -> Value {
     let mut c = config(5000, 10, 1);
     c["name"] = "stuck".into();
-    c["solver"]["pso"]["particles"] = 20_000.into();
+    c["solver"]["pso"]["particles"] = 10_000.into();
     c["objective"]["scenario"]["horizon"] = 100.0.into();
     c
 }
@@ -672,28 +678,34 @@ fn a_poison_job_fails_with_its_cause_and_stays_failed_across_restarts() {
     assert_eq!(saved_state(&data, &id)["state"], "failed");
 }
 
-/// A job that needs more memory than its worker may have (8 MiB; its finest input grid
-/// alone, 3.2·10^6 steps, takes tens of MB) ends `failed`, the abort and the failed
-/// allocation named.
+/// A job that needs more memory than its worker may have ends `failed` with SIGABRT, never
+/// hangs: at 16 MiB its input grid (1.92·10^6 steps, 15.4 MB a series) cannot be
+/// allocated, and the failed allocation is named; at 8 MiB the worker's threads cannot get
+/// their stacks, a panic whose report ran out of memory too (std's hook once hung there).
 #[test]
 fn a_job_over_the_worker_memory_limit_fails_naming_the_abort() {
-    let tmp = tempfile::tempdir().unwrap();
-    let server = Serve::start(&tmp.path().join("data"), &["--worker-memory-mib", "8"], &[]);
-    let mut big = config(50, 10, 6);
-    big["objective"]["scenario"]["horizon"] = 100.0.into();
-    let (code, job) = post(server.addr, &big);
-    assert_eq!(code, 202, "{job}");
-    let s = wait_for(server.addr, job["id"].as_str().unwrap(), 60, ended);
-    assert_eq!(s["state"], "failed", "{s}");
-    let message = s["message"].as_str().unwrap();
-    assert!(message.contains("SIGABRT"), "{message}");
-    // Rust's "memory allocation of N bytes failed", or glibc's own "out of memory" when
-    // the allocation that fails is its own
-    assert!(
-        message.contains("memory allocation of") || message.contains("out of memory"),
-        "{message}"
-    );
-    assert_eq!(get(server.addr, "/v1/health").0, 200);
+    let mut big = config(50, 10, 1);
+    big["objective"]["scenario"]["horizon"] = 60.0.into();
+    big["objective"]["scenario"]["step"] = 3.125e-5.into();
+    for mib in ["16", "8"] {
+        let tmp = tempfile::tempdir().unwrap();
+        let server = Serve::start(&tmp.path().join("data"), &["--worker-memory-mib", mib], &[]);
+        let (code, job) = post(server.addr, &big);
+        assert_eq!(code, 202, "{job}");
+        let s = wait_for(server.addr, job["id"].as_str().unwrap(), 60, ended);
+        assert_eq!(s["state"], "failed", "{mib} MiB: {s}");
+        let message = s["message"].as_str().unwrap();
+        assert!(message.contains("SIGABRT"), "{mib} MiB: {message}");
+        if mib == "16" {
+            // Rust's "memory allocation of N bytes failed", or glibc's own "out of
+            // memory" when the allocation that fails is its own
+            assert!(
+                message.contains("memory allocation of") || message.contains("out of memory"),
+                "{message}"
+            );
+        }
+        assert_eq!(get(server.addr, "/v1/health").0, 200);
+    }
 }
 
 /// A job under which the whole server dies twice is quarantined on the next start:

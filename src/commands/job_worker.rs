@@ -6,6 +6,7 @@
 //! printing a [`Line`] per iteration on stdout. SIGINT stops it at the end of the
 //! iteration with the best so far written, marked interrupted. Exit codes: src/exit.rs.
 
+use std::fmt;
 use std::io::Write;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -22,6 +23,7 @@ use crate::serve::{job_files, limit_worker, Line};
 
 /// Run the job; every failure is reported on stderr and by the exit code.
 pub fn run(args: &JobArgs) -> Result<ExitCode> {
+    abort_on_panic();
     // First of all, so that a stop asked for at once is a stop, not a death by SIGINT.
     let stop = Arc::new(AtomicBool::new(false));
     let handler = {
@@ -39,6 +41,51 @@ pub fn run(args: &JobArgs) -> Result<ExitCode> {
         },
     };
     Ok(ExitCode::from(code))
+}
+
+/// A panic in a worker writes its message without allocating and aborts (SIGABRT, which
+/// the server names). std's own hook holds a lock while it prints, and its out-of-memory
+/// handler takes that lock again: under the worker's memory limit, a panic whose printing
+/// ran out of memory (a thread that could not get its stack, say) hung the worker forever.
+fn abort_on_panic() {
+    std::panic::set_hook(Box::new(|info| {
+        use std::fmt::Write as _;
+        let mut line = Line1k::default();
+        let _ = writeln!(line, "worker {info}");
+        let _ = std::io::stderr().write_all(line.text());
+        std::process::abort();
+    }));
+}
+
+/// A 1 KiB line on the stack: what is written past its end is dropped.
+struct Line1k {
+    bytes: [u8; 1024],
+    len: usize,
+}
+
+impl Default for Line1k {
+    fn default() -> Self {
+        Line1k {
+            bytes: [0; 1024],
+            len: 0,
+        }
+    }
+}
+
+impl Line1k {
+    fn text(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+}
+
+impl fmt::Write for Line1k {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let room = self.bytes.len() - self.len;
+        let n = s.len().min(room);
+        self.bytes[self.len..self.len + n].copy_from_slice(&s.as_bytes()[..n]);
+        self.len += n;
+        Ok(())
+    }
 }
 
 fn fail(code: u8, e: &anyhow::Error) -> u8 {

@@ -139,6 +139,10 @@ pub fn run(
         // Its own process group: a Ctrl-C at the server's terminal is the server's
         // alone (its workers die with it, by their parent-death signal).
         .process_group(0)
+        // No backtrace: capturing one allocates inside std's out-of-memory report, which
+        // under the memory limit fails again and hangs the worker (job_worker.rs).
+        .env("RUST_BACKTRACE", "0")
+        .env("RUST_LIB_BACKTRACE", "0")
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped());
