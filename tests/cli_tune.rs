@@ -384,7 +384,7 @@ fn the_record_carries_the_config_hash() {
 
 /// The main job (README's first command, `sond tune` on its default) writes what is
 /// bundled in `tuned/`: a change to the arithmetic that moves the swarm's path must come
-/// with the bundled records (and the README tables made from them) run again.
+/// with the bundled records (and the docs/results.md tables made from them) run again.
 #[test]
 fn the_default_tune_reproduces_the_bundled_record() {
     let dir = tempfile::tempdir().unwrap();
@@ -396,7 +396,7 @@ fn the_default_tune_reproduces_the_bundled_record() {
     ));
     assert_eq!(
         got["tuned"], bundled["tuned"],
-        "tuned/sond_paper_case1.json is stale: run `sond tune` and the README's `sond eval --markdown`"
+        "tuned/sond_paper_case1.json is stale: run `sond tune` and docs/results.md's `sond eval ... --markdown`"
     );
     assert_eq!(got["iterations"], bundled["iterations"]);
     assert_eq!(got["evaluations"], bundled["evaluations"]);
