@@ -9,8 +9,8 @@
 use std::fmt::Write;
 
 use super::law_code::{body, locals, Dialect, Stmt};
+use super::step_plan::StepPlan;
 use super::{lit, lit32, ExportSet};
-use sim::Scheme;
 
 struct Precision {
     ty: &'static str,
@@ -200,39 +200,47 @@ pub fn render(set: &ExportSet) -> String {
                 "static inline void {id}_update{sfx}({id}_state{sfx} *s, {ty} u) {{"
             );
             let _ = writeln!(o, "    const {ty} ts = {id}_ts{sfx};\n    const {ty} t = {id}_time{sfx}(s);\n    const {ty} x[2] = {{ s->x0, s->x1 }};");
-            match set.scheme {
-                Scheme::Euler => {
-                    let _ = writeln!(o, "    {ty} k1[2];\n    {id}_deriv{sfx}(t, x, u, k1);");
-                    let _ = writeln!(
-                        o,
-                        "    s->x0 = x[0] + ts * k1[0];\n    s->x1 = x[1] + ts * k1[1];"
-                    );
-                }
-                Scheme::Rk4 => {
-                    let half = litp(0.5);
-                    let two = litp(2.0);
-                    let six = litp(6.0);
-                    let _ = writeln!(o, "    const {ty} half = {half} * ts;\n    {ty} k1[2], k2[2], k3[2], k4[2], xa[2];");
-                    let _ = writeln!(o, "    {id}_deriv{sfx}(t, x, u, k1);");
-                    let _ = writeln!(
-                        o,
-                        "    xa[0] = x[0] + half * k1[0]; xa[1] = x[1] + half * k1[1];"
-                    );
-                    let _ = writeln!(o, "    {id}_deriv{sfx}(t + half, xa, u, k2);");
-                    let _ = writeln!(
-                        o,
-                        "    xa[0] = x[0] + half * k2[0]; xa[1] = x[1] + half * k2[1];"
-                    );
-                    let _ = writeln!(o, "    {id}_deriv{sfx}(t + half, xa, u, k3);");
-                    let _ = writeln!(
-                        o,
-                        "    xa[0] = x[0] + ts * k3[0]; xa[1] = x[1] + ts * k3[1];"
-                    );
-                    let _ = writeln!(o, "    {id}_deriv{sfx}(t + ts, xa, u, k4);");
-                    let _ = writeln!(o, "    {{\n        const {ty} w = ts / {six};");
-                    let _ = writeln!(o, "        s->x0 = x[0] + w * (k1[0] + {two} * k2[0] + {two} * k3[0] + k4[0]);");
-                    let _ = writeln!(o, "        s->x1 = x[1] + w * (k1[1] + {two} * k2[1] + {two} * k3[1] + k4[1]);\n    }}");
-                }
+            let plan = StepPlan::of(set.scheme);
+            for (name, v) in &plan.fractions {
+                let _ = writeln!(o, "    const {ty} {name} = {} * ts;", litp(*v));
+            }
+            let mut arrays: Vec<String> = (1..=plan.stages.len())
+                .map(|i| format!("k{i}[2]"))
+                .collect();
+            if plan.stages.iter().any(|s| !s.terms.is_empty()) {
+                arrays.push("xa[2]".into());
+            }
+            let _ = writeln!(o, "    {ty} {};", arrays.join(", "));
+            for (i, stage) in plan.stages.iter().enumerate() {
+                let from = if stage.terms.is_empty() {
+                    "x"
+                } else {
+                    for n in 0..2 {
+                        let e =
+                            plan.stage_state(i, &format!("x[{n}]"), |j| format!("k{}[{n}]", j + 1));
+                        let _ = write!(o, "{}xa[{n}] = {e};", if n == 0 { "    " } else { " " });
+                    }
+                    let _ = writeln!(o);
+                    "xa"
+                };
+                let _ = writeln!(
+                    o,
+                    "    {id}_deriv{sfx}({}, {from}, u, k{});",
+                    stage.time,
+                    i + 1
+                );
+            }
+            if let Some(den) = plan.den {
+                let _ = writeln!(o, "    const {ty} w = ts / {};", litp(den));
+            }
+            for n in 0..2 {
+                let e = plan.update(
+                    &format!("x[{n}]"),
+                    plan.w(),
+                    |j| format!("k{}[{n}]", j + 1),
+                    litp,
+                );
+                let _ = writeln!(o, "    s->x{n} = {e};");
             }
             let _ = writeln!(o, "    s->k += 1;\n}}\n");
         }

@@ -7,8 +7,8 @@
 use std::fmt::Write;
 
 use super::law_code::{body, Dialect, Stmt};
+use super::step_plan::StepPlan;
 use super::{lit, ExportSet};
-use sim::Scheme;
 
 fn dialect(id: &str) -> Dialect {
     Dialect {
@@ -122,27 +122,35 @@ pub fn render(set: &ExportSet) -> String {
         stmts(&mut o, &d, &code, "");
         let _ = writeln!(o, "out = [n0; n1; k + 1];\nend\n");
     } else {
-        match set.scheme {
-            Scheme::Euler => {
-                let _ = writeln!(
-                    o,
-                    "k1 = {id}_deriv(P.const, t, [x0; x1], u);\nout = [x0 + ts * k1(1); x1 + ts * k1(2); k + 1];\nend\n"
-                );
-            }
-            Scheme::Rk4 => {
-                let _ = writeln!(
-                    o,
-                    "half = 0.5 * ts;\nx = [x0; x1];\n\
-                     k1 = {id}_deriv(P.const, t, x, u);\n\
-                     k2 = {id}_deriv(P.const, t + half, [x0 + half * k1(1); x1 + half * k1(2)], u);\n\
-                     k3 = {id}_deriv(P.const, t + half, [x0 + half * k2(1); x1 + half * k2(2)], u);\n\
-                     k4 = {id}_deriv(P.const, t + ts, [x0 + ts * k3(1); x1 + ts * k3(2)], u);\n\
-                     w = ts / 6.0;\n\
-                     out = [x0 + w * (k1(1) + 2.0 * k2(1) + 2.0 * k3(1) + k4(1)); \
-                     x1 + w * (k1(2) + 2.0 * k2(2) + 2.0 * k3(2) + k4(2)); k + 1];\nend\n"
-                );
-            }
+        let plan = StepPlan::of(set.scheme);
+        for (name, v) in &plan.fractions {
+            let _ = writeln!(o, "{name} = {} * ts;", lit(*v));
         }
+        for (i, stage) in plan.stages.iter().enumerate() {
+            let state = |n: usize| {
+                plan.stage_state(i, &format!("x{n}"), |j| format!("k{}({})", j + 1, n + 1))
+            };
+            let _ = writeln!(
+                o,
+                "k{} = {id}_deriv(P.const, {}, [{}; {}], u);",
+                i + 1,
+                stage.time,
+                state(0),
+                state(1)
+            );
+        }
+        if let Some(den) = plan.den {
+            let _ = writeln!(o, "w = ts / {};", lit(den));
+        }
+        let next = |n: usize| {
+            plan.update(
+                &format!("x{n}"),
+                plan.w(),
+                |j| format!("k{}({})", j + 1, n + 1),
+                lit,
+            )
+        };
+        let _ = writeln!(o, "out = [{}; {}; k + 1];\nend\n", next(0), next(1));
         let _ = writeln!(o, "function dx = {id}_deriv(C, t, x, u)");
         for (n, _) in law.constants() {
             let _ = writeln!(o, "{n} = C.{n};");

@@ -19,6 +19,7 @@ mod csv;
 mod law_code;
 mod matlab;
 mod python;
+mod step_plan;
 
 use std::collections::BTreeMap;
 

@@ -5,8 +5,8 @@
 use std::fmt::Write;
 
 use super::law_code::{body, Dialect, Stmt};
+use super::step_plan::StepPlan;
 use super::{lit, ExportSet};
-use sim::Scheme;
 
 fn dialect() -> Dialect {
     Dialect {
@@ -117,27 +117,42 @@ pub fn render(set: &ExportSet) -> String {
             o,
             "def update(state, u, ts=TS):\n    \"\"\"One sample: the input u held over ts.\"\"\"\n    x0, x1, k = state\n    t = k * ts"
         );
-        match set.scheme {
-            Scheme::Euler => {
-                let _ = writeln!(
-                    o,
-                    "    d0, d1 = deriv(t, x0, x1, u)\n    return [x0 + ts * d0, x1 + ts * d1, k + 1]\n\n"
-                );
-            }
-            Scheme::Rk4 => {
-                let _ = writeln!(
-                    o,
-                    "    half = 0.5 * ts\n\
-                     \x20   a0, a1 = deriv(t, x0, x1, u)\n\
-                     \x20   b0, b1 = deriv(t + half, x0 + half * a0, x1 + half * a1, u)\n\
-                     \x20   c0, c1 = deriv(t + half, x0 + half * b0, x1 + half * b1, u)\n\
-                     \x20   e0, e1 = deriv(t + ts, x0 + ts * c0, x1 + ts * c1, u)\n\
-                     \x20   w = ts / 6.0\n\
-                     \x20   return [x0 + w * (a0 + 2.0 * b0 + 2.0 * c0 + e0),\n\
-                     \x20           x1 + w * (a1 + 2.0 * b1 + 2.0 * c1 + e1), k + 1]\n\n"
-                );
-            }
+        let plan = StepPlan::of(set.scheme);
+        for (name, v) in &plan.fractions {
+            let _ = writeln!(o, "    {name} = {} * ts", lit(*v));
         }
+        for (i, stage) in plan.stages.iter().enumerate() {
+            let state =
+                |n: usize| plan.stage_state(i, &format!("x{n}"), |j| format!("k{}[{n}]", j + 1));
+            let _ = writeln!(
+                o,
+                "    k{} = deriv({}, {}, {}, u)",
+                i + 1,
+                stage.time,
+                state(0),
+                state(1)
+            );
+        }
+        if let Some(den) = plan.den {
+            let _ = writeln!(o, "    w = ts / {}", lit(den));
+        }
+        let next = |n: usize| {
+            plan.update(
+                &format!("x{n}"),
+                plan.w(),
+                |j| format!("k{}[{n}]", j + 1),
+                lit,
+            )
+        };
+        let _ = writeln!(
+            o,
+            "    return [{},
+            {}, k + 1]
+
+",
+            next(0),
+            next(1)
+        );
     }
     let scale = if matches!(law, sim::sampled::Law::Sond { .. }) {
         "CONSTANTS[\"scale\"] * "

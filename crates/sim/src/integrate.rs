@@ -1,12 +1,20 @@
-//! Fixed-step explicit integrators, generic over the state size.
+//! Fixed-step explicit integrators as data: each scheme is its Butcher tableau, and one
+//! stepper ([`Tableau::step`]) runs every tableau over every number type ([`Num`]:
+//! `f64`, `f32`, SIMD lanes), so the scalar simulation, the sampled f32 path and the
+//! batch kernel take the same step, and the code generators print it from the same
+//! table ([`Scheme::butcher`]).
 //!
 //! The integrators never evaluate the input themselves: the caller hands them
 //! the input at every stage time (see [`crate::input::InputGrid`]), so that the
-//! input of a scenario is computed once and shared by every evaluation.
+//! input of a scenario is computed once and shared by every evaluation. A stage
+//! therefore sits at the start, the midpoint or the end of the step ([`Node`]).
+//!
+//! A new scheme: its tableau as a `const` below, a variant of [`Scheme`], and one arm
+//! in `with_tableau!`. The tests check every tableau's consistency and order.
 
 use serde::{Deserialize, Serialize};
 
-use crate::System;
+use crate::{Num, System};
 
 /// The integration scheme of a scenario.
 #[derive(
@@ -21,31 +29,137 @@ pub enum Scheme {
     Euler,
 }
 
-impl Scheme {
-    /// Number of input samples per step on the stage grid: RK4 needs t and t + h/2
-    /// (t + h is the next step's t), Euler only t.
-    pub fn grid_points_per_step(self) -> usize {
-        match self {
-            Scheme::Rk4 => 2,
-            Scheme::Euler => 1,
+/// `$body` with `$tab` bound to `scheme`'s tableau: the one registration of a scheme.
+macro_rules! with_tableau {
+    ($scheme:expr, $tab:ident => $body:expr) => {
+        match $scheme {
+            Scheme::Rk4 => {
+                let $tab = &RK4;
+                $body
+            }
+            Scheme::Euler => {
+                let $tab = &EULER;
+                $body
+            }
         }
+    };
+}
+
+impl Scheme {
+    /// Every scheme, in the order of the config schema.
+    pub const ALL: [Scheme; 2] = [Scheme::Rk4, Scheme::Euler];
+
+    /// Number of input samples per step on the stage grid: 2 for a scheme with a stage
+    /// at the midpoint (t and t + h/2; t + h is the next step's t), else 1.
+    pub fn grid_points_per_step(self) -> usize {
+        with_tableau!(self, t => if t.node.contains(&Node::Mid) { 2 } else { 1 })
     }
 
     /// Order of accuracy of the scheme on smooth problems.
     pub fn order(self) -> u32 {
-        match self {
-            Scheme::Rk4 => 4,
-            Scheme::Euler => 1,
-        }
+        with_tableau!(self, t => t.order)
     }
 
     /// Name as written in configs.
     pub fn name(self) -> &'static str {
+        with_tableau!(self, t => t.name)
+    }
+
+    /// Name in prose: "classical RK4".
+    pub fn title(self) -> &'static str {
+        with_tableau!(self, t => t.title)
+    }
+
+    /// The scheme's tableau, for code generators.
+    pub fn butcher(self) -> Butcher {
+        with_tableau!(self, t => t.view())
+    }
+}
+
+/// Where a stage sits in the step: the points at which the input is sampled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Node {
+    /// At t (c = 0).
+    Start,
+    /// At t + h/2 (c = 1/2).
+    Mid,
+    /// At t + h (c = 1).
+    End,
+}
+
+impl Node {
+    /// The node as a fraction of the step, `c`.
+    pub const fn fraction(self) -> f64 {
         match self {
-            Scheme::Rk4 => "rk4",
-            Scheme::Euler => "euler",
+            Node::Start => 0.0,
+            Node::Mid => 0.5,
+            Node::End => 1.0,
         }
     }
+}
+
+/// An explicit Runge–Kutta scheme with `S` stages:
+/// `k_i = f(t + c_i·h, x + Σ_{j<i} (a_ij·h)·k_j)`, `x' = x + (h/den)·Σ b_i·k_i`.
+///
+/// The weights are written as `b_i/den` with integer-valued `b_i`, and each product
+/// `a_ij·h` is formed before it multiplies `k_j`: the operations, and so the rounding,
+/// are those of the textbook form of each scheme (RK4's `x + h/6·(k1 + 2k2 + 2k3 + k4)`).
+#[derive(Debug)]
+pub struct Tableau<const S: usize> {
+    /// Name as written in configs.
+    pub name: &'static str,
+    /// Name in prose.
+    pub title: &'static str,
+    /// Order of accuracy on smooth problems.
+    pub order: u32,
+    /// The stage nodes `c_i`.
+    pub node: [Node; S],
+    /// `a_ij`, zero on and above the diagonal (explicit).
+    pub a: [[f64; S]; S],
+    /// Weights `b_i` (times `den`).
+    pub b: [f64; S],
+    /// The weights' common denominator.
+    pub den: f64,
+}
+
+/// Classical 4th-order Runge–Kutta.
+pub const RK4: Tableau<4> = Tableau {
+    name: "rk4",
+    title: "classical RK4",
+    order: 4,
+    node: [Node::Start, Node::Mid, Node::Mid, Node::End],
+    a: [
+        [0.0, 0.0, 0.0, 0.0],
+        [0.5, 0.0, 0.0, 0.0],
+        [0.0, 0.5, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+    ],
+    b: [1.0, 2.0, 2.0, 1.0],
+    den: 6.0,
+};
+
+/// Forward Euler.
+pub const EULER: Tableau<1> = Tableau {
+    name: "euler",
+    title: "forward-Euler",
+    order: 1,
+    node: [Node::Start],
+    a: [[0.0]],
+    b: [1.0],
+    den: 1.0,
+};
+
+/// A tableau without its stage count in the type, for code generators.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Butcher {
+    /// The stage nodes.
+    pub node: Vec<Node>,
+    /// Row `i`: the nonzero `(j, a_ij)` of stage `i`.
+    pub a: Vec<Vec<(usize, f64)>>,
+    /// Weights (times `den`).
+    pub b: Vec<f64>,
+    /// The weights' common denominator.
+    pub den: f64,
 }
 
 /// The inputs one step needs: at t, at t + h/2 and at t + h.
@@ -59,16 +173,105 @@ pub struct StageInputs<U> {
     pub end: U,
 }
 
-#[inline(always)]
-fn axpy<const N: usize>(x: &[f64; N], a: f64, d: &[f64; N]) -> [f64; N] {
-    std::array::from_fn(|i| x[i] + a * d[i])
+impl<U: Copy> StageInputs<U> {
+    /// The same input at every stage (a sample held over the step).
+    pub fn held(u: U) -> Self {
+        StageInputs {
+            start: u,
+            mid: u,
+            end: u,
+        }
+    }
+
+    /// The input at `node`.
+    #[inline(always)]
+    pub fn at(&self, node: Node) -> U {
+        match node {
+            Node::Start => self.start,
+            Node::Mid => self.mid,
+            Node::End => self.end,
+        }
+    }
+}
+
+impl<const S: usize> Tableau<S> {
+    /// One step of length `h` from `(t, x)`: the one stepper of every scheme and number type.
+    ///
+    /// At a discontinuity of the right-hand side (a `sign` in a sliding-mode method)
+    /// each stage evaluates the function where it stands; nothing is located or smoothed.
+    #[inline(always)]
+    pub fn step<T: Num, Sys: System<N, T>, const N: usize>(
+        &self,
+        sys: &Sys,
+        t: T,
+        x: &[T; N],
+        h: T,
+        u: StageInputs<Sys::Input>,
+    ) -> [T; N] {
+        // Loops, not closures: inlined into a batch kernel's `target_feature` function, a
+        // closure would be compiled without the SIMD features and its lane operations
+        // would become calls.
+        let mut k = [[T::of(0.0); N]; S];
+        for i in 0..S {
+            let mut y = *x;
+            for (kj, &a) in k.iter().zip(&self.a[i]).take(i) {
+                if a != 0.0 {
+                    let ah = T::of(a) * h;
+                    for n in 0..N {
+                        y[n] = y[n] + ah * kj[n];
+                    }
+                }
+            }
+            let node = self.node[i];
+            let ti = match node {
+                Node::Start => t,
+                _ => t + T::of(node.fraction()) * h,
+            };
+            k[i] = sys.deriv(ti, &y, u.at(node));
+        }
+        let w = h / T::of(self.den);
+        let mut out = *x;
+        for n in 0..N {
+            let mut sum = self.weighted(0, k[0][n]);
+            for (i, ki) in k.iter().enumerate().skip(1) {
+                sum = sum + self.weighted(i, ki[n]);
+            }
+            out[n] = x[n] + w * sum;
+        }
+        out
+    }
+
+    /// `b_i·k`, or `k` itself for a weight of 1 (as the textbook form writes it).
+    #[inline(always)]
+    fn weighted<T: Num>(&self, i: usize, k: T) -> T {
+        if self.b[i] == 1.0 {
+            k
+        } else {
+            T::of(self.b[i]) * k
+        }
+    }
+
+    fn view(&self) -> Butcher {
+        Butcher {
+            node: self.node.to_vec(),
+            a: self
+                .a
+                .iter()
+                .map(|row| {
+                    row.iter()
+                        .enumerate()
+                        .filter(|(_, a)| **a != 0.0)
+                        .map(|(j, a)| (j, *a))
+                        .collect()
+                })
+                .collect(),
+            b: self.b.to_vec(),
+            den: self.den,
+        }
+    }
 }
 
 /// One classical RK4 step of length `h` from `(t, x)`.
-///
-/// At a discontinuity of the right-hand side (a `sign` in a sliding-mode method)
-/// each of the four stages evaluates the function where it stands; nothing is
-/// located or smoothed.
 #[inline(always)]
 pub fn rk4_step<S: System<N>, const N: usize>(
     sys: &S,
@@ -77,41 +280,20 @@ pub fn rk4_step<S: System<N>, const N: usize>(
     h: f64,
     u: StageInputs<S::Input>,
 ) -> [f64; N] {
-    let half = 0.5 * h;
-    let k1 = sys.deriv(t, x, u.start);
-    let k2 = sys.deriv(t + half, &axpy(x, half, &k1), u.mid);
-    let k3 = sys.deriv(t + half, &axpy(x, half, &k2), u.mid);
-    let k4 = sys.deriv(t + h, &axpy(x, h, &k3), u.end);
-    let w = h / 6.0;
-    std::array::from_fn(|i| x[i] + w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-}
-
-/// One forward-Euler step of length `h` from `(t, x)`.
-#[inline(always)]
-pub fn euler_step<S: System<N>, const N: usize>(
-    sys: &S,
-    t: f64,
-    x: &[f64; N],
-    h: f64,
-    u: S::Input,
-) -> [f64; N] {
-    axpy(x, h, &sys.deriv(t, x, u))
+    RK4.step(sys, t, x, h, u)
 }
 
 /// One step of `scheme`.
 #[inline(always)]
-pub fn step<S: System<N>, const N: usize>(
+pub fn step<T: Num, S: System<N, T>, const N: usize>(
     scheme: Scheme,
     sys: &S,
-    t: f64,
-    x: &[f64; N],
-    h: f64,
+    t: T,
+    x: &[T; N],
+    h: T,
     u: StageInputs<S::Input>,
-) -> [f64; N] {
-    match scheme {
-        Scheme::Rk4 => rk4_step(sys, t, x, h, u),
-        Scheme::Euler => euler_step(sys, t, x, h, u.start),
-    }
+) -> [T; N] {
+    with_tableau!(scheme, tab => tab.step(sys, t, x, h, u))
 }
 
 #[cfg(test)]
@@ -158,6 +340,64 @@ mod tests {
             .map(|k| error_at_end(scheme, 0.02 / f64::powi(2.0, k)))
             .collect();
         errs.windows(2).map(|w| w[0] / w[1]).collect()
+    }
+
+    /// Every tableau is consistent (each row of `a` sums to its node, the weights to 1)
+    /// and explicit, and its stages sit on the input grid it asks for.
+    #[test]
+    fn every_tableau_is_consistent() {
+        for scheme in Scheme::ALL {
+            let t = scheme.butcher();
+            assert_eq!(t.a.len(), t.node.len());
+            for (i, row) in t.a.iter().enumerate() {
+                assert!(
+                    row.iter().all(|(j, _)| *j < i),
+                    "{scheme:?} row {i} is implicit"
+                );
+                let sum: f64 = row.iter().map(|(_, a)| a).sum();
+                assert_eq!(sum, t.node[i].fraction(), "{scheme:?} row {i}");
+            }
+            assert_eq!(t.b.iter().sum::<f64>(), t.den, "{scheme:?}");
+            assert_eq!(t.node[0], Node::Start, "{scheme:?}");
+            let mid = t.node.contains(&Node::Mid);
+            assert_eq!(scheme.grid_points_per_step(), 1 + mid as usize);
+        }
+    }
+
+    /// The tableau stepper takes exactly the textbook RK4 step, bit for bit (the
+    /// operations of `x + h/6·(k1 + 2k2 + 2k3 + k4)` in that order).
+    #[test]
+    fn the_rk4_tableau_is_the_textbook_step_bit_for_bit() {
+        let sys = Oscillator { w: 3.0, z: 0.2 };
+        let textbook = |t: f64, x: &[f64; 2], h: f64| -> [f64; 2] {
+            let axpy = |x: &[f64; 2], a: f64, d: &[f64; 2]| [x[0] + a * d[0], x[1] + a * d[1]];
+            let half = 0.5 * h;
+            let k1 = sys.deriv(t, x, ());
+            let k2 = sys.deriv(t + half, &axpy(x, half, &k1), ());
+            let k3 = sys.deriv(t + half, &axpy(x, half, &k2), ());
+            let k4 = sys.deriv(t + h, &axpy(x, h, &k3), ());
+            let w = h / 6.0;
+            std::array::from_fn(|i| x[i] + w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+        };
+        let (mut a, mut b) = ([1.0, 0.0], [1.0, 0.0]);
+        let h = 0.0137;
+        for k in 0..500 {
+            let t = k as f64 * h;
+            a = step(Scheme::Rk4, &sys, t, &a, h, StageInputs::held(()));
+            b = textbook(t, &b, h);
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "step {k}");
+        }
+        // and Euler is x + h·f
+        let e = step(
+            Scheme::Euler,
+            &sys,
+            0.0,
+            &[1.0, 0.5],
+            h,
+            StageInputs::held(()),
+        );
+        let d = sys.deriv(0.0, &[1.0, 0.5], ());
+        assert_eq!(e, [1.0 + h * d[0], 0.5 + h * d[1]]);
     }
 
     #[test]

@@ -11,13 +11,14 @@
 //! are what `sond export` bakes into the C, Python and MATLAB code, which repeat its
 //! operations in the same order.
 
-use std::ops::{Add, Mul, Neg, Sub};
+use std::ops::Neg;
 
 use crate::differentiator::Differentiator;
 use crate::error::ParamError;
-use crate::integrate::{Scheme, StageInputs};
+use crate::integrate::{self, Scheme, StageInputs};
 use crate::scenario::Method;
 use crate::spec::MethodParams;
+use crate::{Num, System};
 
 /// One sampled step of `method` from state `x` at time `t`, with the input `r_k`
 /// held over the sample period `ts`.
@@ -29,11 +30,7 @@ pub fn sampled_step(
     r_k: f64,
     ts: f64,
 ) -> [f64; 2] {
-    let u = StageInputs {
-        start: r_k,
-        mid: r_k,
-        end: r_k,
-    };
+    let u = StageInputs::held(r_k);
     match method {
         Method::Sond(d) => d.advance(scheme, t, x, ts, u),
         Method::Hgtd(d) => d.advance(scheme, t, x, ts, u),
@@ -47,18 +44,7 @@ pub fn sampled_step(
 }
 
 /// The float operations the sampled step needs (implemented for `f32` and `f64`).
-pub trait Real:
-    Copy
-    + PartialOrd
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + std::ops::Div<Output = Self>
-    + Neg<Output = Self>
-    + std::fmt::Debug
-{
-    /// Rounded from an `f64`.
-    fn of(v: f64) -> Self;
+pub trait Real: Num + PartialOrd + Neg<Output = Self> + std::fmt::Debug {
     /// As an `f64` (exact).
     fn to_f64(self) -> f64;
     /// Hyperbolic tangent: in f64 the simulation's own [`crate::fast_tanh::tanh`] (within
@@ -80,10 +66,6 @@ pub trait Real:
 macro_rules! real {
     ($t:ty, $tanh:path, $mul_add:expr) => {
         impl Real for $t {
-            #[inline]
-            fn of(v: f64) -> Self {
-                v as $t
-            }
             #[inline]
             fn to_f64(self) -> f64 {
                 self as f64
@@ -559,21 +541,7 @@ impl<T: Real> Law<T> {
             let fh = fhan(x[0] - r, x[1], speed, h0);
             return [x[0] + ts * x[1], x[1] + ts * fh];
         }
-        let axpy = |x: &[T; 2], a: T, d: &[T; 2]| [x[0] + a * d[0], x[1] + a * d[1]];
-        match scheme {
-            Scheme::Euler => axpy(x, ts, &self.deriv(t, x, r)),
-            Scheme::Rk4 => {
-                let half = T::of(0.5) * ts;
-                let k1 = self.deriv(t, x, r);
-                let k2 = self.deriv(t + half, &axpy(x, half, &k1), r);
-                let k3 = self.deriv(t + half, &axpy(x, half, &k2), r);
-                let k4 = self.deriv(t + ts, &axpy(x, ts, &k3), r);
-                let w = ts / T::of(6.0);
-                let two = T::of(2.0);
-                let f = |i: usize| x[i] + w * (k1[i] + two * k2[i] + two * k3[i] + k4[i]);
-                [f(0), f(1)]
-            }
-        }
+        integrate::step(scheme, self, t, x, ts, StageInputs::held(r))
     }
 
     /// The derivative estimate held in `x`.
@@ -592,6 +560,15 @@ impl<T: Real> Law<T> {
             Law::Sond { scale, .. } => scale * x[0],
             _ => x[0],
         }
+    }
+}
+
+/// The ODE of a law, for the one stepper ([`integrate::step`]).
+impl<T: Real> System<2, T> for Law<T> {
+    type Input = T;
+    #[inline]
+    fn deriv(&self, t: T, x: &[T; 2], r: T) -> [T; 2] {
+        Law::deriv(self, t, x, r)
     }
 }
 

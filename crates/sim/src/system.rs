@@ -16,10 +16,15 @@
 /// }
 /// assert_eq!(Lag { k: 2.0 }.deriv(0.0, &[1.0], 0.5), [-1.5]);
 /// ```
-pub trait System<const N: usize> {
+///
+/// The number type `T` is `f64` unless said otherwise: the single-precision sampled
+/// path and the SIMD batch path implement it over `f32` and over lanes
+/// ([`crate::Num`]), and every integrator ([`crate::integrate::Tableau::step`]) is one
+/// definition for all of them.
+pub trait System<const N: usize, T = f64> {
     /// What the system is driven by at one instant (a scalar signal for a differentiator).
     type Input: Copy;
 
     /// The time derivative of the state at `(t, x)` under input `u`.
-    fn deriv(&self, t: f64, x: &[f64; N], u: Self::Input) -> [f64; N];
+    fn deriv(&self, t: T, x: &[T; N], u: Self::Input) -> [T; N];
 }

@@ -8,8 +8,8 @@ use std::fmt::Write;
 use super::code::{code, Block, Code};
 use super::ControllerSet;
 use crate::export::law_code::Dialect;
+use crate::export::step_plan::{described, StepPlan};
 use crate::export::{lit, lit32, wrap};
-use sim::Scheme;
 
 /// The state's fields, in the order of `sim::adrc::ControllerState`.
 pub const FIELDS: [&str; 6] = ["td1", "td2", "z1", "z2", "z3", "integral"];
@@ -245,42 +245,41 @@ fn precision(o: &mut String, set: &ControllerSet, code: &Code, id: &str, p: &Pre
          static inline {t} {id}_step{s}({st} *s, {t} r, {t} y) {{\n\
          \x20   const {t} u = {id}_control{s}(s, r);\n\
          \x20   const {t} ts = {id}_ts{s};",
-        match set.scheme {
-            Scheme::Rk4 => "one classical RK4 step",
-            Scheme::Euler => "one forward-Euler step",
-        }
+        described(set.scheme)
     );
-    match set.scheme {
-        Scheme::Euler => {
+    let plan = StepPlan::of(set.scheme);
+    for (name, v) in &plan.fractions {
+        let _ = writeln!(o, "    const {t} {name} = {} * ts;", l(*v));
+    }
+    for (i, stage) in plan.stages.iter().enumerate() {
+        // x + c1·k1 + c2·k2 ...: one axpy per term, in that order
+        let mut from = "s".to_string();
+        for (n, (c, j)) in stage.terms.iter().enumerate() {
+            let x = format!("x{}{}", i + 1, "_".repeat(stage.terms.len() - 1 - n));
             let _ = writeln!(
                 o,
-                "    const {st} k1 = {id}_deriv{s}(s, r, y, u);\n\
-                 \x20   *s = {id}_axpy{s}(s, ts, &k1);"
+                "    const {st} {x} = {id}_axpy{s}({from}, {c}, &k{});",
+                j + 1
             );
+            from = format!("&{x}");
         }
-        Scheme::Rk4 => {
-            let _ = writeln!(
-                o,
-                "    const {t} half = {} * ts;\n\
-                 \x20   const {st} k1 = {id}_deriv{s}(s, r, y, u);\n\
-                 \x20   const {st} x2 = {id}_axpy{s}(s, half, &k1);\n\
-                 \x20   const {st} k2 = {id}_deriv{s}(&x2, r, y, u);\n\
-                 \x20   const {st} x3 = {id}_axpy{s}(s, half, &k2);\n\
-                 \x20   const {st} k3 = {id}_deriv{s}(&x3, r, y, u);\n\
-                 \x20   const {st} x4 = {id}_axpy{s}(s, ts, &k3);\n\
-                 \x20   const {st} k4 = {id}_deriv{s}(&x4, r, y, u);\n\
-                 \x20   const {t} w = ts / {};",
-                l(0.5),
-                l(6.0)
-            );
-            for f in FIELDS {
-                let _ = writeln!(
-                    o,
-                    "    s->{f} = s->{f} + w * (k1.{f} + {two} * k2.{f} + {two} * k3.{f} + k4.{f});",
-                    two = l(2.0)
-                );
-            }
-        }
+        let _ = writeln!(
+            o,
+            "    const {st} k{} = {id}_deriv{s}({from}, r, y, u);",
+            i + 1
+        );
+    }
+    if let Some(den) = plan.den {
+        let _ = writeln!(o, "    const {t} w = ts / {};", l(den));
+    }
+    for f in FIELDS {
+        let next = plan.update(
+            &format!("s->{f}"),
+            plan.w(),
+            |j| format!("k{}.{f}", j + 1),
+            l,
+        );
+        let _ = writeln!(o, "    s->{f} = {next};");
     }
     let _ = writeln!(o, "    return u;\n}}\n");
 }

@@ -10,8 +10,8 @@ use super::code::{code, Block, Code};
 use super::ControllerSet;
 use crate::export::law_code::Dialect;
 use crate::export::matlab::built_once;
+use crate::export::step_plan::{described, StepPlan};
 use crate::export::{lit, wrap};
-use sim::Scheme;
 
 fn dialect(id: &str) -> Dialect {
     let mut calls: Vec<(&'static str, String)> = ["sig(", "sign(", "fal(", "sat(", "fhan("]
@@ -133,26 +133,24 @@ pub fn render(set: &ControllerSet) -> String {
         o,
         "C = P.const;\nts = P.ts;\ns = s(:);\nu = {id}_control(C, s, r);"
     );
-    match set.scheme {
-        Scheme::Euler => {
-            let _ = writeln!(
-                o,
-                "% One forward-Euler step with r, y and u held.\nk1 = {id}_deriv(C, s, r, y, u);\ns_next = s + ts * k1;"
-            );
-        }
-        Scheme::Rk4 => {
-            let _ = writeln!(
-                o,
-                "% One classical RK4 step with r, y and u held.\nhalf = 0.5 * ts;\n\
-                 k1 = {id}_deriv(C, s, r, y, u);\n\
-                 k2 = {id}_deriv(C, s + half * k1, r, y, u);\n\
-                 k3 = {id}_deriv(C, s + half * k2, r, y, u);\n\
-                 k4 = {id}_deriv(C, s + ts * k3, r, y, u);\n\
-                 w = ts / 6.0;\n\
-                 s_next = s + w * (k1 + 2.0 * k2 + 2.0 * k3 + k4);"
-            );
-        }
+    let plan = StepPlan::of(set.scheme);
+    let _ = writeln!(
+        o,
+        "% {} with r, y and u held.",
+        capitalised(&described(set.scheme))
+    );
+    for (name, v) in &plan.fractions {
+        let _ = writeln!(o, "{name} = {} * ts;", lit(*v));
     }
+    for i in 0..plan.stages.len() {
+        let from = plan.stage_state(i, "s", |j| format!("k{}", j + 1));
+        let _ = writeln!(o, "k{} = {id}_deriv(C, {from}, r, y, u);", i + 1);
+    }
+    if let Some(den) = plan.den {
+        let _ = writeln!(o, "w = ts / {};", lit(den));
+    }
+    let next = plan.update("s", plan.w(), |j| format!("k{}", j + 1), lit);
+    let _ = writeln!(o, "s_next = {next};");
     let _ = writeln!(o, "out = u;\nend\n");
     let _ = writeln!(
         o,
@@ -179,4 +177,12 @@ pub fn render(set: &ControllerSet) -> String {
     o.truncate(o.trim_end().len());
     o.push('\n');
     o
+}
+
+/// `text` with its first letter upper-case.
+fn capitalised(text: &str) -> String {
+    let mut c = text.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
 }

@@ -293,10 +293,7 @@ impl ControllerSet {
             "the controller samples r and y, computes u from its state (the control law) and \
              holds it until the next sample (zero-order hold), then advances its state by one {} \
              step of its ODE over Ts with r, y and u held",
-            match self.scheme {
-                Scheme::Rk4 => "classical RK4",
-                Scheme::Euler => "forward-Euler",
-            }
+            self.scheme.title()
         )
     }
 

@@ -8,8 +8,8 @@ use super::c::FIELDS;
 use super::code::{code, Block, Code};
 use super::ControllerSet;
 use crate::export::law_code::Dialect;
+use crate::export::step_plan::{described, StepPlan};
 use crate::export::{lit, wrap};
-use sim::Scheme;
 
 fn dialect() -> Dialect {
     Dialect {
@@ -143,26 +143,31 @@ pub fn render(set: &ControllerSet) -> String {
         "def step(state, r, y, ts=TS):\n    \"\"\"One sample: the control u for set-point r and measurement y, then the state\n    \
          advanced over ts with r, y and u held ({}). Returns (u, next state).\"\"\"\n    \
          u = control(state, r)",
-        match set.scheme {
-            Scheme::Rk4 => "one classical RK4 step",
-            Scheme::Euler => "one forward-Euler step",
-        }
+        described(set.scheme)
     );
-    match set.scheme {
-        Scheme::Euler => {
-            let _ = writeln!(o, "    return u, _axpy(state, ts, deriv(state, r, y, u))");
-        }
-        Scheme::Rk4 => {
-            let _ = writeln!(
-                o,
-                "    half = 0.5 * ts\n    k1 = deriv(state, r, y, u)\n    \
-                 k2 = deriv(_axpy(state, half, k1), r, y, u)\n    \
-                 k3 = deriv(_axpy(state, half, k2), r, y, u)\n    \
-                 k4 = deriv(_axpy(state, ts, k3), r, y, u)\n    w = ts / 6.0\n    \
-                 return u, [x + w * (a + 2.0 * b + 2.0 * c + d)\n               \
-                 for x, a, b, c, d in zip(state, k1, k2, k3, k4)]"
-            );
-        }
+    let plan = StepPlan::of(set.scheme);
+    for (name, v) in &plan.fractions {
+        let _ = writeln!(o, "    {name} = {} * ts", lit(*v));
     }
+    for (i, stage) in plan.stages.iter().enumerate() {
+        // x + c1·k1 + c2·k2 ...: one _axpy per term, in that order
+        let mut from = "state".to_string();
+        for (c, j) in &stage.terms {
+            from = format!("_axpy({from}, {c}, k{})", j + 1);
+        }
+        let _ = writeln!(o, "    k{} = deriv({from}, r, y, u)", i + 1);
+    }
+    if let Some(den) = plan.den {
+        let _ = writeln!(o, "    w = ts / {}", lit(den));
+    }
+    let ks: Vec<String> = (1..=plan.stages.len()).map(|i| format!("k{i}")).collect();
+    let next = plan.update("x", plan.w(), |j| format!("a{}", j + 1), lit);
+    let elems: Vec<String> = (1..=plan.stages.len()).map(|i| format!("a{i}")).collect();
+    let _ = writeln!(
+        o,
+        "    return u, [{next}\n               for x, {} in zip(state, {})]",
+        elems.join(", "),
+        ks.join(", ")
+    );
     o
 }

@@ -1,9 +1,9 @@
 //! The SOND stepped in lockstep: several candidates, one input, RK4.
 
-use crate::differentiator::sond::{LaneConstants, SondConstants};
+use crate::differentiator::sond::LaneConstants;
 use crate::error::SimError;
 use crate::input::InputGrid;
-use crate::integrate::Scheme;
+use crate::integrate::{Scheme, RK4};
 use crate::lanes::Lane;
 use crate::metrics::{MetricWindow, Metrics};
 use crate::run::DIVERGENCE_LIMIT;
@@ -194,28 +194,20 @@ fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
     }));
     let c = T::splat;
     let h = grid.step();
-    let (half, sixth) = (c(0.5 * h), c(h / 6.0));
-    let (two, hv) = (c(2.0), c(h));
+    let hv = c(h);
     let eps = 1e-9 * h;
-    let (mut x1, mut x2) = (c(0.0), c(0.0));
+    let mut x = [c(0.0); 2];
     // the indices' accumulators (as metrics::Accumulator, lane by lane)
     let (mut se2, mut sa, mut sta, mut ste2, mut peak) = (c(0.0), c(0.0), c(0.0), c(0.0), c(0.0));
     let mut inside = c(f64::NAN); // NaN = not inside the band
     let mut diverged = c(f64::NAN); // NaN = not diverged
     let (band, limit, nan) = (c(w.arrival_band), c(DIVERGENCE_LIMIT), c(f64::NAN));
     let mut n = 0usize;
-    // (a macro, not a closure: a closure would be compiled without the kernel's SIMD
-    // features, and its vector operations would become calls)
-    macro_rules! f {
-        ($x1:expr, $x2:expr, $r:expr) => {
-            SondConstants::accel_lanes(&k, $x1, $x2, c($r))
-        };
-    }
     for step in 0..grid.steps() {
         let t = grid.time(step);
         if t >= w.start - eps && t < w.end - eps {
             let tv = c(t);
-            let e = c(grid.truth(step)) - scale * x2;
+            let e = c(grid.truth(step)) - scale * x[1];
             let a = e.abs();
             let e2 = e * e;
             se2 = se2 + e2;
@@ -228,19 +220,12 @@ fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
             inside = T::select(a.gt(band), nan, T::select(inside.is_nan(), tv, inside));
             n += 1;
         }
-        let u = grid.stage_inputs(step);
-        // RK4 as integrate::rk4_step: k = (x2-part, x2'-part) of each stage
-        let (k1a, k1b) = (x2, f!(x1, x2, u.start));
-        let (y1, y2) = (x1 + half * k1a, x2 + half * k1b);
-        let (k2a, k2b) = (y2, f!(y1, y2, u.mid));
-        let (y1, y2) = (x1 + half * k2a, x2 + half * k2b);
-        let (k3a, k3b) = (y2, f!(y1, y2, u.mid));
-        let (y1, y2) = (x1 + hv * k3a, x2 + hv * k3b);
-        let (k4a, k4b) = (y2, f!(y1, y2, u.end));
-        x1 = x1 + sixth * (k1a + two * k2a + two * k3a + k4a);
-        x2 = x2 + sixth * (k1b + two * k2b + two * k3b + k4b);
+        // the one stepper, on the SOND's ODE over lanes (every call `inline(always)`
+        // down to the lane operations, so all of it is compiled with the kernel's SIMD
+        // features)
+        x = RK4.step(&k, c(t), &x, hv, grid.stage_inputs(step));
         // `!(|x| < L)` is also true for NaN
-        let bad = !(x1.abs().lt(limit) & x2.abs().lt(limit)) & diverged.is_nan();
+        let bad = !(x[0].abs().lt(limit) & x[1].abs().lt(limit)) & diverged.is_nan();
         diverged = T::select(bad, c(grid.time(step + 1)), diverged);
     }
     let mut out = [[0.0; MAX_LANES]; 7];

@@ -172,6 +172,20 @@ impl<T: Lane> LaneConstants<T> {
     }
 }
 
+/// The SOND's ODE over lanes: the batch kernel steps this with the one stepper
+/// (`integrate::RK4`), lane `i` computing what [`Sond`]'s own `deriv` computes.
+impl<T: Lane> System<2, T> for LaneConstants<T> {
+    type Input = f64;
+
+    #[inline(always)]
+    fn deriv(&self, _t: T, x: &[T; 2], r: f64) -> [T; 2] {
+        [
+            x[1],
+            SondConstants::accel_lanes(self, x[0], x[1], T::splat(r)),
+        ]
+    }
+}
+
 impl System<2> for Sond {
     type Input = f64;
 
