@@ -269,29 +269,23 @@ pub struct ExportArgs {
     /// Scheme of one sampled step of an ODE. Default: a differentiator set's scenario
     /// integrator; a controller set's `mode.scheme` if it was tuned sampled, else its
     /// scenario integrator. (Han's TD as a differentiator is discrete and ignores it.)
-    #[arg(long, value_enum, value_name = "SCHEME")]
-    pub scheme: Option<SchemeArg>,
+    #[arg(long, value_name = "SCHEME", value_parser = scheme_parser())]
+    pub scheme: Option<sim::Scheme>,
     /// Write to this file (atomically) instead of standard output.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
 }
 
-/// An integration scheme on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum SchemeArg {
-    /// Classical 4th-order Runge–Kutta.
-    Rk4,
-    /// Forward Euler.
-    Euler,
-}
-
-impl From<SchemeArg> for sim::Scheme {
-    fn from(s: SchemeArg) -> Self {
-        match s {
-            SchemeArg::Rk4 => sim::Scheme::Rk4,
-            SchemeArg::Euler => sim::Scheme::Euler,
-        }
-    }
+/// An integration scheme on the command line, by its config name, from the registry
+/// (`sim::integrate`'s `schemes!`).
+fn scheme_parser() -> impl clap::builder::TypedValueParser<Value = sim::Scheme> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        sim::Scheme::ALL
+            .iter()
+            .map(|s| PossibleValue::new(s.name()).help(s.title())),
+    )
+    .map(|name| sim::Scheme::from_name(&name).expect("the parser admits only listed names"))
 }
 
 /// `sond schema`.

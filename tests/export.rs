@@ -72,21 +72,30 @@ fn inputs() -> Vec<f64> {
         .collect()
 }
 
-/// Euler at Ts = 1 ms cannot hold Table I's SOND (ξ ≈ 0.0086: Euler is stable only for
-/// Ts < 2ξ/ωn ≈ 15 µs), so that run grows without bound and magnifies the last-ulp tanh
-/// difference without limit: no agreement bound means anything there. Every other pair
-/// is compared.
-fn comparable(p: &MethodParams, scheme: Scheme) -> bool {
-    !(p.kind() == "sond" && scheme == Scheme::Euler)
+/// How many of `n` samples are compared for `p` under `scheme`: all, but for Table I's
+/// SOND under Heun at Ts = 1 ms. That run is outside the SOND's linear stability region
+/// (ωn·Ts ≈ 1.1, ξ ≈ 0.0086) and becomes a bounded, chaotic oscillation on its saturated
+/// tanh (amplitude 3.4e3 against the signal's 11.7), in which the ≤ 8-ulp difference of
+/// sond's tanh from libm's grows to the orbit's size: Rust and the three exports (which
+/// agree with each other) differ by 3e-13 over the first 50 samples, 8e-11 over 75,
+/// 3e-9 over 100, 6e-7 over 150, 1.4e3 over all 2000. The first 75 are compared, to the
+/// SOND's bound (4e-9 there). (Under Euler the same SOND runs a bounded orbit too, 1.2e4,
+/// that does not amplify the difference: all 2000 samples agree to 2e-11.)
+fn compared(p: &MethodParams, scheme: Scheme, n: usize) -> usize {
+    if p.kind() == "sond" && scheme == Scheme::Heun {
+        n.min(75)
+    } else {
+        n
+    }
 }
 
 /// Whether the double-precision export of `p` under `scheme` agrees with Rust within its
 /// bound: bit for bit for every method but the SOND (asserted), 1e-12 of the scale for the
-/// SOND under RK4, nothing for the SOND under Euler (see [`comparable`]).
-fn agrees(p: &MethodParams, scheme: Scheme, d: f64, want: &[f64]) -> bool {
-    match (p.kind(), comparable(p, scheme)) {
-        ("sond", true) => d <= 1e-12 * scale(want),
-        ("sond", false) => true,
+/// SOND (its tanh is sond's own in Rust, within 8 ulp of libm's, with fused multiply-adds).
+/// (Of the samples [`compared`] says.)
+fn agrees(p: &MethodParams, d: f64, want: &[f64]) -> bool {
+    match p.kind() {
+        "sond" => d <= 1e-12 * scale(want),
         _ => d == 0.0,
     }
 }
@@ -131,7 +140,7 @@ fn run_with_input(cmd: &mut Command, r: &[f64]) -> String {
 fn c_export_matches_rust_in_double_and_float() {
     let dir = tempfile::tempdir().unwrap();
     let r = inputs();
-    for scheme in [Scheme::Rk4, Scheme::Euler] {
+    for &scheme in Scheme::ALL {
         for p in every_kind() {
             let id = format!("t_{}", p.kind());
             let record = record_of(dir.path(), &p, scheme);
@@ -154,9 +163,10 @@ fn c_export_matches_rust_in_double_and_float() {
             compile_c(&main, &exe, &id);
             let (d, f) = two_columns(&run_with_input(&mut Command::new(&exe), &r));
             let want = reference(&p, scheme, &r);
-            let dd = max_abs_diff(&d, &want);
+            let n = compared(&p, scheme, want.len());
+            let dd = max_abs_diff(&d[..n], &want[..n]);
             assert!(
-                agrees(&p, scheme, dd, &want),
+                agrees(&p, dd, &want),
                 "{id} {scheme:?}: double differs by {dd}"
             );
             // The Rust f32 path, the same operations in single precision.
@@ -199,8 +209,9 @@ fn c_export_matches_rust_in_double_and_float() {
 fn python_export_matches_rust() {
     let dir = tempfile::tempdir().unwrap();
     let r = inputs();
-    for (scheme, p) in [Scheme::Rk4, Scheme::Euler]
-        .into_iter()
+    for (scheme, p) in Scheme::ALL
+        .iter()
+        .copied()
         .flat_map(|s| every_kind().into_iter().map(move |p| (s, p)))
     {
         let record = record_of(dir.path(), &p, scheme);
@@ -220,13 +231,10 @@ fn python_export_matches_rust() {
         let out = run_with_input(Command::new("python3").args(["-c", &script]), &r);
         let got = one_column(&out);
         let want = reference(&p, scheme, &r);
-        let d = max_abs_diff(&got, &want);
+        let n = compared(&p, scheme, want.len());
+        let d = max_abs_diff(&got[..n], &want[..n]);
         eprintln!("{} {}: |Python − Rust| = {d:e}", p.kind(), scheme.name());
-        assert!(
-            agrees(&p, scheme, d, &want),
-            "{}: Python differs by {d}",
-            p.kind()
-        );
+        assert!(agrees(&p, d, &want), "{}: Python differs by {d}", p.kind());
     }
 }
 
@@ -270,8 +278,9 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
     let dir = tempfile::tempdir().unwrap();
     let r = inputs();
     let octave = available("octave");
-    for (scheme, p) in [Scheme::Rk4, Scheme::Euler]
-        .into_iter()
+    for (scheme, p) in Scheme::ALL
+        .iter()
+        .copied()
         .flat_map(|s| every_kind().into_iter().map(move |p| (s, p)))
     {
         let record = record_of(dir.path(), &p, scheme);
@@ -294,9 +303,10 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
             );
             let got = octave_column(dir.path(), &script);
             let want = reference(&p, scheme, &r);
-            let d = max_abs_diff(&got, &want);
+            let n = compared(&p, scheme, want.len());
+            let d = max_abs_diff(&got[..n], &want[..n]);
             eprintln!("{id} {}: |Octave − Rust| = {d:e}", scheme.name());
-            assert!(agrees(&p, scheme, d, &want), "{id}: Octave differs by {d}");
+            assert!(agrees(&p, d, &want), "{id}: Octave differs by {d}");
         } else {
             eprintln!("{id}: octave not installed: block structure checked only");
         }

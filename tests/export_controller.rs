@@ -221,7 +221,7 @@ fn c_controllers_match_rust_in_double_and_float() {
         let path = write(dir.path(), name, &rec);
         let id = rec["name"].as_str().unwrap().to_string();
         let mut by_scheme = vec![];
-        for scheme in [Scheme::Rk4, Scheme::Euler] {
+        for &scheme in Scheme::ALL {
             let d = data(&rec, scheme);
             let header = dir.path().join(format!("{id}.h"));
             export(&path, "c", scheme, &header);
@@ -282,7 +282,7 @@ fn python_controllers_match_rust() {
     let dir = tempfile::tempdir().unwrap();
     for (name, rec) in cases() {
         let path = write(dir.path(), name, &rec);
-        for scheme in [Scheme::Rk4, Scheme::Euler] {
+        for &scheme in Scheme::ALL {
             let d = data(&rec, scheme);
             let module = format!("ctl_{name}_{}", scheme.name());
             export(
@@ -329,7 +329,7 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
     for (name, rec) in cases() {
         let path = write(dir.path(), name, &rec);
         let id = rec["name"].as_str().unwrap().to_string();
-        for scheme in [Scheme::Rk4, Scheme::Euler] {
+        for &scheme in Scheme::ALL {
             let file = dir.path().join(format!("{id}.m"));
             export(&path, "matlab", scheme, &file);
             let text = std::fs::read_to_string(&file).unwrap();

@@ -14,7 +14,7 @@ use crate::fsutil::write_atomic;
 pub fn run(args: &ExportArgs) -> Result<ExitCode> {
     let record: TunedRecord = load_json(&args.record, &[])?;
     super::validate::admit_record(&args.record.display().to_string(), &record, args.ts)?;
-    let set = Export::from_record(&record, args.ts, args.scheme.map(Into::into))
+    let set = Export::from_record(&record, args.ts, args.scheme)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.record.display()))?;
     let text = set.render(args.format);
     match &args.out {

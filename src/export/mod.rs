@@ -243,10 +243,7 @@ impl ExportSet {
         } else {
             format!(
                 "one {} step of the ODE per sample, input held over the sample (zero-order hold)",
-                match self.scheme {
-                    Scheme::Rk4 => "classical RK4",
-                    Scheme::Euler => "forward-Euler",
-                }
+                self.scheme.title()
             )
         }
     }

@@ -176,10 +176,7 @@ impl ControlScenarioSpec {
     /// evaluation (4 per RK4 step, 1 per Euler step) and keeps one time-series sample
     /// per `output_every` steps.
     pub fn run_size(&self, steps: f64, output_every: f64) -> RunSize {
-        let per_step = match self.integrator {
-            Scheme::Rk4 => 4.0,
-            Scheme::Euler => 1.0,
-        };
+        let per_step = self.integrator.stages() as f64;
         RunSize {
             steps,
             halvings: self.refinement.max_halvings,

@@ -15,12 +15,13 @@ use serde::Serialize;
 use crate::error::SimError;
 use crate::input::InputGrid;
 use crate::integrate::Scheme;
+use crate::integrate::RK4;
 use crate::linearised::SecondOrder;
 use crate::measurement::Measurement;
 use crate::run::{Observer, Sample};
 use crate::scenario::Method;
 use crate::signal::Signal;
-use crate::stepping::{FALLBACK_STEP, RK4_WN_STEP};
+use crate::stepping::FALLBACK_STEP;
 
 /// `D(jω)` of a linearisation, as (re, im).
 pub fn analytic(lin: &SecondOrder, omega: f64) -> (f64, f64) {
@@ -121,7 +122,7 @@ impl SineStream {
     pub fn size(&self, m: &Method, frequency: f64) -> (f64, f64, f64) {
         let hmax = m
             .linearisation()
-            .map_or(FALLBACK_STEP, |l| RK4_WN_STEP / l.wn);
+            .map_or(FALLBACK_STEP, |l| RK4.info.wn_step / l.wn);
         let per = (self.steps_per_period as f64).max((1.0 / (frequency * hmax)).ceil());
         let settle_periods = (self.settle * frequency)
             .ceil()

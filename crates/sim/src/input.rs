@@ -19,6 +19,8 @@ use crate::signal::Signal;
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputGrid {
     scheme: Scheme,
+    /// The scheme's grid points per step (1 in sampled mode, where it is not used).
+    points_per_step: usize,
     step: f64,
     steps: usize,
     t0: f64,
@@ -84,6 +86,7 @@ impl InputGrid {
         let times = (0..steps).map(|k| t0 + k as f64 * step);
         Self {
             scheme,
+            points_per_step: scheme.grid_points_per_step(),
             step,
             steps,
             t0,
@@ -141,20 +144,13 @@ impl InputGrid {
                 end: r,
             };
         }
-        match self.scheme {
-            Scheme::Rk4 => StageInputs {
-                start: self.measured[2 * k],
-                mid: self.measured[2 * k + 1],
-                end: self.measured[2 * k + 2],
-            },
-            Scheme::Euler => {
-                let r = self.measured[k];
-                StageInputs {
-                    start: r,
-                    mid: r,
-                    end: r,
-                }
-            }
+        // p points per step: the start at p·k, the midpoint (if the scheme has one) at
+        // p·k + 1, the end at p·(k + 1)
+        let p = self.points_per_step;
+        StageInputs {
+            start: self.measured[p * k],
+            mid: self.measured[p * k + p / 2],
+            end: self.measured[p * (k + 1)],
         }
     }
 
@@ -164,7 +160,7 @@ impl InputGrid {
         if self.held {
             self.measured[k]
         } else {
-            self.measured[k * self.scheme.grid_points_per_step()]
+            self.measured[k * self.points_per_step]
         }
     }
 
@@ -199,6 +195,32 @@ mod tests {
         assert_eq!(u.end, s.value(0.04));
         assert_eq!(g.stage_inputs(4).start, u.end);
         assert_eq!(g.truth(3), s.derivative(0.03));
+    }
+
+    /// Every scheme's stages see the input at their own nodes, the last step included.
+    #[test]
+    fn every_schemes_stages_see_the_input_at_their_nodes() {
+        use crate::integrate::Node;
+        let s = Signal::Sine {
+            amplitude: 1.0,
+            frequency: 3.0,
+            phase: 0.2,
+        };
+        let (h, n) = (0.01, 10);
+        for &scheme in Scheme::ALL {
+            let g = InputGrid::sample(&s, &Measurement::clean(), scheme, h, n);
+            for k in 0..n {
+                let u = g.stage_inputs(k);
+                for node in scheme.butcher().node {
+                    let p = scheme.grid_points_per_step() as f64;
+                    // the grid's own time of that point: j·h/p
+                    let j = (k as f64 + node.fraction()) * p;
+                    let want = s.value(j * (h / p));
+                    assert_eq!(u.at(node), want, "{scheme:?} step {k} {node:?}");
+                }
+                assert_eq!(g.measured(k), u.at(Node::Start));
+            }
+        }
     }
 
     #[test]

@@ -9,71 +9,159 @@
 //! input of a scenario is computed once and shared by every evaluation. A stage
 //! therefore sits at the start, the midpoint or the end of the step ([`Node`]).
 //!
-//! A new scheme: its tableau as a `const` below, a variant of [`Scheme`], and one arm
-//! in `with_tableau!`. The tests check every tableau's consistency and order.
+//! A new scheme: its tableau as a `const` and one line in the registry (`schemes!`).
+//! The tests check every tableau's consistency and, on a closed-form solution, its order.
 
 use serde::{Deserialize, Serialize};
 
 use crate::{Num, System};
 
-/// The integration scheme of a scenario.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum Scheme {
-    /// Classical 4th-order Runge–Kutta: stages at t, t + h/2, t + h/2, t + h.
-    #[default]
-    Rk4,
-    /// Forward Euler (1st order), for order tests and as the crudest embedded scheme.
-    Euler,
-}
+mod heun;
 
-/// `$body` with `$tab` bound to `scheme`'s tableau: the one registration of a scheme.
-macro_rules! with_tableau {
-    ($scheme:expr, $tab:ident => $body:expr) => {
-        match $scheme {
-            Scheme::Rk4 => {
-                let $tab = &RK4;
-                $body
-            }
-            Scheme::Euler => {
-                let $tab = &EULER;
-                $body
+/// The registry of schemes: each line a variant of [`Scheme`] (its config name is the
+/// variant's in lower case) and its tableau. A new scheme is its tableau (a `const`
+/// [`Tableau`], in its own file if it is long) and one line here; everything else —
+/// the step of every model and number type, the input grid, `auto`'s step, the size
+/// admission, the code generators and the tests — follows from the tableau.
+macro_rules! schemes {
+    ($( $(#[$attr:meta])* $variant:ident => $tab:path ),+ $(,)?) => {
+        /// The integration scheme of a scenario.
+        #[derive(
+            Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+            Default,
+        )]
+        #[serde(rename_all = "lowercase")]
+        pub enum Scheme {
+            $( $(#[$attr])* $variant, )+
+        }
+
+        impl Scheme {
+            /// Every scheme, in the order of the config schema.
+            pub const ALL: &'static [Scheme] = &[$(Scheme::$variant),+];
+
+            /// `f` applied to this scheme's tableau.
+            #[inline(always)]
+            pub fn on<F: OnTableau>(self, f: F) -> F::Out {
+                match self {
+                    $( Scheme::$variant => f.on(&$tab), )+
+                }
             }
         }
     };
 }
 
+schemes! {
+    /// Classical 4th-order Runge–Kutta: stages at t, t + h/2, t + h/2, t + h.
+    #[default]
+    Rk4 => RK4,
+    /// Forward Euler (1st order), for order tests and as the crudest embedded scheme.
+    Euler => EULER,
+    /// Heun's method (2nd order): stages at t and t + h.
+    Heun => heun::HEUN,
+}
+
+/// Something done with a scheme's tableau, whatever its number of stages
+/// ([`Scheme::on`]).
+pub trait OnTableau {
+    /// What it gives.
+    type Out;
+    /// Do it with `tableau`.
+    fn on<const S: usize>(self, tableau: &'static Tableau<S>) -> Self::Out;
+}
+
+/// A scheme's facts ([`Tableau::info`]).
+struct InfoOf;
+impl OnTableau for InfoOf {
+    type Out = &'static Info;
+    fn on<const S: usize>(self, t: &'static Tableau<S>) -> &'static Info {
+        &t.info
+    }
+}
+
+/// A scheme's tableau without its stage count in the type.
+struct ButcherOf;
+impl OnTableau for ButcherOf {
+    type Out = Butcher;
+    fn on<const S: usize>(self, t: &'static Tableau<S>) -> Butcher {
+        t.view()
+    }
+}
+
+/// One step ([`step`]).
+struct StepOf<'a, T, Sys: System<N, T>, const N: usize> {
+    sys: &'a Sys,
+    t: T,
+    x: &'a [T; N],
+    h: T,
+    u: StageInputs<Sys::Input>,
+}
+impl<T: Num, Sys: System<N, T>, const N: usize> OnTableau for StepOf<'_, T, Sys, N> {
+    type Out = [T; N];
+    #[inline(always)]
+    fn on<const S: usize>(self, tab: &'static Tableau<S>) -> [T; N] {
+        tab.step(self.sys, self.t, self.x, self.h, self.u)
+    }
+}
+
 impl Scheme {
-    /// Every scheme, in the order of the config schema.
-    pub const ALL: [Scheme; 2] = [Scheme::Rk4, Scheme::Euler];
+    /// Its facts: name, title, order, stages, `auto`'s step.
+    pub fn info(self) -> &'static Info {
+        self.on(InfoOf)
+    }
 
     /// Number of input samples per step on the stage grid: 2 for a scheme with a stage
     /// at the midpoint (t and t + h/2; t + h is the next step's t), else 1.
     pub fn grid_points_per_step(self) -> usize {
-        with_tableau!(self, t => if t.node.contains(&Node::Mid) { 2 } else { 1 })
+        if self.butcher().node.contains(&Node::Mid) {
+            2
+        } else {
+            1
+        }
+    }
+
+    /// Evaluations of the right-hand side per step (its stages).
+    pub fn stages(self) -> usize {
+        self.butcher().node.len()
     }
 
     /// Order of accuracy of the scheme on smooth problems.
     pub fn order(self) -> u32 {
-        with_tableau!(self, t => t.order)
+        self.info().order
     }
 
     /// Name as written in configs.
     pub fn name(self) -> &'static str {
-        with_tableau!(self, t => t.name)
+        self.info().name
     }
 
     /// Name in prose: "classical RK4".
     pub fn title(self) -> &'static str {
-        with_tableau!(self, t => t.title)
+        self.info().title
+    }
+
+    /// The scheme by its config name.
+    pub fn from_name(name: &str) -> Option<Scheme> {
+        Scheme::ALL.iter().copied().find(|s| s.name() == name)
     }
 
     /// The scheme's tableau, for code generators.
     pub fn butcher(self) -> Butcher {
-        with_tableau!(self, t => t.view())
+        self.on(ButcherOf)
     }
+}
+
+/// What is known of a scheme besides its coefficients.
+#[derive(Debug)]
+pub struct Info {
+    /// Name as written in configs (the variant's name in lower case).
+    pub name: &'static str,
+    /// Name in prose.
+    pub title: &'static str,
+    /// Order of accuracy on smooth problems.
+    pub order: u32,
+    /// Largest ωn·h that `"step": "auto"` allows for a method with a linearisation
+    /// (ωn its natural frequency), with the reason in the tableau's documentation.
+    pub wn_step: f64,
 }
 
 /// Where a stage sits in the step: the points at which the input is sampled.
@@ -106,12 +194,8 @@ impl Node {
 /// are those of the textbook form of each scheme (RK4's `x + h/6·(k1 + 2k2 + 2k3 + k4)`).
 #[derive(Debug)]
 pub struct Tableau<const S: usize> {
-    /// Name as written in configs.
-    pub name: &'static str,
-    /// Name in prose.
-    pub title: &'static str,
-    /// Order of accuracy on smooth problems.
-    pub order: u32,
+    /// Name, order and the like.
+    pub info: Info,
     /// The stage nodes `c_i`.
     pub node: [Node; S],
     /// `a_ij`, zero on and above the diagonal (explicit).
@@ -122,11 +206,17 @@ pub struct Tableau<const S: usize> {
     pub den: f64,
 }
 
-/// Classical 4th-order Runge–Kutta.
+/// Classical 4th-order Runge–Kutta. `auto` allows ωn·h ≤ 0.1: the local error of RK4
+/// on `x' = λx` is ≈ |λh|⁵/120 ≈ 8·10⁻⁸ per step and the error over one time constant
+/// ≈ |λh|⁴/120 ≈ 10⁻⁶, far below the refinement's 1 % tolerance; the stability limit
+/// |λh| ≈ 2.78 is 28 times away. (For the pole pair of a second-order system |λ| = ωn.)
 pub const RK4: Tableau<4> = Tableau {
-    name: "rk4",
-    title: "classical RK4",
-    order: 4,
+    info: Info {
+        name: "rk4",
+        title: "classical RK4",
+        order: 4,
+        wn_step: 0.1,
+    },
     node: [Node::Start, Node::Mid, Node::Mid, Node::End],
     a: [
         [0.0, 0.0, 0.0, 0.0],
@@ -138,11 +228,15 @@ pub const RK4: Tableau<4> = Tableau {
     den: 6.0,
 };
 
-/// Forward Euler.
+/// Forward Euler. `auto` allows ωn·h ≤ 0.01: its relative error per time constant is
+/// ≈ ωn·h/2 = 0.5 %, within the 1 % tolerance.
 pub const EULER: Tableau<1> = Tableau {
-    name: "euler",
-    title: "forward-Euler",
-    order: 1,
+    info: Info {
+        name: "euler",
+        title: "forward-Euler",
+        order: 1,
+        wn_step: 0.01,
+    },
     node: [Node::Start],
     a: [[0.0]],
     b: [1.0],
@@ -293,7 +387,7 @@ pub fn step<T: Num, S: System<N, T>, const N: usize>(
     h: T,
     u: StageInputs<S::Input>,
 ) -> [T; N] {
-    with_tableau!(scheme, tab => tab.step(sys, t, x, h, u))
+    scheme.on(StepOf { sys, t, x, h, u })
 }
 
 #[cfg(test)]
@@ -320,24 +414,23 @@ mod tests {
         }
     }
 
-    fn error_at_end(scheme: Scheme, h: f64) -> f64 {
+    /// The largest error over t ∈ [0, 2] (at one instant the leading error term may
+    /// pass through zero and flatter the ratio: Heun's at t = 2 falls 7.6-fold).
+    fn max_error(scheme: Scheme, h: f64) -> f64 {
         let sys = Oscillator { w: 3.0, z: 0.2 };
         let n = (2.0 / h).round() as usize;
         let mut x = [1.0, 0.0];
-        let u = StageInputs {
-            start: (),
-            mid: (),
-            end: (),
-        };
+        let mut worst: f64 = 0.0;
         for k in 0..n {
-            x = step(scheme, &sys, k as f64 * h, &x, h, u);
+            x = step(scheme, &sys, k as f64 * h, &x, h, StageInputs::held(()));
+            worst = worst.max((x[0] - sys.exact((k + 1) as f64 * h)).abs());
         }
-        (x[0] - sys.exact(2.0)).abs()
+        worst
     }
 
     fn ratios(scheme: Scheme) -> Vec<f64> {
         let errs: Vec<f64> = (0..4)
-            .map(|k| error_at_end(scheme, 0.02 / f64::powi(2.0, k)))
+            .map(|k| max_error(scheme, 0.02 / f64::powi(2.0, k)))
             .collect();
         errs.windows(2).map(|w| w[0] / w[1]).collect()
     }
@@ -346,7 +439,7 @@ mod tests {
     /// and explicit, and its stages sit on the input grid it asks for.
     #[test]
     fn every_tableau_is_consistent() {
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::ALL {
             let t = scheme.butcher();
             assert_eq!(t.a.len(), t.node.len());
             for (i, row) in t.a.iter().enumerate() {
@@ -361,6 +454,10 @@ mod tests {
             assert_eq!(t.node[0], Node::Start, "{scheme:?}");
             let mid = t.node.contains(&Node::Mid);
             assert_eq!(scheme.grid_points_per_step(), 1 + mid as usize);
+            // the name in configs is serde's, and names the scheme back
+            let json = serde_json::to_string(&scheme).unwrap();
+            assert_eq!(json, format!("\"{}\"", scheme.name()));
+            assert_eq!(Scheme::from_name(scheme.name()), Some(scheme));
         }
     }
 
@@ -400,17 +497,18 @@ mod tests {
         assert_eq!(e, [1.0 + h * d[0], 0.5 + h * d[1]]);
     }
 
+    /// Each scheme's error on the oscillator falls by 2^order per halving of the step.
     #[test]
-    fn rk4_error_falls_sixteenfold_per_halving() {
-        for r in ratios(Scheme::Rk4) {
-            assert!((14.5..17.5).contains(&r), "RK4 halving ratio {r}");
-        }
-    }
-
-    #[test]
-    fn euler_error_falls_twofold_per_halving() {
-        for r in ratios(Scheme::Euler) {
-            assert!((1.8..2.3).contains(&r), "Euler halving ratio {r}");
+    fn every_scheme_converges_at_its_order() {
+        for &scheme in Scheme::ALL {
+            let want = f64::powi(2.0, scheme.order() as i32);
+            for r in ratios(scheme) {
+                assert!(
+                    (0.85 * want..1.15 * want).contains(&r),
+                    "{scheme:?}: halving ratio {r}, order {} wants {want}",
+                    scheme.order()
+                );
+            }
         }
     }
 }

@@ -636,7 +636,7 @@ mod tests {
         for p in every_kind() {
             let m = p.build().unwrap();
             let law = Law::new(&p).unwrap();
-            for scheme in [Scheme::Rk4, Scheme::Euler] {
+            for &scheme in Scheme::ALL {
                 let mut a = [0.0; 2];
                 let mut b = [0.0; 2];
                 for k in 0..1000 {

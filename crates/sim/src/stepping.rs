@@ -105,16 +105,6 @@ pub enum StepChoice {
     SamplePeriod,
 }
 
-/// Largest ωn·h `auto` allows for RK4: the local error of RK4 on `x' = λx` is
-/// ≈ |λh|⁵/120 ≈ 8·10⁻⁸ per step and the error over one time constant ≈ |λh|⁴/120 ≈
-/// 10⁻⁶, far below the refinement's 1 % tolerance; the stability limit |λh| ≈ 2.78 is
-/// 28 times away. (For the pole pair of a second-order system |λ| = ωn.)
-pub const RK4_WN_STEP: f64 = 0.1;
-
-/// Largest ωn·h `auto` allows for forward Euler: its relative error per time
-/// constant is ≈ ωn·h/2 = 0.5 %, within the 1 % tolerance.
-pub const EULER_WN_STEP: f64 = 0.01;
-
 /// Steps per period of the highest noise (or signal) frequency that `auto` asks for:
 /// 10 steps, 20 RK4 stage points per period; the error RK4 makes on a forcing of that
 /// frequency is then filtered by the differentiator, and refinement measures the rest.
@@ -130,7 +120,7 @@ pub const STEPS_PER_SIGNAL_PERIOD: f64 = 100.0;
 pub const FALLBACK_STEP: f64 = 1e-4;
 
 /// The step `"auto"` chooses, and the bound that decided it: the smallest of
-/// - `RK4_WN_STEP/ωn` (`EULER_WN_STEP/ωn` for Euler) over the methods with a
+/// - `wn_step/ωn` (the scheme's, [`crate::integrate::Info::wn_step`]) over the methods with a
 ///   linearisation, and `FALLBACK_STEP` if any method has none;
 /// - `1/(STEPS_PER_NOISE_PERIOD·f)` for the highest frequency f of each tone or
 ///   multisine, and half the width of an outlier pulse;
@@ -144,10 +134,7 @@ pub fn auto_step(
     scheme: Scheme,
     horizon: f64,
 ) -> (f64, String) {
-    let per_wn = match scheme {
-        Scheme::Rk4 => RK4_WN_STEP,
-        Scheme::Euler => EULER_WN_STEP,
-    };
+    let per_wn = scheme.info().wn_step;
     let mut bounds: Vec<(f64, String)> = Vec::new();
     for m in methods {
         match m.method.linearisation() {
