@@ -31,6 +31,9 @@ const PLANTED: &[(&str, &str, &[&str])] = &[
         &[
             "step",
             "methods[0].method.tau",
+            // two broken rules of one method, both listed
+            "methods[5].method.a",
+            "methods[5].method.rho",
             "refinement.tolerance",
             "metrics.settle_time",
         ],

@@ -14,6 +14,11 @@ pub struct ParamError {
     pub rule: &'static str,
 }
 
+/// The first of `problems`, as an error (a constructor's answer), or nothing.
+pub(crate) fn first(problems: Vec<ParamError>) -> Result<(), ParamError> {
+    problems.into_iter().next().map_or(Ok(()), Err)
+}
+
 /// Check that `value` is finite and satisfies `ok`, or name the rule it breaks.
 pub(crate) fn check(
     name: &'static str,

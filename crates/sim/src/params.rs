@@ -44,6 +44,11 @@ macro_rules! named_params {
             pub fn build(&self) -> Result<Method, ParamError> {
                 match self { $( MethodParams::$variant(p) => $model::new(*p).map(Method::$variant), )+ }
             }
+
+            /// Every rule the parameters break (empty when [`MethodParams::build`] succeeds).
+            pub fn problems(&self) -> Vec<ParamError> {
+                match self { $( MethodParams::$variant(p) => $model::problems(p), )+ }
+            }
         }
     };
 }

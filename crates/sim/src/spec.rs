@@ -269,7 +269,7 @@ impl ScenarioSpec {
                         paper: spec.paper,
                     })
                 }
-                Err(e) => c.param(&prefix, e),
+                Err(_) => c.params(&prefix, spec.method.problems()),
             }
         }
 

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, ParamError};
+use crate::error::{check, first, ParamError};
 use crate::linearised::SecondOrder;
 use crate::System;
 
@@ -62,11 +62,21 @@ pub struct Hgtd {
 }
 
 impl Hgtd {
+    /// Every rule `p` breaks (all of them, for a config's error list).
+    pub fn problems(p: &HgtdParams) -> Vec<ParamError> {
+        [
+            check("a1", p.a1, p.a1 > 0.0, "must be > 0"),
+            check("a2", p.a2, p.a2 > 0.0, "must be > 0"),
+            check("tau", p.tau, p.tau > 0.0, "must be > 0 s"),
+        ]
+        .into_iter()
+        .filter_map(Result::err)
+        .collect()
+    }
+
     /// Validate the parameters: a1 > 0, a2 > 0, τ > 0, all finite.
     pub fn new(p: HgtdParams) -> Result<Self, ParamError> {
-        check("a1", p.a1, p.a1 > 0.0, "must be > 0")?;
-        check("a2", p.a2, p.a2 > 0.0, "must be > 0")?;
-        check("tau", p.tau, p.tau > 0.0, "must be > 0 s")?;
+        first(Self::problems(&p))?;
         Ok(Self {
             params: p,
             g1: p.a1 / p.tau,

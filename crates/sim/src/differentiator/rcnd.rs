@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, ParamError};
+use crate::error::{check, first, ParamError};
 use crate::nonlinear::sig;
 use crate::System;
 
@@ -74,19 +74,29 @@ pub struct Rcnd {
 }
 
 impl Rcnd {
+    /// Every rule `p` breaks (all of them, for a config's error list).
+    pub fn problems(p: &RcndParams) -> Vec<ParamError> {
+        [
+            check("epsilon", p.epsilon, p.epsilon > 0.0, "must be > 0 s"),
+            check(
+                "alpha",
+                p.alpha,
+                p.alpha > 0.0 && p.alpha < 1.0,
+                "must satisfy 0 < alpha < 1",
+            ),
+            check("a10", p.a10, p.a10 > 0.0, "must be > 0"),
+            check("a11", p.a11, p.a11 >= 0.0, "must be ≥ 0"),
+            check("a20", p.a20, p.a20 > 0.0, "must be > 0"),
+            check("a21", p.a21, p.a21 >= 0.0, "must be ≥ 0"),
+        ]
+        .into_iter()
+        .filter_map(Result::err)
+        .collect()
+    }
+
     /// Validate: ε > 0, 0 < α < 1, a10 > 0, a20 > 0, a11 ≥ 0, a21 ≥ 0, all finite.
     pub fn new(p: RcndParams) -> Result<Self, ParamError> {
-        check("epsilon", p.epsilon, p.epsilon > 0.0, "must be > 0 s")?;
-        check(
-            "alpha",
-            p.alpha,
-            p.alpha > 0.0 && p.alpha < 1.0,
-            "must satisfy 0 < alpha < 1",
-        )?;
-        check("a10", p.a10, p.a10 > 0.0, "must be > 0")?;
-        check("a11", p.a11, p.a11 >= 0.0, "must be ≥ 0")?;
-        check("a20", p.a20, p.a20 > 0.0, "must be > 0")?;
-        check("a21", p.a21, p.a21 >= 0.0, "must be ≥ 0")?;
+        first(Self::problems(&p))?;
         Ok(Self {
             params: p,
             inv_eps2: 1.0 / (p.epsilon * p.epsilon),

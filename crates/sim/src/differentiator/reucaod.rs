@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, ParamError};
+use crate::error::{check, first, ParamError};
 use crate::nonlinear::{sig, sign};
 use crate::System;
 
@@ -86,25 +86,35 @@ pub struct Reucaod {
 }
 
 impl Reucaod {
+    /// Every rule `p` breaks (all of them, for a config's error list).
+    pub fn problems(p: &ReucaodParams) -> Vec<ParamError> {
+        [
+            check("c2", p.c2, p.c2 > 0.0, "must be > 0"),
+            check("k1", p.k1, p.k1 > 0.0, "must be > 0"),
+            check(
+                "k2",
+                p.k2,
+                p.k2 > p.c2,
+                "must be > c2 (Levant's condition on the gain of sign(e))",
+            ),
+            check("kappa1", p.kappa1, p.kappa1 > 0.0, "must be > 0"),
+            check("kappa2", p.kappa2, p.kappa2 > 0.0, "must be > 0"),
+            check(
+                "alpha",
+                p.alpha,
+                p.alpha > 0.0 && p.alpha < 1.0,
+                "must satisfy 0 < alpha < 1",
+            ),
+            check("tu", p.tu, p.tu >= 0.0, "must be ≥ 0 s"),
+        ]
+        .into_iter()
+        .filter_map(Result::err)
+        .collect()
+    }
+
     /// Validate: c2 > 0, k1 > 0, k2 > c2, κ1 > 0, κ2 > 0, 0 < α < 1, Tu ≥ 0, all finite.
     pub fn new(p: ReucaodParams) -> Result<Self, ParamError> {
-        check("c2", p.c2, p.c2 > 0.0, "must be > 0")?;
-        check("k1", p.k1, p.k1 > 0.0, "must be > 0")?;
-        check(
-            "k2",
-            p.k2,
-            p.k2 > p.c2,
-            "must be > c2 (Levant's condition on the gain of sign(e))",
-        )?;
-        check("kappa1", p.kappa1, p.kappa1 > 0.0, "must be > 0")?;
-        check("kappa2", p.kappa2, p.kappa2 > 0.0, "must be > 0")?;
-        check(
-            "alpha",
-            p.alpha,
-            p.alpha > 0.0 && p.alpha < 1.0,
-            "must satisfy 0 < alpha < 1",
-        )?;
-        check("tu", p.tu, p.tu >= 0.0, "must be ≥ 0 s")?;
+        first(Self::problems(&p))?;
         Ok(Self {
             params: p,
             lambda1: p.k1 * p.c2.sqrt(),
