@@ -97,14 +97,27 @@ pub fn scale(a: &[f64]) -> f64 {
     a.iter().map(|x| x.abs()).fold(0.0, f64::max)
 }
 
-/// Whether a command can be run at all (`octave --version`, `cc --version`).
+/// Whether a command can be run at all (`octave --version`, `cc --version`). A tool
+/// named in `SOND_REQUIRE_TOOLS` (comma-separated; `.ci/run` sets it to what it has
+/// installed) must be there: its absence fails the test instead of narrowing it. Outside
+/// that, a missing tool is said on stderr and the caller checks what it can without it.
 pub fn available(program: &str) -> bool {
-    Command::new(program)
+    let found = Command::new(program)
         .arg("--version")
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .status()
-        .is_ok()
+        .is_ok();
+    let required = std::env::var("SOND_REQUIRE_TOOLS").unwrap_or_default();
+    if !found && required.split(',').any(|t| t.trim() == program) {
+        panic!("`{program}` is required here (SOND_REQUIRE_TOOLS={required}) but cannot be run");
+    }
+    if !found {
+        eprintln!(
+            "NOTE: `{program}` cannot be run on this machine: the test that needs it checks less"
+        );
+    }
+    found
 }
 
 /// The parameter struct of a generated MATLAB function is built once (a `persistent P`

@@ -315,6 +315,13 @@ mod tests {
         // and a padded remainder for each width)
         let mut paths = vec![];
         for simd in [Simd::Avx512, Simd::Avx2, Simd::Scalar] {
+            if simd.resolve() != simd {
+                eprintln!(
+                    "NOTE: this CPU lacks {simd:?}: its kernels are not compared here (they \
+                     fall back to {:?})",
+                    simd.resolve()
+                );
+            }
             for &widest in simd.widths() {
                 let b = sond_batch_with(&sonds, &g, window(), simd, widest);
                 paths.push((format!("{:?} ≤ {widest}", simd.resolve()), b));

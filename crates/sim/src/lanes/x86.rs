@@ -485,21 +485,21 @@ mod tests {
             check::<F4>();
             check::<Pair<F4, F4>>();
         } else {
-            eprintln!("no AVX2+FMA here: F4 not checked");
+            eprintln!("NOTE: this CPU lacks AVX2+FMA: the F4 lanes are not checked");
         }
         if std::is_x86_feature_detected!("avx512f") {
             check::<F8>();
             check::<Pair<Pair<F8, F8>, F8>>();
             check::<Pair<F8, F4>>();
         } else {
-            eprintln!("no AVX-512F here: F8 not checked");
+            eprintln!("NOTE: this CPU lacks AVX-512F: the F8 lanes are not checked");
         }
         // V4 needs AVX2 and FMA too, which `Simd::Avx512` checks with VL
         if crate::batch::Simd::Avx512.resolve() == crate::batch::Simd::Avx512 {
             check::<V4>();
             check::<Pair<Pair<F8, F8>, V4>>();
         } else {
-            eprintln!("no AVX-512VL here: V4 not checked");
+            eprintln!("NOTE: this CPU lacks AVX-512VL: the V4 lanes are not checked");
         }
     }
 }
