@@ -110,6 +110,16 @@ pub struct JobArgs {
     /// The server's pid: the worker dies with it.
     #[arg(long)]
     pub parent: u32,
+    /// The server's `--max-steps`, `--max-work` and `--max-memory`: the job is validated
+    /// again under them.
+    #[arg(long)]
+    pub max_steps: u64,
+    /// See `max_steps`.
+    #[arg(long)]
+    pub max_work: u64,
+    /// See `max_steps`.
+    #[arg(long)]
+    pub max_memory: u64,
 }
 
 /// `sond freq`.

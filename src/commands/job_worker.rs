@@ -99,7 +99,11 @@ fn prepare(args: &JobArgs) -> Result<(tune::Job, Option<tune::Checkpoint>)> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {name}"))?;
     let spec: TuneSpec = serde_json::from_str(&text).with_context(|| name.clone())?;
-    let job = spec.validate().map_err(|p| invalid(&name, &p))?;
+    // under the server's limits, which may have changed since the job was queued
+    let limits = sim::limits::Limits::server(args.max_steps, args.max_work, args.max_memory);
+    let job = spec
+        .validate_within(&limits)
+        .map_err(|p| invalid(&name, &p))?;
     let files = job_files(&args.dir);
     let resume = if files.checkpoint.exists() {
         Some(read_checkpoint(&files.checkpoint)?)

@@ -84,17 +84,19 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         },
         usize::from,
     );
+    let admission = sim::limits::Limits::server(args.max_steps, args.max_work, args.max_memory);
     let limits = Limits {
         workers,
         threads_per_job,
         queue: args.queue as usize,
         max_body_bytes: usize::try_from(args.max_body).unwrap_or(usize::MAX),
         max_evaluations: args.max_evaluations,
-        admission: sim::limits::Limits::server(args.max_steps, args.max_work, args.max_memory),
+        admission,
         worker: WorkerLimits {
             memory_mib: args.worker_memory_mib,
             cpu_s: args.worker_cpu_s,
             stop_grace_s: args.stop_grace_s,
+            admission,
         },
         connections: ConnLimits {
             max_connections: conn::max_connections(args.max_connections, os::open_file_limit())?,

@@ -35,6 +35,10 @@ pub struct WorkerLimits {
     pub cpu_s: u64,
     /// Time a worker has to stop after SIGINT before it is killed, in s.
     pub stop_grace_s: u64,
+    /// The server's admission limits, under which the worker validates its job again (a
+    /// job queued before a restart with lower limits is refused then, not run).
+    #[serde(skip)]
+    pub admission: sim::limits::Limits,
 }
 
 /// One line of a worker's stdout (JSON).
@@ -135,6 +139,12 @@ pub fn run(
         .args(["--threads", &threads.to_string()])
         .args(["--memory-mib", &limits.memory_mib.to_string()])
         .args(["--cpu-s", &limits.cpu_s.to_string()])
+        .args(["--max-steps", &limits.admission.max_steps.to_string()])
+        .args(["--max-work", &limits.admission.max_job_work.to_string()])
+        .args([
+            "--max-memory",
+            &limits.admission.max_memory_bytes.to_string(),
+        ])
         .args(["--parent", &std::process::id().to_string()])
         // Its own process group: a Ctrl-C at the server's terminal is the server's
         // alone (its workers die with it, by their parent-death signal).
