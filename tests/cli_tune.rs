@@ -214,6 +214,22 @@ fn ctrl_c_keeps_the_best_and_resume_ends_where_an_uninterrupted_run_does() {
     );
 }
 
+/// plot-log reads a log line by line within a bound: a line of 2 MiB (no record is
+/// that long) is refused with its number, before it is held whole.
+#[test]
+fn plot_log_refuses_an_overlong_line_by_its_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("x.log.ndjson");
+    let mut text = String::from("\n");
+    text.push_str(&"x".repeat(2 << 20));
+    text.push('\n');
+    std::fs::write(&log, text).unwrap();
+    let o = sond(&["plot-log", log.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("line 2: longer than 1048576 bytes"), "{err}");
+}
+
 #[test]
 fn eval_and_plot_log_read_what_tune_wrote() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,6 +1,6 @@
 //! `sond plot-log`: the convergence curve of a tuning log.
 
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
@@ -9,17 +9,49 @@ use tune::LogRecord;
 use crate::cli::PlotLogArgs;
 use crate::plot::{self, Figure, Panel, Series};
 
+/// The longest line of a log read (a record with its parameters is well under 1 KiB a
+/// dozen parameters; 1 MiB leaves room for thousands).
+const MAX_LINE_BYTES: u64 = 1 << 20;
+
+/// The most records a log may hold: one per iteration, 10⁶ iterations.
+const MAX_RECORDS: usize = 1_000_000;
+
 pub fn run(args: &PlotLogArgs) -> Result<ExitCode> {
     let path = &args.log;
     let file =
         std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut reader = std::io::BufReader::new(file);
     let mut records = Vec::new();
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.with_context(|| format!("cannot read {}", path.display()))?;
-        if line.trim().is_empty() {
+    let mut line = Vec::new();
+    for i in 0.. {
+        line.clear();
+        // each line read up to its bound, so no line or count of lines can exhaust memory
+        let n = (&mut reader)
+            .take(MAX_LINE_BYTES + 1)
+            .read_until(b'\n', &mut line)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        if n == 0 {
+            break;
+        }
+        if line.len() as u64 > MAX_LINE_BYTES {
+            bail!(
+                "{}: line {}: longer than {MAX_LINE_BYTES} bytes, not a log record",
+                path.display(),
+                i + 1
+            );
+        }
+        if records.len() >= MAX_RECORDS {
+            bail!(
+                "{}: more than {MAX_RECORDS} log records (a log of sond tune has one per iteration)",
+                path.display()
+            );
+        }
+        let text = std::str::from_utf8(&line)
+            .with_context(|| format!("{}: line {}: not UTF-8", path.display(), i + 1))?;
+        if text.trim().is_empty() {
             continue;
         }
-        let r: LogRecord = serde_json::from_str(&line)
+        let r: LogRecord = serde_json::from_str(text)
             .with_context(|| format!("{}: line {}: not a log record", path.display(), i + 1))?;
         records.push(r);
     }
