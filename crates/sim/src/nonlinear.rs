@@ -1,16 +1,22 @@
 //! The nonlinear functions the methods share: `sign`, `sig`, Han's `fal` and `fhan`.
 //!
 //! Notation of methods.md: `sig(z, p) = |z|^p·sign(z)` with `sign(0) = 0`.
+//!
+//! Written once over [`Real`]: the `f64` models and the `f32` sampled law
+//! ([`crate::sampled::Law`]) call the same functions.
+
+use crate::num::Real;
 
 /// `sign(z)` with `sign(0) = 0` (unlike `f64::signum`, which gives ±1 at ±0).
 #[inline]
-pub fn sign(z: f64) -> f64 {
-    if z > 0.0 {
-        1.0
-    } else if z < 0.0 {
-        -1.0
+pub fn sign<T: Real>(z: T) -> T {
+    let zero = T::of(0.0);
+    if z > zero {
+        T::of(1.0)
+    } else if z < zero {
+        T::of(-1.0)
     } else {
-        0.0
+        zero
     }
 }
 
@@ -22,16 +28,16 @@ pub fn sign(z: f64) -> f64 {
 /// assert_eq!(sig(0.0, 0.5), 0.0);
 /// ```
 #[inline]
-pub fn sig(z: f64, p: f64) -> f64 {
+pub fn sig<T: Real>(z: T, p: T) -> T {
     sign(z) * z.abs().powf(p)
 }
 
 /// Han's `fal(e, α, δ)`: linear `e/δ^(1−α)` inside `|e| ≤ δ`, `sig(e, α)` outside
 /// (J. Han, IEEE TIE 56(3), 2009).
 #[inline]
-pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
+pub fn fal<T: Real>(e: T, alpha: T, delta: T) -> T {
     if e.abs() <= delta {
-        e / delta.powf(1.0 - alpha)
+        e / delta.powf(T::of(1.0) - alpha)
     } else {
         sig(e, alpha)
     }
@@ -44,16 +50,16 @@ pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
 /// ```
 /// use sim::nonlinear::fhan;
 /// assert_eq!(fhan(1.0, 0.0, 1.0, 0.1), -1.0);               // far away: full effort
-/// assert!((fhan(0.001, 0.0, 1.0, 0.1) + 0.1).abs() < 1e-12); // near: linear region
+/// assert!((fhan(0.001_f64, 0.0, 1.0, 0.1) + 0.1).abs() < 1e-12); // near: linear region
 /// ```
 #[inline]
-pub fn fhan(x1: f64, x2: f64, r: f64, h0: f64) -> f64 {
+pub fn fhan<T: Real>(x1: T, x2: T, r: T, h0: T) -> T {
     let d = r * h0;
     let d0 = h0 * d;
     let y = x1 + h0 * x2;
-    let a0 = (d * d + 8.0 * r * y.abs()).sqrt();
+    let a0 = (d * d + T::of(8.0) * r * y.abs()).sqrt();
     let a = if y.abs() > d0 {
-        x2 + 0.5 * (a0 - d) * sign(y)
+        x2 + T::of(0.5) * (a0 - d) * sign(y)
     } else {
         x2 + y / h0
     };

@@ -11,14 +11,13 @@
 //! are what `sond export` bakes into the C, Python and MATLAB code, which repeat its
 //! operations in the same order.
 
-use std::ops::Neg;
-
 use crate::differentiator::Differentiator;
+use crate::differentiator::{han_td, hcnd, hgtd, linear_td, rcnd, red, reucaod};
 use crate::error::ParamError;
 use crate::integrate::{self, Scheme, StageInputs};
 use crate::scenario::Method;
 use crate::spec::MethodParams;
-use crate::{Num, System};
+use crate::System;
 
 /// One sampled step of `method` from state `x` at time `t`, with the input `r_k`
 /// held over the sample period `ts`.
@@ -43,75 +42,7 @@ pub fn sampled_step(
     }
 }
 
-/// The float operations the sampled step needs (implemented for `f32` and `f64`).
-pub trait Real: Num + PartialOrd + Neg<Output = Self> + std::fmt::Debug {
-    /// As an `f64` (exact).
-    fn to_f64(self) -> f64;
-    /// Hyperbolic tangent: in f64 the simulation's own [`crate::fast_tanh::tanh`] (within
-    /// 8 ulp of libm's, as `Sond::deriv` uses it), in f32 the platform's `tanhf`.
-    fn tanh(self) -> Self;
-    /// `self^p` (the platform's libm `pow`/`powf`).
-    fn powf(self, p: Self) -> Self;
-    /// Absolute value.
-    fn abs(self) -> Self;
-    /// `self·a + b`: in f64 rounded once, as `Sond::deriv` computes it (the platform's
-    /// `fma` where the CPU has none); in f32 rounded twice, as the exported float C
-    /// writes it (`a*b + c`; a float target that contracts it to an FMA differs by
-    /// float rounding, which `sond eval --f32` shows the size of).
-    fn mul_add(self, a: Self, b: Self) -> Self;
-    /// Square root (correctly rounded).
-    fn sqrt(self) -> Self;
-}
-
-macro_rules! real {
-    ($t:ty, $tanh:path, $mul_add:expr) => {
-        impl Real for $t {
-            #[inline]
-            fn to_f64(self) -> f64 {
-                self as f64
-            }
-            #[inline]
-            fn tanh(self) -> Self {
-                $tanh(self)
-            }
-            #[inline]
-            fn powf(self, p: Self) -> Self {
-                <$t>::powf(self, p)
-            }
-            #[inline]
-            fn abs(self) -> Self {
-                <$t>::abs(self)
-            }
-            #[inline]
-            fn mul_add(self, a: Self, b: Self) -> Self {
-                $mul_add(self, a, b)
-            }
-            #[inline]
-            fn sqrt(self) -> Self {
-                <$t>::sqrt(self)
-            }
-        }
-    };
-}
-real!(f32, f32::tanh, |x: f32, a: f32, b: f32| x * a + b);
-real!(f64, crate::fast_tanh::tanh, f64::mul_add);
-
-#[inline]
-fn sign<T: Real>(z: T) -> T {
-    let zero = T::of(0.0);
-    if z > zero {
-        T::of(1.0)
-    } else if z < zero {
-        T::of(-1.0)
-    } else {
-        zero
-    }
-}
-
-#[inline]
-fn sig<T: Real>(z: T, p: T) -> T {
-    sign(z) * z.abs().powf(p)
-}
+pub use crate::num::Real;
 
 /// A method's sampled step with its constants derived exactly as the Rust model
 /// derives them (in `f64`, then rounded to `T`).
@@ -476,14 +407,8 @@ impl<T: Real> Law<T> {
                 let s = b.mul_add(x[0], -one_minus_a * r) * inv_c;
                 [x[1], (-rho2).mul_add(s.tanh(), -rho * x[1])]
             }
-            Law::Hgtd { g1, g2 } => {
-                let e = x[0] - r;
-                [x[1] - g1 * e, -g2 * e]
-            }
-            Law::Red { lambda1, lambda2 } => {
-                let e = x[0] - r;
-                [x[1] - lambda1 * sig(e, T::of(0.5)), -lambda2 * sign(e)]
-            }
+            Law::Hgtd { g1, g2 } => hgtd::ode(g1, g2, x, r),
+            Law::Red { lambda1, lambda2 } => red::ode(lambda1, lambda2, x, r),
             Law::Hcnd {
                 k1,
                 k2,
@@ -491,13 +416,7 @@ impl<T: Real> Law<T> {
                 k4,
                 alpha,
                 beta,
-            } => {
-                let e = x[0] - r;
-                [
-                    x[1] - k1 * sig(e, alpha) - k2 * e,
-                    -k3 * sig(e, beta) - k4 * e,
-                ]
-            }
+            } => hcnd::ode([k1, k2, k3, k4], alpha, beta, x, r),
             Law::Rcnd {
                 epsilon,
                 alpha,
@@ -507,12 +426,7 @@ impl<T: Real> Law<T> {
                 a21,
                 p,
                 inv_eps2,
-            } => {
-                let e = x[0] - r;
-                let v = epsilon * x[1];
-                let f = a10 * e + a11 * sig(e, p) + a20 * v + a21 * sig(v, alpha);
-                [x[1], -inv_eps2 * f]
-            }
+            } => rcnd::ode(epsilon, alpha, [a10, a11, a20, a21], p, inv_eps2, x, r),
             Law::Reucaod {
                 tu,
                 kappa1,
@@ -521,16 +435,9 @@ impl<T: Real> Law<T> {
                 p2,
                 lambda1,
                 k2,
-            } => {
-                let e = x[0] - r;
-                if t < tu {
-                    [x[1] - kappa1 * sig(e, p1), -kappa2 * sig(e, p2)]
-                } else {
-                    [x[1] - lambda1 * sig(e, T::of(0.5)), -k2 * sign(e)]
-                }
-            }
+            } => reucaod::ode(tu, [kappa1, kappa2, p1, p2], lambda1, k2, t, x, r),
             Law::HanTd { .. } => [T::of(0.0); 2],
-            Law::LinearTd { wn2, two_zeta_wn } => [x[1], wn2 * (r - x[0]) - two_zeta_wn * x[1]],
+            Law::LinearTd { wn2, two_zeta_wn } => linear_td::ode(wn2, two_zeta_wn, x, r),
         }
     }
 
@@ -538,8 +445,7 @@ impl<T: Real> Law<T> {
     #[inline]
     pub fn step(&self, scheme: Scheme, t: T, x: &[T; 2], r: T, ts: T) -> [T; 2] {
         if let Law::HanTd { r: speed, h0 } = *self {
-            let fh = fhan(x[0] - r, x[1], speed, h0);
-            return [x[0] + ts * x[1], x[1] + ts * fh];
+            return han_td::update(speed, h0, x, r, ts);
         }
         integrate::step(scheme, self, t, x, ts, StageInputs::held(r))
     }
@@ -569,25 +475,6 @@ impl<T: Real> System<2, T> for Law<T> {
     #[inline]
     fn deriv(&self, t: T, x: &[T; 2], r: T) -> [T; 2] {
         Law::deriv(self, t, x, r)
-    }
-}
-
-/// Han's fhan, generic (the same operations as [`crate::nonlinear::fhan`]).
-#[inline]
-fn fhan<T: Real>(x1: T, x2: T, r: T, h0: T) -> T {
-    let d = r * h0;
-    let d0 = h0 * d;
-    let y = x1 + h0 * x2;
-    let a0 = (d * d + T::of(8.0) * r * y.abs()).sqrt();
-    let a = if y.abs() > d0 {
-        x2 + T::of(0.5) * (a0 - d) * sign(y)
-    } else {
-        x2 + y / h0
-    };
-    if a.abs() > d {
-        -r * sign(a)
-    } else {
-        -r * a / d
     }
 }
 

@@ -7,6 +7,7 @@ use super::{Differentiator, Provenance};
 use crate::error::{check, first, ParamError};
 use crate::integrate::{Scheme, StageInputs};
 use crate::nonlinear::fhan;
+use crate::num::Real;
 
 /// Han TD parameters (not in the paper: a baseline).
 ///
@@ -85,9 +86,16 @@ impl HanTd {
     /// One update of the discrete algorithm from `v` with input sample `r_k`.
     #[inline]
     pub fn update(&self, v: &[f64; 2], r_k: f64, h: f64) -> [f64; 2] {
-        let fh = fhan(v[0] - r_k, v[1], self.params.r, self.params.h0);
-        [v[0] + h * v[1], v[1] + h * fh]
+        update(self.params.r, self.params.h0, v, r_k, h)
     }
+}
+
+/// Han TD's discrete update, written once over the number type: [`HanTd`] (f64) and the
+/// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
+#[inline]
+pub(crate) fn update<T: Real>(r: T, h0: T, v: &[T; 2], r_k: T, h: T) -> [T; 2] {
+    let fh = fhan(v[0] - r_k, v[1], r, h0);
+    [v[0] + h * v[1], v[1] + h * fh]
 }
 
 impl Differentiator for HanTd {

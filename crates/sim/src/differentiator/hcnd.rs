@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::sig;
+use crate::num::Real;
 use crate::System;
 
 /// HCND parameters. Table I: k1 = 0.5, k2 = 150, k3 = 765, k4 = 150, α = 0.55.
@@ -102,17 +103,25 @@ impl Hcnd {
     }
 }
 
+/// HCND's ODE, written once over the number type: [`Hcnd`]'s `System` (f64) and the
+/// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
+#[inline]
+pub(crate) fn ode<T: Real>(k: [T; 4], alpha: T, beta: T, x: &[T; 2], r: T) -> [T; 2] {
+    let [k1, k2, k3, k4] = k;
+    let e = x[0] - r;
+    [
+        x[1] - k1 * sig(e, alpha) - k2 * e,
+        -k3 * sig(e, beta) - k4 * e,
+    ]
+}
+
 impl System<2> for Hcnd {
     type Input = f64;
 
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
         let p = &self.params;
-        let e = x[0] - r;
-        [
-            x[1] - p.k1 * sig(e, p.alpha) - p.k2 * e,
-            -p.k3 * sig(e, self.beta) - p.k4 * e,
-        ]
+        ode([p.k1, p.k2, p.k3, p.k4], p.alpha, self.beta, x, r)
     }
 }
 

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, first, ParamError};
 use crate::linearised::SecondOrder;
+use crate::num::Real;
 use crate::System;
 
 /// HGTD parameters. Table I: a1 = 1.5990, a2 = 280.8875, τ = 0.0111.
@@ -90,13 +91,20 @@ impl Hgtd {
     }
 }
 
+/// HGTD's ODE, written once over the number type: [`Hgtd`]'s `System` (f64) and the
+/// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
+#[inline]
+pub(crate) fn ode<T: Real>(g1: T, g2: T, x: &[T; 2], r: T) -> [T; 2] {
+    let e = x[0] - r;
+    [x[1] - g1 * e, -g2 * e]
+}
+
 impl System<2> for Hgtd {
     type Input = f64;
 
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
-        let e = x[0] - r;
-        [x[1] - self.g1 * e, -self.g2 * e]
+        ode(self.g1, self.g2, x, r)
     }
 }
 

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, first, ParamError};
 use crate::linearised::SecondOrder;
+use crate::num::Real;
 use crate::System;
 
 /// Linear TD parameters (not in the paper: a baseline).
@@ -82,12 +83,19 @@ impl LinearTd {
     }
 }
 
+/// The linear TD's ODE, written once over the number type: [`LinearTd`]'s `System` (f64) and the
+/// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
+#[inline]
+pub(crate) fn ode<T: Real>(wn2: T, two_zeta_wn: T, x: &[T; 2], r: T) -> [T; 2] {
+    [x[1], wn2 * (r - x[0]) - two_zeta_wn * x[1]]
+}
+
 impl System<2> for LinearTd {
     type Input = f64;
 
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
-        [x[1], self.wn2 * (r - x[0]) - self.two_zeta_wn * x[1]]
+        ode(self.wn2, self.two_zeta_wn, x, r)
     }
 }
 

@@ -11,13 +11,13 @@
 //! its `advance` is its own update `x ← update(x, r_k, h)`. Either way the one loop in
 //! [`crate::run`] owns time, and the input comes from the same [`crate::InputGrid`].
 
-mod han_td;
-mod hcnd;
-mod hgtd;
-mod linear_td;
-mod rcnd;
-mod red;
-mod reucaod;
+pub(crate) mod han_td;
+pub(crate) mod hcnd;
+pub(crate) mod hgtd;
+pub(crate) mod linear_td;
+pub(crate) mod rcnd;
+pub(crate) mod red;
+pub(crate) mod reucaod;
 pub(crate) mod sond;
 
 pub use han_td::{HanTd, HanTdParams};

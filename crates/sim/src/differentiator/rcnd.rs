@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::sig;
+use crate::num::Real;
 use crate::System;
 
 /// RCND parameters. Table I: ε = 0.10857, α = 0.85077, a10 = 122.1329,
@@ -110,16 +111,34 @@ impl Rcnd {
     }
 }
 
+/// RCND's ODE, written once over the number type: [`Rcnd`]'s `System` (f64) and the
+/// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
+#[inline]
+/// `a = [a10, a11, a20, a21]`, `p = α/(2 − α)`.
+pub(crate) fn ode<T: Real>(
+    epsilon: T,
+    alpha: T,
+    a: [T; 4],
+    p: T,
+    inv_eps2: T,
+    x: &[T; 2],
+    r: T,
+) -> [T; 2] {
+    let [a10, a11, a20, a21] = a;
+    let e = x[0] - r;
+    let v = epsilon * x[1];
+    let f = a10 * e + a11 * sig(e, p) + a20 * v + a21 * sig(v, alpha);
+    [x[1], -inv_eps2 * f]
+}
+
 impl System<2> for Rcnd {
     type Input = f64;
 
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
         let q = &self.params;
-        let e = x[0] - r;
-        let v = q.epsilon * x[1];
-        let f = q.a10 * e + q.a11 * sig(e, self.p) + q.a20 * v + q.a21 * sig(v, q.alpha);
-        [x[1], -self.inv_eps2 * f]
+        let a = [q.a10, q.a11, q.a20, q.a21];
+        ode(q.epsilon, q.alpha, a, self.p, self.inv_eps2, x, r)
     }
 }
 

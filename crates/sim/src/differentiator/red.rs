@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::{sig, sign};
+use crate::num::Real;
 use crate::System;
 
 /// RED parameters. Table I: C2 = 39.4784 (= 4π²), λ1 = 9.4248 (= 1.5√C2),
@@ -95,16 +96,20 @@ impl Red {
     }
 }
 
+/// RED's ODE, written once over the number type: [`Red`]'s `System` (f64) and the
+/// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
+#[inline]
+pub(crate) fn ode<T: Real>(lambda1: T, lambda2: T, x: &[T; 2], r: T) -> [T; 2] {
+    let e = x[0] - r;
+    [x[1] - lambda1 * sig(e, T::of(0.5)), -lambda2 * sign(e)]
+}
+
 impl System<2> for Red {
     type Input = f64;
 
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
-        let e = x[0] - r;
-        [
-            x[1] - self.params.lambda1 * sig(e, 0.5),
-            -self.params.lambda2 * sign(e),
-        ]
+        ode(self.params.lambda1, self.params.lambda2, x, r)
     }
 }
 

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::{sig, sign};
+use crate::num::Real;
 use crate::System;
 
 /// REUCAOD parameters. Table I: c2 = 39.4784, k1 = 3.1416, k2 = 3754.4,
@@ -129,21 +130,37 @@ impl Reucaod {
     }
 }
 
+/// REUCAOD's ODE, written once over the number type: [`Reucaod`]'s `System` (f64) and the
+/// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
+#[inline]
+/// `before = [κ1, κ2, p1, p2]` (the fixed-time law before `Tu`), `lambda1 = k1·√c2` and
+/// `k2` (the super-twisting law after it).
+pub(crate) fn ode<T: Real>(
+    tu: T,
+    before: [T; 4],
+    lambda1: T,
+    k2: T,
+    t: T,
+    x: &[T; 2],
+    r: T,
+) -> [T; 2] {
+    let [kappa1, kappa2, p1, p2] = before;
+    let e = x[0] - r;
+    if t < tu {
+        [x[1] - kappa1 * sig(e, p1), -kappa2 * sig(e, p2)]
+    } else {
+        [x[1] - lambda1 * sig(e, T::of(0.5)), -k2 * sign(e)]
+    }
+}
+
 impl System<2> for Reucaod {
     type Input = f64;
 
     #[inline]
     fn deriv(&self, t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
         let p = &self.params;
-        let e = x[0] - r;
-        if t < p.tu {
-            [
-                x[1] - p.kappa1 * sig(e, self.p1),
-                -p.kappa2 * sig(e, self.p2),
-            ]
-        } else {
-            [x[1] - self.lambda1 * sig(e, 0.5), -p.k2 * sign(e)]
-        }
+        let before = [p.kappa1, p.kappa2, self.p1, self.p2];
+        ode(p.tu, before, self.lambda1, p.k2, t, x, r)
     }
 }
 
