@@ -151,8 +151,9 @@ pub struct FreqArgs {
 #[derive(Debug, Args)]
 pub struct ConfigArgs {
     /// Override a config field before validation, e.g. `--set step=0.001` or
-    /// `--set methods.5.method.rho=20`; the value is JSON (a bare word is a string), and a
-    /// path segment in double quotes may contain dots.
+    /// `--set methods.5.method.rho=20` (or `methods[5].method.rho=20`, as errors write the
+    /// path); the value is JSON (a bare word is a string), and a path segment in double
+    /// quotes may contain dots.
     #[arg(long = "set", value_name = "PATH=VALUE", value_parser = Override::parse)]
     pub overrides: Vec<Override>,
 }

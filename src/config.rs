@@ -23,20 +23,43 @@ pub struct Override {
 }
 
 /// Split a field path at its dots; a segment in double quotes is taken whole, dots and
-/// all (`tuned.parameters."controller.law.k11"`: a tuned record's parameter names).
+/// all (`tuned.parameters."controller.law.k11"`: a tuned record's parameter names). A list
+/// index may also be written as the error messages write it: `methods[5].method.a` is
+/// `methods.5.method.a`.
 fn split_path(path: &str) -> Result<Vec<String>, String> {
     let mut segs = vec![String::new()];
     let mut quoted = false;
     let mut closed = false; // the segment's closing quote was seen
+    let mut in_index = false; // inside `[…]`
+    let mut after_index = false; // just after `]`
     for c in path.chars() {
         let seg = segs.last_mut().expect("never empty");
         match c {
             '"' if quoted => (quoted, closed) = (false, true),
-            '"' if seg.is_empty() && !closed => quoted = true,
+            '"' if seg.is_empty() && !closed && !in_index && !after_index => quoted = true,
             '"' => return Err("a quote may only open or close a whole segment".into()),
+            '[' if !quoted && !in_index => {
+                if seg.is_empty() && !after_index {
+                    return Err("an index `[N]` must follow a field name".into());
+                }
+                segs.push(String::new());
+                (in_index, after_index, closed) = (true, false, false);
+            }
+            ']' if in_index => {
+                if seg.is_empty() {
+                    return Err("an index `[]` holds no number".into());
+                }
+                (in_index, after_index) = (false, true);
+            }
+            _ if in_index && !c.is_ascii_digit() => {
+                return Err("an index `[N]` holds digits only".into())
+            }
             '.' if !quoted => {
                 segs.push(String::new());
-                closed = false;
+                (closed, after_index) = (false, false);
+            }
+            _ if after_index => {
+                return Err("an index `[N]` must be followed by `.`, `[` or the end".into())
             }
             _ if closed => return Err("a quoted segment must end at a dot".into()),
             _ => seg.push(c),
@@ -44,6 +67,9 @@ fn split_path(path: &str) -> Result<Vec<String>, String> {
     }
     if quoted {
         return Err("a quoted segment is not closed".into());
+    }
+    if in_index {
+        return Err("an index `[N` is not closed".into());
     }
     if segs.iter().any(|p| p.is_empty()) {
         return Err("the field path has an empty segment".into());
@@ -328,7 +354,21 @@ mod tests {
             ["tuned", "parameters", "controller.law.k11"]
         );
         assert_eq!(seg(r#""a.b".c"#).unwrap(), ["a.b", "c"]);
+        // indices as the error messages write them
+        assert_eq!(
+            seg("methods[5].method.a").unwrap(),
+            seg("methods.5.method.a").unwrap()
+        );
+        assert_eq!(seg("a[0][12].b").unwrap(), ["a", "0", "12", "b"]);
+        assert_eq!(seg("a[3]").unwrap(), ["a", "3"]);
         for bad in [
+            "[0]",
+            "a.[0]",
+            "a[]",
+            "a[x]",
+            "a[1",
+            "a[0]b",
+            "a[-1]",
             "a..b",
             ".a",
             "a.",

@@ -93,6 +93,27 @@ fn overrides_are_applied_and_validated() {
     assert!(!o.status.success());
     let field = format!("methods[{}].method.rho", sond_index());
     assert!(err.contains(&field) && err.contains("must be > 0"), "{err}");
+    // the path an error names is a path --set takes: the same override, written so,
+    // gives the same figures as the dotted one
+    let dotted = format!("methods.{}.method.rho=20", sond_index());
+    let bracketed = format!("methods[{}].method.rho=20", sond_index());
+    let run = |set: &str| {
+        let o = sond(&[
+            "compare",
+            "--json",
+            "configs/paper/case1.json",
+            "--set",
+            set,
+        ]);
+        assert!(o.status.success(), "{set}: {}", text(&o).1);
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let (a, b) = (run(&dotted), run(&bracketed));
+    assert_eq!(a["rows"], b["rows"]);
+    let row = |v: &serde_json::Value| v["rows"][sond_index()]["itae"].clone();
+    let plain = sond(&["compare", "--json", "configs/paper/case1.json"]);
+    let plain: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    assert_ne!(row(&a), row(&plain), "rho=20 changes the SOND's ITAE");
 }
 
 #[test]
