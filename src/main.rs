@@ -1,4 +1,5 @@
 //! `sond`: simulate, compare, tune, export and serve tracking differentiators and ADRC.
+#![forbid(unsafe_code)]
 
 mod cli;
 mod commands;

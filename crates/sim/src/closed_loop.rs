@@ -285,6 +285,7 @@ impl ClosedLoop {
     /// In sampled mode `h` is the plant's step and Ts = `period_steps`·`h_base`, so
     /// callers that halve `h` pass `period_steps` scaled accordingly (see
     /// [`ClosedLoop::with_halvings`]).
+    #[allow(unsafe_code)] // the FMA dispatch
     pub fn run<O: ControlObserver>(
         &self,
         h: f64,
@@ -303,6 +304,7 @@ impl ClosedLoop {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "fma")]
+    #[allow(unsafe_code)]
     unsafe fn run_fma<O: ControlObserver>(
         &self,
         h: f64,

@@ -60,6 +60,7 @@ impl Observer for Vec<Sample> {
 /// On x86-64 CPUs with fused multiply-add the loop is compiled with it (detected at run
 /// time), so that the `f64::mul_add` of the SOND (`Sond::deriv`, `crate::fast_tanh`) is
 /// one instruction rather than a libm call; the results are the same bits either way.
+#[allow(unsafe_code)] // the FMA dispatch
 pub fn run<D: Differentiator, O: Observer>(
     d: &D,
     grid: &InputGrid,
@@ -75,6 +76,7 @@ pub fn run<D: Differentiator, O: Observer>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "fma")]
+#[allow(unsafe_code)]
 unsafe fn run_fma<D: Differentiator, O: Observer>(
     d: &D,
     grid: &InputGrid,

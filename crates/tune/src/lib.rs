@@ -4,6 +4,7 @@
 //! Every random number comes from the run's seed, and results do not depend on
 //! the number of threads. See `ARCHITECTURE.md`.
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod bridge;
 pub mod driver;

@@ -113,6 +113,7 @@ pub fn sond_batch_with(
 }
 
 #[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)] // the kernels' target_feature dispatch
 mod x86 {
     use super::*;
     use crate::lanes::x86::{Pair, F4, F8, V4};

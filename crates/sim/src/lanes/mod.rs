@@ -9,6 +9,7 @@
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
 #[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)] // the SIMD intrinsics
 pub(crate) mod x86;
 
 /// `1.5·2⁵²`: adding it to `|v| < 2⁵¹` rounds `v` to an integer held in the low
