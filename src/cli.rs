@@ -120,6 +120,9 @@ pub struct JobArgs {
     /// See `max_steps`.
     #[arg(long)]
     pub max_memory: u64,
+    /// The server's `--max-evaluations`: a job asking for more is refused.
+    #[arg(long)]
+    pub max_evaluations: u64,
 }
 
 /// `sond freq`.

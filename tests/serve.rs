@@ -713,22 +713,27 @@ fn a_job_over_the_worker_memory_limit_fails_naming_the_abort() {
 /// `failed` with the limit named, not run.
 #[test]
 fn a_job_is_admitted_again_under_the_limits_of_the_server_that_runs_it() {
-    let tmp = tempfile::tempdir().unwrap();
-    let data = tmp.path().join("data");
-    let server = Serve::start(&data, &["--workers", "1"], &[]);
-    let (code, job) = post(server.addr, &config(5000, 10, 1));
-    assert_eq!(code, 202, "{job}");
-    let id = job["id"].as_str().unwrap().to_string();
-    wait_for(server.addr, &id, 60, |s| s["state"] == "running");
-    // past the worker's start (see the quarantine test)
-    std::thread::sleep(Duration::from_millis(300));
-    server.kill();
-    let server = Serve::start(&data, &["--max-steps", "100"], &[]);
-    let s = wait_for(server.addr, &id, 60, ended);
-    assert_eq!(s["state"], "failed", "{s}");
-    let message = s["message"].as_str().unwrap();
-    assert!(message.contains("limits.max_steps"), "{message}");
-    assert_eq!(get(server.addr, "/v1/health").0, 200);
+    for (flag, value, named) in [
+        ("--max-steps", "100", "limits.max_steps"),
+        ("--max-evaluations", "10", "stop.max_evaluations"),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = tmp.path().join("data");
+        let server = Serve::start(&data, &["--workers", "1"], &[]);
+        let (code, job) = post(server.addr, &config(5000, 10, 1));
+        assert_eq!(code, 202, "{job}");
+        let id = job["id"].as_str().unwrap().to_string();
+        wait_for(server.addr, &id, 60, |s| s["state"] == "running");
+        // past the worker's start (see the quarantine test)
+        std::thread::sleep(Duration::from_millis(300));
+        server.kill();
+        let server = Serve::start(&data, &[flag, value], &[]);
+        let s = wait_for(server.addr, &id, 60, ended);
+        assert_eq!(s["state"], "failed", "{flag}: {s}");
+        let message = s["message"].as_str().unwrap();
+        assert!(message.contains(named), "{flag}: {message}");
+        assert_eq!(get(server.addr, "/v1/health").0, 200);
+    }
 }
 
 /// A job under which the whole server dies twice is quarantined on the next start:

@@ -43,10 +43,12 @@ pub fn run(args: &JobArgs) -> Result<ExitCode> {
     Ok(ExitCode::from(code))
 }
 
-/// A panic in a worker writes its message without allocating and aborts (SIGABRT, which
-/// the server names). std's own hook holds a lock while it prints, and its out-of-memory
-/// handler takes that lock again: under the worker's memory limit, a panic whose printing
-/// ran out of memory (a thread that could not get its stack, say) hung the worker forever.
+/// A panic in a worker writes its message into a buffer on the stack, holding no lock, and
+/// aborts (SIGABRT, which the server names). std's own hook holds a lock while it prints,
+/// and its out-of-memory handler takes that lock again: under the worker's memory limit, a
+/// panic whose printing ran out of memory (a thread that could not get its stack, say)
+/// hung the worker forever. (A payload whose Display allocates may still allocate here; if
+/// that fails, the out-of-memory handler aborts, with no lock held.)
 fn abort_on_panic() {
     std::panic::set_hook(Box::new(|info| {
         use std::fmt::Write as _;
@@ -101,6 +103,14 @@ fn prepare(args: &JobArgs) -> Result<(tune::Job, Option<tune::Checkpoint>)> {
     let spec: TuneSpec = serde_json::from_str(&text).with_context(|| name.clone())?;
     // under the server's limits, which may have changed since the job was queued
     let limits = sim::limits::Limits::server(args.max_steps, args.max_work, args.max_memory);
+    if let Some(n) = spec.stop.max_evaluations {
+        if n > args.max_evaluations {
+            anyhow::bail!(
+                "{name}: stop.max_evaluations: {n}: above this server's limit of {} evaluations per job",
+                args.max_evaluations
+            );
+        }
+    }
     let job = spec
         .validate_within(&limits)
         .map_err(|p| invalid(&name, &p))?;

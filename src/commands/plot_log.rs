@@ -23,7 +23,7 @@ pub fn run(args: &PlotLogArgs) -> Result<ExitCode> {
     let mut reader = std::io::BufReader::new(file);
     let mut records = Vec::new();
     let mut line = Vec::new();
-    for i in 0.. {
+    for i in 0u64.. {
         line.clear();
         // each line read up to its bound, so no line or count of lines can exhaust memory
         let n = (&mut reader)
@@ -40,16 +40,16 @@ pub fn run(args: &PlotLogArgs) -> Result<ExitCode> {
                 i + 1
             );
         }
+        let text = std::str::from_utf8(&line)
+            .with_context(|| format!("{}: line {}: not UTF-8", path.display(), i + 1))?;
+        if text.trim().is_empty() {
+            continue;
+        }
         if records.len() >= MAX_RECORDS {
             bail!(
                 "{}: more than {MAX_RECORDS} log records (a log of sond tune has one per iteration)",
                 path.display()
             );
-        }
-        let text = std::str::from_utf8(&line)
-            .with_context(|| format!("{}: line {}: not UTF-8", path.display(), i + 1))?;
-        if text.trim().is_empty() {
-            continue;
         }
         let r: LogRecord = serde_json::from_str(text)
             .with_context(|| format!("{}: line {}: not a log record", path.display(), i + 1))?;

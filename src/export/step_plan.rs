@@ -99,9 +99,10 @@ impl StepPlan {
                 Some(b) => format!("{} * {}", lit(*b), k(i)),
             })
             .collect();
-        if terms.len() == 1 {
+        if terms.len() == 1 && self.weights[0].is_none() {
             format!("{x} + {w} * {}", terms[0])
         } else {
+            // a weighted term alone keeps its parentheses too: w·(b·k), as Rust forms it
             format!("{x} + {w} * ({})", terms.join(" + "))
         }
     }
@@ -140,6 +141,21 @@ mod tests {
             "x[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])"
         );
         assert_eq!(p.den, Some(6.0));
+    }
+
+    /// A lone weighted term is `w * (b * k)`, Rust's order, not `(w * b) * k`.
+    #[test]
+    fn a_lone_weighted_term_keeps_its_parentheses() {
+        let p = StepPlan::from_butcher(&Butcher {
+            node: vec![Node::Start],
+            a: vec![vec![]],
+            b: vec![3.0],
+            den: 3.0,
+        });
+        assert_eq!(
+            p.update("x", p.w(), |_| "k1".into(), |v| v.to_string()),
+            "x + w * (3 * k1)"
+        );
     }
 
     #[test]

@@ -97,6 +97,7 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
             cpu_s: args.worker_cpu_s,
             stop_grace_s: args.stop_grace_s,
             admission,
+            max_evaluations: args.max_evaluations,
         },
         connections: ConnLimits {
             max_connections: conn::max_connections(args.max_connections, os::open_file_limit())?,

@@ -39,6 +39,9 @@ pub struct WorkerLimits {
     /// job queued before a restart with lower limits is refused then, not run).
     #[serde(skip)]
     pub admission: sim::limits::Limits,
+    /// The server's `--max-evaluations`, checked again by the worker likewise.
+    #[serde(skip)]
+    pub max_evaluations: u64,
 }
 
 /// One line of a worker's stdout (JSON).
@@ -145,6 +148,7 @@ pub fn run(
             "--max-memory",
             &limits.admission.max_memory_bytes.to_string(),
         ])
+        .args(["--max-evaluations", &limits.max_evaluations.to_string()])
         .args(["--parent", &std::process::id().to_string()])
         // Its own process group: a Ctrl-C at the server's terminal is the server's
         // alone (its workers die with it, by their parent-death signal).

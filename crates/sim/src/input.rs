@@ -19,7 +19,7 @@ use crate::signal::Signal;
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputGrid {
     scheme: Scheme,
-    /// The scheme's grid points per step (1 in sampled mode, where it is not used).
+    /// The scheme's grid points per step (continuous mode; not used in sampled mode).
     points_per_step: usize,
     step: f64,
     steps: usize,

@@ -261,9 +261,9 @@ pub struct Butcher {
 pub struct StageInputs<U> {
     /// Input at the start of the step.
     pub start: U,
-    /// Input at the midpoint (used by RK4 only).
+    /// Input at the midpoint (used by a scheme with a stage there: RK4).
     pub mid: U,
-    /// Input at the end of the step (used by RK4 only).
+    /// Input at the end of the step (used by a scheme with a stage there: RK4, Heun).
     pub end: U,
 }
 

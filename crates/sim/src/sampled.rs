@@ -3,7 +3,7 @@
 //!
 //! [`sampled_step`] is the reference: the method's own [`Differentiator::advance`] with
 //! the same input at every stage (`StageInputs { start = mid = end = r_k }`), so one
-//! RK4 (or Euler) step of the ODE per sample, or Han TD's native discrete update.
+//! step of the ODE per sample by the scheme (RK4, Euler, Heun), or Han TD's native discrete update.
 //!
 //! [`Law`] is the same step written once, generic over the float type ([`Real`]):
 //! `Law<f64>` reproduces [`sampled_step`] bit for bit (tested), `Law<f32>` is the

@@ -269,7 +269,15 @@ impl ScenarioSpec {
                         paper: spec.paper,
                     })
                 }
-                Err(_) => c.params(&prefix, spec.method.problems()),
+                Err(e) => {
+                    // every rule broken; the constructor's own error if none is listed
+                    let all = spec.method.problems();
+                    if all.is_empty() {
+                        c.param(&prefix, e);
+                    } else {
+                        c.params(&prefix, all);
+                    }
+                }
             }
         }
 

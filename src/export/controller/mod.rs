@@ -5,7 +5,7 @@
 //!
 //! The Rust reference is [`sim::adrc::Controller::sample_step`], what
 //! `ClosedLoop::run_sampled` runs every period: u from the state before the sample
-//! (`control`), then one RK4 or Euler step of the controller's ODE over Ts with r, y
+//! (`control`), then one step of the scheme (RK4, Euler, Heun) of the controller's ODE over Ts with r, y
 //! and u held. The generated code repeats its operations in the same order.
 
 mod c;

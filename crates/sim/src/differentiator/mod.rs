@@ -6,7 +6,7 @@
 //! [`Differentiator`] impl; then one variant in [`crate::Method`].
 //!
 //! Continuous methods implement [`crate::System`] (pure dynamics) and advance with
-//! [`crate::integrate::step`], so that the scheme of the scenario (RK4, Euler)
+//! [`crate::integrate::step`], so that the scheme of the scenario (RK4, Euler, Heun)
 //! applies to them. A discrete algorithm (Han's TD) has no dynamics for an integrator:
 //! its `advance` is its own update `x ← update(x, r_k, h)`. Either way the one loop in
 //! [`crate::run`] owns time, and the input comes from the same [`crate::InputGrid`].
