@@ -14,6 +14,11 @@ pub struct ParamError {
     pub rule: &'static str,
 }
 
+/// The checks that failed, in order: a model's `problems` list.
+pub(crate) fn broken<const N: usize>(checks: [Result<(), ParamError>; N]) -> Vec<ParamError> {
+    checks.into_iter().filter_map(Result::err).collect()
+}
+
 /// The first of `problems`, as an error (a constructor's answer), or nothing.
 pub(crate) fn first(problems: Vec<ParamError>) -> Result<(), ParamError> {
     problems.into_iter().next().map_or(Ok(()), Err)

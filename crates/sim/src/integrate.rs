@@ -78,6 +78,15 @@ impl OnTableau for InfoOf {
     }
 }
 
+/// A scheme's stage count and whether a stage sits at the midpoint (no allocation).
+struct ShapeOf;
+impl OnTableau for ShapeOf {
+    type Out = (usize, bool);
+    fn on<const S: usize>(self, t: &'static Tableau<S>) -> (usize, bool) {
+        (S, t.node.contains(&Node::Mid))
+    }
+}
+
 /// A scheme's tableau without its stage count in the type.
 struct ButcherOf;
 impl OnTableau for ButcherOf {
@@ -112,7 +121,7 @@ impl Scheme {
     /// Number of input samples per step on the stage grid: 2 for a scheme with a stage
     /// at the midpoint (t and t + h/2; t + h is the next step's t), else 1.
     pub fn grid_points_per_step(self) -> usize {
-        if self.butcher().node.contains(&Node::Mid) {
+        if self.on(ShapeOf).1 {
             2
         } else {
             1
@@ -121,7 +130,7 @@ impl Scheme {
 
     /// Evaluations of the right-hand side per step (its stages).
     pub fn stages(self) -> usize {
-        self.butcher().node.len()
+        self.on(ShapeOf).0
     }
 
     /// Order of accuracy of the scheme on smooth problems.

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check, ParamError};
+use crate::error::{check, first, ParamError};
 use crate::nonlinear::sig;
 
 /// INLSEF gains (the paper's Section VI values in [`InlsefParams::PAPER`]).
@@ -89,7 +89,7 @@ pub struct Inlsef {
 impl Inlsef {
     /// Validate: every gain, width and power > 0, all finite.
     pub fn new(p: InlsefParams) -> Result<Self, ParamError> {
-        Self::problems(&p).into_iter().next().map_or(Ok(()), Err)?;
+        first(Self::problems(&p))?;
         Ok(Self { p })
     }
 

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check, ParamError};
+use crate::error::{check, first, ParamError};
 
 /// LESO parameters: β1 = 3ωo, β2 = 3ωo², β3 = ωo³ (Gao 2003; methods.md §8).
 ///
@@ -36,7 +36,7 @@ pub struct Leso {
 impl Leso {
     /// Validate ωo > 0.
     pub fn new(p: LesoParams) -> Result<Self, ParamError> {
-        Self::problems(&p).into_iter().next().map_or(Ok(()), Err)?;
+        first(Self::problems(&p))?;
         let w = p.omega_o;
         Ok(Self {
             p,

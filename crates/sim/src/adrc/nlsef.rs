@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check, ParamError};
+use crate::error::{check, first, ParamError};
 use crate::nonlinear::fal;
 
 /// NLSEF gains: `u0 = β1·fal(e0, α1, δ) + β2·fal(e1, α2, δ)` (J. Han, IEEE TIE 56(3), 2009).
@@ -44,7 +44,7 @@ pub struct Nlsef {
 impl Nlsef {
     /// Validate: every field > 0 and finite.
     pub fn new(p: NlsefParams) -> Result<Self, ParamError> {
-        Self::problems(&p).into_iter().next().map_or(Ok(()), Err)?;
+        first(Self::problems(&p))?;
         Ok(Self { p })
     }
 

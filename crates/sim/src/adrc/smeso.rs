@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sig;
 
 /// SMESO parameters (the paper's Section VI values in [`SmesoParams::PAPER`]).
@@ -71,13 +71,13 @@ pub struct Smeso {
 impl Smeso {
     /// Validate (see [`SmesoParams`]).
     pub fn new(p: SmesoParams) -> Result<Self, ParamError> {
-        Self::problems(&p).into_iter().next().map_or(Ok(()), Err)?;
+        first(Self::problems(&p))?;
         Ok(Self { p })
     }
 
     /// Every rule `p` breaks.
     pub fn problems(p: &SmesoParams) -> Vec<ParamError> {
-        [
+        broken([
             check("k_alpha", p.k_alpha, p.k_alpha > 0.0, "must be > 0"),
             check(
                 "alpha",
@@ -90,10 +90,7 @@ impl Smeso {
             check("beta1", p.beta1, p.beta1 > 0.0, "must be > 0"),
             check("beta2", p.beta2, p.beta2 > 0.0, "must be > 0"),
             check("beta3", p.beta3, p.beta3 > 0.0, "must be > 0"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// The parameters it was built from.

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::differentiator::Sond;
-use crate::error::{check, ParamError};
+use crate::error::{broken, check, ParamError};
 use crate::nonlinear::fhan;
 use crate::System;
 
@@ -30,13 +30,10 @@ pub struct HanTdParams {
 impl HanTdParams {
     /// Every rule the parameters break.
     pub fn problems(&self) -> Vec<ParamError> {
-        [
+        broken([
             check("r", self.r, self.r > 0.0, "must be > 0"),
             check("h0", self.h0, self.h0 > 0.0, "must be > 0 s"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 }
 

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::integrate::{Scheme, StageInputs};
 use crate::nonlinear::fhan;
 use crate::num::Real;
@@ -63,13 +63,10 @@ pub struct HanTd {
 impl HanTd {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &HanTdParams) -> Vec<ParamError> {
-        [
+        broken([
             check("r", p.r, p.r > 0.0, "must be > 0"),
             check("h0", p.h0, p.h0 > 0.0, "must be > 0 s"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate: r > 0, h0 > 0, both finite.

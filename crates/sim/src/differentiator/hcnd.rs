@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sig;
 use crate::num::Real;
 use crate::System;
@@ -71,7 +71,7 @@ pub struct Hcnd {
 impl Hcnd {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &HcndParams) -> Vec<ParamError> {
-        [
+        broken([
             check("k1", p.k1, p.k1 > 0.0, "must be > 0"),
             check("k2", p.k2, p.k2 > 0.0, "must be > 0"),
             check("k3", p.k3, p.k3 > 0.0, "must be > 0"),
@@ -82,10 +82,7 @@ impl Hcnd {
                 p.alpha > 0.5 && p.alpha < 1.0,
                 "must satisfy 0.5 < alpha < 1 (so that 2·alpha − 1 > 0)",
             ),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate: k1..k4 > 0, ½ < α < 1, all finite.

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::linearised::SecondOrder;
 use crate::num::Real;
 use crate::System;
@@ -65,14 +65,11 @@ pub struct Hgtd {
 impl Hgtd {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &HgtdParams) -> Vec<ParamError> {
-        [
+        broken([
             check("a1", p.a1, p.a1 > 0.0, "must be > 0"),
             check("a2", p.a2, p.a2 > 0.0, "must be > 0"),
             check("tau", p.tau, p.tau > 0.0, "must be > 0 s"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate the parameters: a1 > 0, a2 > 0, τ > 0, all finite.

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::linearised::SecondOrder;
 use crate::num::Real;
 use crate::System;
@@ -58,13 +58,10 @@ pub struct LinearTd {
 impl LinearTd {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &LinearTdParams) -> Vec<ParamError> {
-        [
+        broken([
             check("wn", p.wn, p.wn > 0.0, "must be > 0 rad/s"),
             check("zeta", p.zeta, p.zeta > 0.0, "must be > 0"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate: ωn > 0, ξ > 0, both finite.

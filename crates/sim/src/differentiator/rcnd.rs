@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sig;
 use crate::num::Real;
 use crate::System;
@@ -77,7 +77,7 @@ pub struct Rcnd {
 impl Rcnd {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &RcndParams) -> Vec<ParamError> {
-        [
+        broken([
             check("epsilon", p.epsilon, p.epsilon > 0.0, "must be > 0 s"),
             check(
                 "alpha",
@@ -89,10 +89,7 @@ impl Rcnd {
             check("a11", p.a11, p.a11 >= 0.0, "must be ≥ 0"),
             check("a20", p.a20, p.a20 > 0.0, "must be > 0"),
             check("a21", p.a21, p.a21 >= 0.0, "must be ≥ 0"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate: ε > 0, 0 < α < 1, a10 > 0, a20 > 0, a11 ≥ 0, a21 ≥ 0, all finite.

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::{sig, sign};
 use crate::num::Real;
 use crate::System;
@@ -69,7 +69,7 @@ pub struct Red {
 impl Red {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &RedParams) -> Vec<ParamError> {
-        [
+        broken([
             check("c2", p.c2, p.c2 > 0.0, "must be > 0"),
             check("lambda1", p.lambda1, p.lambda1 > 0.0, "must be > 0"),
             check(
@@ -78,10 +78,7 @@ impl Red {
                 p.lambda2 > p.c2,
                 "must be > c2 (Levant's condition λ2 > C)",
             ),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate: C2 > 0, λ1 > 0, λ2 > C2, all finite.

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::{sig, sign};
 use crate::num::Real;
 use crate::System;
@@ -89,7 +89,7 @@ pub struct Reucaod {
 impl Reucaod {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &ReucaodParams) -> Vec<ParamError> {
-        [
+        broken([
             check("c2", p.c2, p.c2 > 0.0, "must be > 0"),
             check("k1", p.k1, p.k1 > 0.0, "must be > 0"),
             check(
@@ -107,10 +107,7 @@ impl Reucaod {
                 "must satisfy 0 < alpha < 1",
             ),
             check("tu", p.tu, p.tu >= 0.0, "must be ≥ 0 s"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate: c2 > 0, k1 > 0, k2 > c2, κ1 > 0, κ2 > 0, 0 < α < 1, Tu ≥ 0, all finite.

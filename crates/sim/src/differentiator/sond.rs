@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
-use crate::error::{check, first, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::fast_tanh;
 use crate::lanes::Lane;
 use crate::linearised::SecondOrder;
@@ -82,15 +82,12 @@ pub(crate) struct SondConstants {
 impl Sond {
     /// Every rule `p` breaks (all of them, for a config's error list).
     pub fn problems(p: &SondParams) -> Vec<ParamError> {
-        [
+        broken([
             check("a", p.a, p.a > 0.0 && p.a < 1.0, "must satisfy 0 < a < 1"),
             check("b", p.b, p.b > 0.0, "must be > 0"),
             check("c", p.c, p.c > 0.0, "must be > 0"),
             check("rho", p.rho, p.rho > 0.0, "must be > 0"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// Validate the parameters: 0 < a < 1, b > 0, c > 0, ρ > 0, all finite.

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check, ParamError};
+use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sign;
 use crate::System;
 
@@ -120,7 +120,7 @@ pub struct Pmdc {
 impl Pmdc {
     /// Validate the parameters (see [`PmdcParams`]).
     pub fn new(p: PmdcParams) -> Result<Self, ParamError> {
-        Self::problems(&p).into_iter().next().map_or(Ok(()), Err)?;
+        first(Self::problems(&p))?;
         let lj = p.la * p.jeq;
         Ok(Self {
             params: p,
@@ -134,7 +134,7 @@ impl Pmdc {
 
     /// Every rule `p` breaks.
     pub fn problems(p: &PmdcParams) -> Vec<ParamError> {
-        [
+        broken([
             check("ra", p.ra, p.ra > 0.0, "must be > 0 Ω"),
             check("la", p.la, p.la > 0.0, "must be > 0 H"),
             check("kb", p.kb, p.kb >= 0.0, "must be ≥ 0 V·s/rad"),
@@ -143,10 +143,7 @@ impl Pmdc {
             check("jeq", p.jeq, p.jeq > 0.0, "must be > 0 kg·m²"),
             check("beq", p.beq, p.beq >= 0.0, "must be ≥ 0 N·m·s/rad"),
             check("fc", p.fc, p.fc >= 0.0, "must be ≥ 0 N·m"),
-        ]
-        .into_iter()
-        .filter_map(Result::err)
-        .collect()
+        ])
     }
 
     /// The parameters it was built from.
