@@ -307,7 +307,9 @@ fn strip_position(msg: &str) -> &str {
 
 /// Load and validate a scenario config.
 pub fn load_scenario(file: &Path, overrides: &[Override]) -> Result<Scenario> {
-    let spec: ScenarioSpec = load_json(file, overrides)?;
+    let mut spec: ScenarioSpec = load_json(file, overrides)?;
+    let name = file.display().to_string();
+    crate::records::attach_scenario(&mut spec, &crate::records::base_of(file), &name)?;
     spec.validate()
         .map_err(|p| invalid(&file.display().to_string(), &p))
 }

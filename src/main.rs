@@ -8,6 +8,7 @@ mod exit;
 mod export;
 mod fsutil;
 mod plot;
+mod records;
 mod runner;
 mod schema;
 mod schema_check;

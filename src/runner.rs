@@ -24,6 +24,9 @@ pub struct JobFiles {
     pub log: PathBuf,
     /// The latest checkpoint (JSON).
     pub checkpoint: PathBuf,
+    /// The directory the config's relative record paths are relative to: the tuned
+    /// record gets them relative to its own directory (none: no files were read).
+    pub records_from: Option<PathBuf>,
 }
 
 /// Writes the log, hands the checkpoints to the writer thread ([`write_each`]) and
@@ -162,7 +165,15 @@ pub fn run_job(
     let outcome = outcome
         .context(RunFailed)
         .with_context(|| format!("tuning {}", job.spec.name))?;
-    let record = job.record(&outcome, threads, env!("CARGO_PKG_VERSION"));
+    let mut record = job.record(&outcome, threads, env!("CARGO_PKG_VERSION"));
+    if let Some(from) = &files.records_from {
+        crate::records::rebase(
+            &mut record.config,
+            from,
+            &crate::records::base_of(&files.record),
+        );
+        record.config_hash = Some(tune::integrity::ConfigStamp::of(&record.config).hash);
+    }
     let text = serde_json::to_string_pretty(&record)?;
     write_atomic(&files.record, text.as_bytes()).context(RunFailed)?;
     if !record.interrupted && files.checkpoint.exists() {

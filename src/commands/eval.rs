@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, Result};
 use tune::spec::ObjectiveSpec;
-use tune::{Assessment, TunedRecord};
+use tune::{Assessment, HeldOut, TunedRecord};
 
 use crate::cli::EvalArgs;
 use crate::config::invalid;
@@ -68,10 +68,15 @@ fn verdict(tuned: Option<f64>, reference: Option<f64>) -> String {
 
 /// A record (as written, or as re-simulated) as a table.
 pub fn print_record(path: &Path, r: &TunedRecord) -> String {
-    render(path, r, &r.tuned, &r.reference)
+    render(path, r, (&r.tuned, &r.reference), r.held_out.as_ref())
 }
 
-fn render(path: &Path, r: &TunedRecord, tuned: &Assessment, reference: &Assessment) -> String {
+fn render(
+    path: &Path,
+    r: &TunedRecord,
+    (tuned, reference): (&Assessment, &Assessment),
+    held_out: Option<&HeldOut>,
+) -> String {
     let (objective, step, scenario) = objective_text(r);
     let mut out = String::new();
     let _ = writeln!(
@@ -124,15 +129,43 @@ fn render(path: &Path, r: &TunedRecord, tuned: &Assessment, reference: &Assessme
             verdict(Some(t), Some(rc))
         );
     }
+    if let Some(h) = held_out {
+        let seeds: Vec<String> = h.seeds.iter().map(u64::to_string).collect();
+        let _ = writeln!(
+            out,
+            "  {:<w$} {:>16} {:>16}   {}",
+            "held-out cost",
+            cost_text(h.tuned_cost),
+            cost_text(h.reference_cost),
+            verdict(h.tuned_cost, h.reference_cost)
+        );
+        let _ = writeln!(
+            out,
+            "  held-out noise seeds {} (not tuned on): tuned set's held-out / training cost = {}",
+            seeds.join(", "),
+            h.held_out_over_training
+                .map_or("–".to_string(), |q| format!("{q:.3}"))
+        );
+    }
     out
 }
 
+/// A re-simulated record: its path, the record, the tuned and reference assessments and
+/// the held-out costs.
+type Row = (
+    PathBuf,
+    TunedRecord,
+    Assessment,
+    Assessment,
+    Option<HeldOut>,
+);
+
 /// One Markdown row per record, for docs/results.md.
-fn markdown(rows: &[(PathBuf, TunedRecord, Assessment, Assessment)]) -> String {
+fn markdown(rows: &[Row]) -> String {
     let mut out = String::from(
         "| tuning config | cost | h [s] | tuned cost | reference cost | tuned / reference | converged at h? (tuned; reference) | cost at the converged step (tuned; reference) |\n|---|---|---|---|---|---|---|---|\n",
     );
-    for (path, r, t, re) in rows {
+    for (path, r, t, re, _) in rows {
         let (objective, step, _) = objective_text(r);
         let ratio = match (t.cost, re.cost) {
             (Some(a), Some(b)) => verdict(Some(a), Some(b)),
@@ -163,7 +196,10 @@ fn markdown(rows: &[(PathBuf, TunedRecord, Assessment, Assessment)]) -> String {
 /// Read a tuned record (through the input size limit and the strict JSON reader:
 /// a repeated key is refused with its path, as in every config).
 pub fn load_record(path: &Path) -> Result<TunedRecord> {
-    crate::config::load_json(path, &[])
+    let mut r: TunedRecord = crate::config::load_json(path, &[])?;
+    let name = path.display().to_string();
+    crate::records::attach_tune(&mut r.config, &crate::records::base_of(path), &name)?;
+    Ok(r)
 }
 
 pub fn run(args: &EvalArgs) -> Result<ExitCode> {
@@ -190,6 +226,7 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode> {
             .collect::<Result<_>>()?;
         let tuned = job.assess(&x);
         let reference = job.assess(&job.reference);
+        let held_out = job.held_out(&x, tuned.cost);
         if let (Some(now), Some(then)) = (tuned.cost, r.tuned.cost) {
             if (now - then).abs() > 1e-9 * then.abs() {
                 eprintln!(
@@ -199,21 +236,21 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode> {
                 );
             }
         }
-        rows.push((path.clone(), r, tuned, reference));
+        rows.push((path.clone(), r, tuned, reference, held_out));
     }
     if args.markdown {
         print!("{}", markdown(&rows));
     } else if args.json {
         let v: Vec<_> = rows
             .iter()
-            .map(|(p, r, t, re)| {
-                serde_json::json!({"record": p, "name": r.name, "tuned": t, "reference": re})
+            .map(|(p, r, t, re, h)| {
+                serde_json::json!({"record": p, "name": r.name, "tuned": t, "reference": re, "held_out": h})
             })
             .collect();
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        for (p, r, t, re) in &rows {
-            println!("{}", render(p, r, t, re));
+        for (p, r, t, re, h) in &rows {
+            println!("{}", render(p, r, (t, re), h.as_ref()));
         }
     }
     Ok(ExitCode::SUCCESS)

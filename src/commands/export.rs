@@ -6,13 +6,12 @@ use anyhow::Result;
 use tune::TunedRecord;
 
 use crate::cli::ExportArgs;
-use crate::config::load_json;
 use crate::export::Export;
 use crate::fsutil::write_atomic;
 
 /// Run `sond export`.
 pub fn run(args: &ExportArgs) -> Result<ExitCode> {
-    let record: TunedRecord = load_json(&args.record, &[])?;
+    let record: TunedRecord = super::eval::load_record(&args.record)?;
     super::validate::admit_record(&args.record.display().to_string(), &record, args.ts)?;
     let set = Export::from_record(&record, args.ts, args.scheme)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.record.display()))?;

@@ -31,7 +31,8 @@ pub fn load_job(file: Option<&Path>, overrides: &[Override]) -> Result<(String, 
         Some(f) => {
             let name = f.display().to_string();
             let text = read_input(f)?;
-            let spec = parse_json_as(&name, &text, overrides, tune_spec)?;
+            let mut spec = parse_json_as(&name, &text, overrides, tune_spec)?;
+            crate::records::attach_tune(&mut spec, &crate::records::base_of(f), &name)?;
             (name, spec)
         }
         None => (
@@ -44,8 +45,9 @@ pub fn load_job(file: Option<&Path>, overrides: &[Override]) -> Result<(String, 
 }
 
 /// Where `sond tune` puts a job's files: `<out>/<name>.json`, `.log.ndjson`, `.checkpoint.json`.
-fn files(dir: &Path, name: &str) -> JobFiles {
+fn files(dir: &Path, name: &str, config: Option<&Path>) -> JobFiles {
     JobFiles {
+        records_from: config.map(crate::records::base_of),
         record: dir.join(format!("{name}.json")),
         log: dir.join(format!("{name}.log.ndjson")),
         checkpoint: dir.join(format!("{name}.checkpoint.json")),
@@ -54,7 +56,7 @@ fn files(dir: &Path, name: &str) -> JobFiles {
 
 pub fn run(args: &TuneArgs) -> Result<ExitCode> {
     let (source, job) = load_job(args.config.as_deref(), &args.overrides.overrides)?;
-    let paths = files(&args.out, &job.spec.name);
+    let paths = files(&args.out, &job.spec.name, args.config.as_deref());
     let threads = args.threads.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         usize::from,

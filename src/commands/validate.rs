@@ -37,6 +37,7 @@ pub fn validate_text(
     name: &str,
     text: &str,
     overrides: &[Override],
+    base: &Path,
 ) -> (Option<&'static str>, Vec<Problem>) {
     let mut doc: Value = match serde_json::from_str(text) {
         Ok(d) => d,
@@ -84,18 +85,43 @@ pub fn validate_text(
     // The structure is sound: the typed parse (the same as the commands', overrides
     // included) and the rules.
     let o = overrides;
-    let problems = match kind {
-        "scenario" => semantic::<sim::spec::ScenarioSpec, _>(name, text, o, |s| s.validate().err()),
-        "controller" => semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, o, |s| {
-            s.validate().err()
-        }),
-        "tune" => semantic::<tune::spec::TuneSpec, _>(name, text, o, |s| s.validate().err()),
-        _ => semantic::<tune::TunedRecord, _>(name, text, o, record_problems),
+    // A measured record a config names is read (and its errors reported) first.
+    let read = |e: anyhow::Error| {
+        Some(Problems(vec![Problem {
+            path: "(record)".into(),
+            message: format!("{e:#}"),
+        }]))
     };
+    let problems =
+        match kind {
+            "scenario" => semantic::<sim::spec::ScenarioSpec, _>(name, text, o, |s| {
+                match crate::records::attach_scenario(s, base, name) {
+                    Err(e) => read(e),
+                    Ok(()) => s.validate().err(),
+                }
+            }),
+            "controller" => {
+                semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, o, |s| {
+                    s.validate().err()
+                })
+            }
+            "tune" => semantic::<tune::spec::TuneSpec, _>(name, text, o, |s| {
+                match crate::records::attach_tune(s, base, name) {
+                    Err(e) => read(e),
+                    Ok(()) => s.validate().err(),
+                }
+            }),
+            _ => semantic::<tune::TunedRecord, _>(name, text, o, |r| {
+                match crate::records::attach_tune(&mut r.config, base, name) {
+                    Err(e) => read(e),
+                    Ok(()) => record_problems(r),
+                }
+            }),
+        };
     (Some(kind), problems)
 }
 
-fn semantic<T: serde::de::DeserializeOwned, F: Fn(&T) -> Option<Problems>>(
+fn semantic<T: serde::de::DeserializeOwned, F: FnOnce(&mut T) -> Option<Problems>>(
     name: &str,
     text: &str,
     overrides: &[Override],
@@ -106,7 +132,7 @@ fn semantic<T: serde::de::DeserializeOwned, F: Fn(&T) -> Option<Problems>>(
             path: "(typed parse)".into(),
             message: format!("{e:#}"),
         }],
-        Ok(spec) => rules(&spec).map(|p| p.0).unwrap_or_default(),
+        Ok(mut spec) => rules(&mut spec).map(|p| p.0).unwrap_or_default(),
     }
 }
 
@@ -239,7 +265,12 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
     for file in &args.files {
         let name = file.display().to_string();
         let (kind, problems) = match crate::fsutil::read_input(file) {
-            Ok(text) => validate_text(&name, &text, &args.config.overrides),
+            Ok(text) => validate_text(
+                &name,
+                &text,
+                &args.config.overrides,
+                &crate::records::base_of(file),
+            ),
             Err(e) => (
                 None,
                 vec![Problem {

@@ -143,6 +143,7 @@ pub fn job_files(dir: &Path) -> JobFiles {
         record: dir.join("result.json"),
         log: dir.join("log.ndjson"),
         checkpoint: dir.join("checkpoint.json"),
+        records_from: None, // the service reads no record files
     }
 }
 

@@ -213,6 +213,17 @@ impl ControlScenarioSpec {
         };
         let mut noise_ok = true;
         for (i, n) in self.noise.iter().enumerate() {
+            if n.trace().is_some() {
+                noise_ok = false;
+                c.fail(
+                    format!("noise[{i}].kind"),
+                    "a measured noise (trace, recorded) runs in differentiator scenarios, in \
+                     sampled-data mode, only: a controller scenario evaluates its noise at every \
+                     plant step; describe it as a model instead (`sond noise` fits one: \
+                     coloured + tones + quantisation)",
+                );
+                continue;
+            }
             for (path, message) in n.problems(&format!("noise[{i}]")) {
                 noise_ok = false;
                 c.fail(&path, message);

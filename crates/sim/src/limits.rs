@@ -141,7 +141,10 @@ pub fn noise_terms(noise: &[Noise]) -> f64 {
 fn terms(n: &Noise) -> f64 {
     match n {
         Noise::BandLimited { lines, .. } | Noise::Coloured { lines, .. } => *lines as f64,
-        Noise::Tone { .. } | Noise::Outliers { .. } => 1.0,
+        Noise::Tone { .. }
+        | Noise::Outliers { .. }
+        | Noise::Trace { .. }
+        | Noise::Recorded { .. } => 1.0,
     }
 }
 
@@ -153,7 +156,9 @@ pub fn noise_draws(noise: &[Noise], horizon: f64) -> f64 {
         .map(|n| match n {
             Noise::BandLimited { lines, .. } | Noise::Coloured { lines, .. } => *lines as f64,
             Noise::Outliers { rate, .. } => pulse_bound(*rate, horizon),
-            Noise::Tone { .. } => 0.0,
+            // an inline trace is copied into each realisation; a record is shared
+            Noise::Trace { samples, .. } => samples.len() as f64,
+            Noise::Tone { .. } | Noise::Recorded { .. } => 0.0,
         })
         .sum()
 }
@@ -167,7 +172,8 @@ pub fn noise_bytes(noise: &[Noise], horizon: f64) -> f64 {
                 *lines as f64 * std::mem::size_of::<Line>() as f64
             }
             Noise::Outliers { rate, .. } => pulse_bound(*rate, horizon) * 16.0,
-            Noise::Tone { .. } => 0.0,
+            Noise::Trace { samples, .. } => samples.len() as f64 * 8.0,
+            Noise::Tone { .. } | Noise::Recorded { .. } => 0.0,
         })
         .sum()
 }
@@ -295,6 +301,7 @@ impl RunSize {
                 Noise::BandLimited { .. } | Noise::Coloured { .. } => "lines",
                 Noise::Tone { .. } => "frequency",
                 Noise::Outliers { .. } => "rate",
+                Noise::Trace { .. } | Noise::Recorded { .. } => "kind",
             };
             at_most(
                 &mut out,

@@ -381,6 +381,9 @@ impl ScenarioSpec {
             }
             c.0.extend(refused);
         }
+        if admitted && noise_ok {
+            c.0.extend(trace_problems(&self.noise, mode, steps, self.noise_seed));
+        }
         c.number(
             "refinement.tolerance",
             r.tolerance,
@@ -436,6 +439,7 @@ impl ScenarioSpec {
                     Noise::BandLimited { .. } => "f_high",
                     Noise::Coloured { .. } => "psd",
                     Noise::Outliers { .. } => "width",
+                    Noise::Trace { .. } | Noise::Recorded { .. } => "kind",
                 };
                 c.fail(
                     format!("noise[{}].{field}", a.index),
@@ -488,6 +492,77 @@ impl ScenarioSpec {
             methods,
         })
     }
+}
+
+/// Every rule a `trace` or `recorded` noise component breaks in `mode` for a run of
+/// `steps` steps: sampled-data mode at a whole multiple of its period, a record long
+/// enough for one window, and `seed` one of its windows.
+fn trace_problems(noise: &[Noise], mode: Mode, steps: usize, seed: u64) -> Vec<Problem> {
+    let mut out = Vec::new();
+    for (i, n) in noise.iter().enumerate() {
+        let Some(tr) = n.trace() else { continue };
+        let (ts, phase) =
+            match mode {
+                Mode::Continuous => {
+                    out.push(Problem {
+                        path: format!("noise[{i}].kind"),
+                        message: format!(
+                        "a {} noise has a sample rate ({} Hz), so it runs in sampled-data mode \
+                         only: set \"mode\": {{\"kind\": \"sampled\", \"ts\": {}}} (or a \
+                         whole multiple of that period) and drop `step`; a continuous run would \
+                         have to invent the noise between the record's samples. For a \
+                         continuous run, describe the noise as a model instead (`sond noise` \
+                         fits one: coloured + tones + quantisation)",
+                        if matches!(n, Noise::Recorded { .. }) { "recorded" } else { "trace" },
+                        tr.rate,
+                        1.0 / tr.rate
+                    ),
+                    });
+                    continue;
+                }
+                Mode::Sampled { ts, phase } => (ts, phase),
+            };
+        if tr.samples.is_none() {
+            continue; // not attached: refused by the component's own rules
+        }
+        match crate::noise::plan(tr.len, tr.rate, (ts, steps, phase), tr.offset, tr.hop) {
+            Err(e) => out.push(Problem {
+                path: if e.field == "ts" {
+                    "mode.ts".to_string()
+                } else {
+                    format!("noise[{i}].offset")
+                },
+                message: e.message,
+            }),
+            Ok(p) if !(1..=p.count).contains(&seed) => out.push(Problem {
+                path: "noise_seed".into(),
+                message: format!(
+                    "{seed}: noise[{i}] is cut into {} window(s) of {} samples, {} apart from \
+                     sample {} (seed k is window k): the seed must be from 1 to {}",
+                    p.count, p.length, p.hop, p.offset, p.count
+                ),
+            }),
+            Ok(_) => {}
+        }
+    }
+    out
+}
+
+/// The noise windows the scenario's records give (the fewest over its `trace` and
+/// `recorded` components), if it has any: valid noise seeds are 1 … that number.
+pub fn noise_windows(s: &Scenario) -> Option<u64> {
+    let Mode::Sampled { ts, phase } = s.mode else {
+        return None;
+    };
+    s.noise
+        .iter()
+        .filter_map(|n| n.trace())
+        .filter_map(|tr| {
+            crate::noise::plan(tr.len, tr.rate, (ts, s.steps, phase), tr.offset, tr.hop)
+                .ok()
+                .map(|p| p.count)
+        })
+        .min()
 }
 
 #[cfg(test)]
@@ -545,6 +620,113 @@ mod tests {
         for m in &sc.methods {
             m.method.evaluate(&grid, sc.window).expect("bounded");
         }
+    }
+
+    fn trace_spec(mode: &str, seed: u64, extra: &str) -> ScenarioSpec {
+        // 200 samples at 1 kHz: sample j is j/1000
+        let samples: Vec<String> = (0..200).map(|j| format!("{}", j as f64 / 1000.0)).collect();
+        serde_json::from_str(&format!(
+            r#"{{ "name": "t", "signal": {{ "kind": "offset", "value": 1 }}, "horizon": 0.02,
+                {mode}, "noise_seed": {seed},
+                "noise": [{{ "kind": "trace", "rate": 1000, "samples": [{}] {extra} }}],
+                "methods": [{{ "method": {{ "kind": "linear_td", "wn": 200, "zeta": 0.7 }} }}] }}"#,
+            samples.join(",")
+        ))
+        .expect("the spec parses")
+    }
+
+    #[test]
+    fn a_trace_is_read_every_dth_sample_of_its_window_in_sampled_mode_only() {
+        // Ts = 2 ms: d = 2, 10 steps, windows of 21 samples 22 apart: 9 windows in 200
+        let s = trace_spec(r#""mode": {"kind": "sampled", "ts": 0.002}"#, 3, "")
+            .validate()
+            .expect("valid");
+        assert_eq!(noise_windows(&s), Some(9));
+        let g = s.grid(0);
+        for k in 0..10 {
+            // window 3 starts at sample 44
+            let want = 1.0 + (44 + 2 * k) as f64 / 1000.0;
+            assert_eq!(g.measured(k), want, "k = {k}");
+        }
+        // an explicit hop and offset
+        let s = trace_spec(
+            r#""mode": {"kind": "sampled", "ts": 0.001}"#,
+            2,
+            r#", "offset": 7, "hop": 5"#,
+        )
+        .validate()
+        .expect("valid");
+        assert_eq!(s.grid(0).measured(0), 1.0 + 12.0 / 1000.0);
+
+        let problems = |spec: ScenarioSpec| -> Vec<String> {
+            spec.validate()
+                .unwrap_err()
+                .0
+                .iter()
+                .map(|p| p.to_string())
+                .collect()
+        };
+        let e = problems(trace_spec(r#""step": 0.001"#, 1, ""));
+        assert!(
+            e[0].starts_with("noise[0].kind: a trace noise has a sample rate (1000 Hz)"),
+            "{e:?}"
+        );
+        let e = problems(trace_spec(
+            r#""mode": {"kind": "sampled", "ts": 0.0025}"#,
+            1,
+            "",
+        ));
+        assert!(
+            e[0].starts_with("mode.ts: 0.0025 s is not a whole multiple"),
+            "{e:?}"
+        );
+        let e = problems(trace_spec(
+            r#""mode": {"kind": "sampled", "ts": 0.002}"#,
+            10,
+            "",
+        ));
+        assert!(
+            e[0].starts_with("noise_seed: 10: noise[0] is cut into 9 window(s)"),
+            "{e:?}"
+        );
+        let e = problems(trace_spec(
+            r#""mode": {"kind": "sampled", "ts": 0.002}"#,
+            0,
+            "",
+        ));
+        assert!(e[0].starts_with("noise_seed: 0:"), "{e:?}");
+        let e = problems(trace_spec(
+            r#""mode": {"kind": "sampled", "ts": 0.002}"#,
+            1,
+            r#", "offset": 190"#,
+        ));
+        assert!(
+            e[0].starts_with("noise[0].offset: the record has 200 samples"),
+            "{e:?}"
+        );
+        let e = problems(trace_spec(
+            r#""mode": {"kind": "sampled", "ts": 0.002}"#,
+            1,
+            r#", "hop": 0"#,
+        ));
+        assert!(e[0].starts_with("noise[0].hop: 0"), "{e:?}");
+    }
+
+    #[test]
+    fn a_recorded_noise_that_no_command_attached_is_refused_with_the_way_out() {
+        let s: ScenarioSpec = serde_json::from_str(
+            r#"{ "name": "t", "signal": { "kind": "offset", "value": 1 }, "horizon": 0.02,
+                "mode": {"kind": "sampled", "ts": 0.001},
+                "noise": [{ "kind": "recorded", "file": "n.csv" }],
+                "methods": [{ "method": { "kind": "linear_td", "wn": 200, "zeta": 0.7 } }] }"#,
+        )
+        .unwrap();
+        let e = s.validate().unwrap_err();
+        assert_eq!(e.0[0].path, "noise[0].file");
+        assert!(e.0[0].message.contains("\"kind\": \"trace\""), "{e}");
+        // the samples are never serialised: a record names its file
+        let text = serde_json::to_string(&s).unwrap();
+        assert!(!text.contains("data"), "{text}");
     }
 
     #[test]

@@ -85,6 +85,24 @@ pub struct Assessment {
     pub converged_step: Option<f64>,
 }
 
+/// The tuned and the reference set on noise seeds held out of the tuning (for a recorded
+/// noise: windows of the record the tuning never saw).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct HeldOut {
+    /// The held-out seeds.
+    pub seeds: Vec<u64>,
+    /// The tuned set's cost on them (the seeds' costs combined as the training seeds' are).
+    pub tuned_cost: Option<f64>,
+    /// The reference set's cost on them.
+    pub reference_cost: Option<f64>,
+    /// `tuned_cost` / `reference_cost` on the held-out seeds.
+    pub cost_ratio: Option<f64>,
+    /// `tuned_cost` / the tuned set's training cost: well above 1, the tuning fitted its
+    /// training noise rather than the sensor's.
+    pub held_out_over_training: Option<f64>,
+}
+
 /// The self-describing result of a tuning run (`tuned/<name>.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -105,6 +123,9 @@ pub struct TunedRecord {
     pub reference: Assessment,
     /// `tuned` cost / `reference` cost: below 1 is better than the reference.
     pub cost_ratio: Option<f64>,
+    /// Both sets on the held-out noise seeds, if the objective names some.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held_out: Option<HeldOut>,
     /// The whole tuning config: objective, scenario, bounds, solver settings, stop rules, seed.
     pub config: TuneSpec,
     /// SHA-256 of the config's canonical form (see `tune::integrity`; the hash its
@@ -251,6 +272,28 @@ impl Job {
         a
     }
 
+    /// The tuned set `x` (training cost `trained`) and the reference on the held-out
+    /// noise seeds, if the objective has any.
+    pub fn held_out(&self, x: &[f64], trained: Option<f64>) -> Option<HeldOut> {
+        let JobObjective::Differentiator(o) = &self.objective else {
+            return None;
+        };
+        let test = o.held_out()?;
+        let cost = |x: &[f64]| Some(test.cost(x)).filter(|c| c.is_finite());
+        let (tuned, reference) = (cost(x), cost(&self.reference));
+        let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+            _ => None,
+        };
+        Some(HeldOut {
+            seeds: o.holdout_seeds().to_vec(),
+            tuned_cost: tuned,
+            reference_cost: reference,
+            cost_ratio: ratio(tuned, reference),
+            held_out_over_training: ratio(tuned, trained),
+        })
+    }
+
     /// The configured step of the objective's scenario, in s.
     pub fn base_step(&self) -> f64 {
         match (&self.objective, &self.spec.objective) {
@@ -271,6 +314,7 @@ impl Job {
             (Some(t), Some(r)) if r > 0.0 => Some(t / r),
             _ => None,
         };
+        let held_out = self.held_out(&out.best, tuned.cost);
         TunedRecord {
             schema_version: RECORD_VERSION,
             tool_version: tool_version.to_string(),
@@ -280,6 +324,7 @@ impl Job {
             tuned,
             reference,
             cost_ratio,
+            held_out,
             config: self.spec.clone(),
             config_hash: Some(self.stamp().hash),
             iterations: out.iterations,

@@ -22,7 +22,7 @@ pub mod stage;
 pub use driver::{Checkpoint, Flow, LogRecord, Monitor, Outcome, Run, Termination};
 pub use error::TuneError;
 pub use integrity::ConfigStamp;
-pub use job::{Assessment, Job, TunedRecord};
+pub use job::{Assessment, HeldOut, Job, TunedRecord};
 pub use objective::{Evaluation, Objective};
 pub use settings::{NmSettings, PsoSettings, SolverSettings, StopRules};
 pub use space::{FreeParam, Space};

@@ -78,6 +78,11 @@ pub enum ObjectiveSpec {
         /// How the seeds' costs combine: `mean` (default) or `worst`.
         #[serde(default)]
         aggregate: Aggregate,
+        /// Noise seeds held out of the tuning (for a recorded noise: windows of the
+        /// record): the tuned and the reference set's costs on them are reported beside
+        /// the training cost, so over-fitting to the training noise shows (default none).
+        #[serde(default)]
+        holdout_seeds: Vec<u64>,
     },
     /// A controller's weighted closed-loop figures on its plant (`sond simulate` configs);
     /// free parameters are named by their path in it, e.g. `controller.law.k11`.
@@ -231,6 +236,7 @@ impl TuneSpec {
                 max_step_wn,
                 noise_seeds,
                 aggregate,
+                holdout_seeds,
             } => self.differentiator(
                 &mut c,
                 limits,
@@ -238,7 +244,7 @@ impl TuneSpec {
                 *method,
                 weights,
                 *max_step_wn,
-                (noise_seeds, *aggregate),
+                (noise_seeds, holdout_seeds, *aggregate),
             ),
             ObjectiveSpec::Controller {
                 scenario,
@@ -319,22 +325,46 @@ impl TuneSpec {
         method: usize,
         weights: &Weights,
         max_step_wn: Option<f64>,
-        (seeds, aggregate): (&[u64], Aggregate),
+        (seeds, holdout, aggregate): (&[u64], &[u64], Aggregate),
     ) -> Option<(JobObjective, Vec<f64>, String)> {
-        at_most(
-            &mut c.0,
-            "objective.noise_seeds",
-            "noise seeds",
-            seeds.len() as f64,
-            limits.max_noise_seeds,
-            "max_noise_seeds",
-        );
+        for (field, list) in [("noise_seeds", seeds), ("holdout_seeds", holdout)] {
+            at_most(
+                &mut c.0,
+                format!("objective.{field}"),
+                "noise seeds",
+                list.len() as f64,
+                limits.max_noise_seeds,
+                "max_noise_seeds",
+            );
+        }
         // (Quadratic in the seeds: only within their limit.)
-        let few = seeds.len() as u64 <= limits.max_noise_seeds;
-        if let Some(i) = (1..seeds.len()).find(|&i| few && seeds[..i].contains(&seeds[i])) {
+        let few = (seeds.len() as u64) <= limits.max_noise_seeds
+            && (holdout.len() as u64) <= limits.max_noise_seeds;
+        for (field, list) in [("noise_seeds", seeds), ("holdout_seeds", holdout)] {
+            if let Some(i) = (1..list.len()).find(|&i| few && list[..i].contains(&list[i])) {
+                c.fail(
+                    format!("objective.{field}[{i}]"),
+                    format!("{} is listed twice", list[i]),
+                );
+            }
+        }
+        let training: &[u64] = if seeds.is_empty() {
+            std::slice::from_ref(&scenario.noise_seed)
+        } else {
+            seeds
+        };
+        if let Some(i) = (0..holdout.len()).find(|&i| few && training.contains(&holdout[i])) {
             c.fail(
-                format!("objective.noise_seeds[{i}]"),
-                format!("{} is listed twice", seeds[i]),
+                format!("objective.holdout_seeds[{i}]"),
+                format!(
+                    "{} is also a training seed ({}): a held-out seed must not be tuned on",
+                    holdout[i],
+                    if seeds.is_empty() {
+                        "the scenario's noise_seed"
+                    } else {
+                        "in noise_seeds"
+                    }
+                ),
             );
         }
         if let Some(m) = max_step_wn {
@@ -353,13 +383,32 @@ impl TuneSpec {
             }
         };
         if let Some(s) = &valid {
+            // A recorded noise has as many seeds as its record has windows.
+            if let Some(w) = sim::spec::noise_windows(s) {
+                for (field, list) in [("noise_seeds", seeds), ("holdout_seeds", holdout)] {
+                    for (i, seed) in list
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, s)| !(1..=w).contains(*s))
+                    {
+                        c.fail(
+                            format!("objective.{field}[{i}]"),
+                            format!(
+                                "{seed}: the scenario's noise record gives {w} window(s) (seed k \
+                                 is window k): a seed must be from 1 to {w}"
+                            ),
+                        );
+                    }
+                }
+            }
             // One method on each seed's input, sampled once; the assessment at the end
-            // refines the tuned and the reference set.
+            // refines the tuned and the reference set, and runs both on the held-out seeds.
             let size = RunSize {
                 runs: 1.0,
                 ..scenario.run_size(s.steps as f64, s.step, s.is_sampled())
             };
-            let n = seeds.len().max(1) as f64;
+            let trained = seeds.len().max(1) as f64;
+            let n = trained + holdout.len() as f64;
             let samples = size.steps * size.per_step;
             at_most(
                 &mut c.0,
@@ -375,13 +424,15 @@ impl TuneSpec {
                 "max_noise_work",
             );
             let memory = n * size.steps * size.grid_bytes_per_step + 2.0 * size.memory();
-            let once = n * samples * size.noise_terms + 2.0 * size.work();
+            let once = n * samples * size.noise_terms
+                + 2.0 * size.work()
+                + 2.0 * holdout.len() as f64 * samples;
             let blame = if seeds.len() > 1 {
                 "noise_seeds"
             } else {
                 "scenario.horizon"
             };
-            self.job_limits(c, limits, (n * samples, once, memory), blame);
+            self.job_limits(c, limits, (trained * samples, once, memory), blame);
         }
         let template: Option<MethodParams> = scenario.methods.get(method).map(|m| m.method.clone());
         if template.is_none() {
@@ -420,7 +471,8 @@ impl TuneSpec {
             max_step_wn,
             seeds,
             aggregate,
-        );
+        )
+        .holding_out(holdout);
         Some((JobObjective::Differentiator(objective), reference, label))
     }
 

@@ -174,6 +174,21 @@ impl Source {
                 let f = 1.0 / p.width();
                 (seen, f, fold(f, grid.rate), [0.0, 0.5 * grid.rate])
             }
+            Source::Trace(tr) => {
+                // Read every d-th sample: what the record holds between the run's Nyquist
+                // frequency and its own folds (no anti-alias filter, as a slower ADC
+                // without one would see it).
+                let top = 0.5 * tr.rate();
+                if grid.nyquist >= top * (1.0 - 1e-9) {
+                    return None;
+                }
+                let d = (tr.rate() / grid.rate).round();
+                let seen = format!(
+                    "every {d}th sample of the record: its content from {} to {top} Hz folded                      into 0–{} Hz (no anti-alias filter)",
+                    grid.nyquist, grid.nyquist
+                );
+                (seen, top, fold(top, grid.rate), [0.0, grid.nyquist])
+            }
         };
         Some(AliasReport {
             index,

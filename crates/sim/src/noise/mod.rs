@@ -5,10 +5,12 @@
 mod aliasing;
 mod multisine;
 mod pulses;
+mod trace;
 
 pub use aliasing::{fold, AliasReport, SampleGrid};
 pub use multisine::{linear_edges, log_edges, loglog_interpolate, Line, Multisine};
 pub use pulses::Pulses;
+pub use trace::{default_hop, plan, PlanError, Trace, TraceData, WindowPlan, MAX_TRACE_SAMPLES};
 
 use std::f64::consts::TAU;
 
@@ -83,6 +85,59 @@ pub enum Noise {
         /// Pulse width w in s.
         width: f64,
     },
+    /// A noise trace given inline: samples at `rate`, held between samples, cut into
+    /// windows that serve as the noise seeds (seed k = window k, from 1). Sampled-data
+    /// mode only, at `mode.ts` = a whole multiple of 1/rate.
+    Trace {
+        /// Sample rate of the trace in Hz.
+        rate: f64,
+        /// The samples (signal units).
+        samples: Vec<f64>,
+        /// First sample of window 1 (default 0).
+        #[serde(default)]
+        offset: u64,
+        /// Samples from one window's start to the next (default: (horizon + ts)·rate,
+        /// windows that do not overlap).
+        #[serde(default)]
+        hop: Option<u64>,
+    },
+    /// A measured noise record (a CSV file, docs/configs.md "Records"): the command reads
+    /// it, and it runs as a `trace` of the named column at the record's rate.
+    Recorded {
+        /// The record's path; a relative path is relative to the directory of the JSON
+        /// file that names it.
+        file: String,
+        /// The column (default: the record's one data column).
+        #[serde(default)]
+        column: Option<String>,
+        /// First sample of window 1 (default 0).
+        #[serde(default)]
+        offset: u64,
+        /// Samples from one window's start to the next (default: (horizon + ts)·rate).
+        #[serde(default)]
+        hop: Option<u64>,
+        /// SHA-256 of the file's bytes: checked when given, written into tuned records.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        sha256: Option<String>,
+        /// The samples, attached by the command that read the file.
+        #[serde(skip)]
+        #[schemars(skip)]
+        data: Option<TraceData>,
+    },
+}
+
+/// A trace-like component's samples and windows, borrowed.
+pub struct TraceView<'a> {
+    /// Sample rate in Hz.
+    pub rate: f64,
+    /// Number of samples.
+    pub len: usize,
+    /// First sample of window 1.
+    pub offset: u64,
+    /// The configured hop, if any.
+    pub hop: Option<u64>,
+    /// The samples, if they are there (a `recorded` component not yet read has none).
+    pub samples: Option<&'a [f64]>,
 }
 
 /// A noise component realised from its config and seed: a function of t.
@@ -101,6 +156,8 @@ pub enum Source {
     Multisine(Multisine),
     /// Pulses.
     Pulses(Pulses),
+    /// A window of a noise trace.
+    Trace(Trace),
 }
 
 impl Source {
@@ -115,6 +172,7 @@ impl Source {
             } => amplitude * (TAU * frequency * t + phase).sin(),
             Source::Multisine(m) => m.value(t),
             Source::Pulses(p) => p.value(t),
+            Source::Trace(tr) => tr.value(t),
         }
     }
 }
@@ -161,6 +219,58 @@ impl Noise {
                 amplitude,
                 width,
             } => Source::Pulses(Pulses::draw(*rate, *amplitude, *width, horizon, &mut rng)),
+            Noise::Trace {
+                rate,
+                samples,
+                offset,
+                hop,
+            } => {
+                let data = TraceData {
+                    rate: *rate,
+                    samples: samples.as_slice().into(),
+                };
+                let hop = hop.unwrap_or_else(|| default_hop(horizon, *rate));
+                Source::Trace(Trace::window(&data, seed, *offset, hop))
+            }
+            Noise::Recorded {
+                offset, hop, data, ..
+            } => {
+                // validation refuses a record that is not attached
+                let data = data.clone().unwrap_or(TraceData {
+                    rate: 1.0,
+                    samples: Vec::new().into(),
+                });
+                let hop = hop.unwrap_or_else(|| default_hop(horizon, data.rate));
+                Source::Trace(Trace::window(&data, seed, *offset, hop))
+            }
+        }
+    }
+
+    /// The samples and windows of a `trace` or `recorded` component.
+    pub fn trace(&self) -> Option<TraceView<'_>> {
+        match self {
+            Noise::Trace {
+                rate,
+                samples,
+                offset,
+                hop,
+            } => Some(TraceView {
+                rate: *rate,
+                len: samples.len(),
+                offset: *offset,
+                hop: *hop,
+                samples: Some(samples),
+            }),
+            Noise::Recorded {
+                offset, hop, data, ..
+            } => Some(TraceView {
+                rate: data.as_ref().map_or(f64::NAN, |d| d.rate),
+                len: data.as_ref().map_or(0, |d| d.samples.len()),
+                offset: *offset,
+                hop: *hop,
+                samples: data.as_ref().map(|d| &d.samples[..]),
+            }),
+            _ => None,
         }
     }
 
@@ -181,6 +291,9 @@ impl Noise {
                 hi * (lo / hi).powf(0.5 / (*lines).max(1) as f64)
             }
             Noise::Outliers { width, .. } => 1.0 / width,
+            Noise::Trace { .. } | Noise::Recorded { .. } => {
+                0.5 * self.trace().map_or(f64::NAN, |t| t.rate)
+            }
         }
     }
 
@@ -190,6 +303,7 @@ impl Noise {
     pub fn largest_resolving_step(&self, points: usize) -> f64 {
         match self {
             Noise::Outliers { width, .. } => width * points as f64,
+            Noise::Trace { rate, .. } => 1.0 / rate,
             _ => 0.5 / self.max_frequency(),
         }
     }
@@ -227,6 +341,24 @@ impl Noise {
                 amplitude,
                 width,
             } => format!("outliers ±{amplitude}, width {width} s, rate {rate}/s"),
+            Noise::Trace { rate, samples, .. } => {
+                format!("a noise trace of {} samples at {rate} Hz", samples.len())
+            }
+            Noise::Recorded {
+                file, column, data, ..
+            } => {
+                let col = column
+                    .as_deref()
+                    .map_or(String::new(), |c| format!(", column `{c}`"));
+                match data {
+                    Some(d) => format!(
+                        "the noise record {file}{col} ({} samples at {} Hz)",
+                        d.samples.len(),
+                        d.rate
+                    ),
+                    None => format!("the noise record {file}{col}"),
+                }
+            }
         }
     }
 
@@ -317,8 +449,52 @@ impl Noise {
                 number("amplitude", *amplitude, true, "");
                 number("width", *width, *width > 0.0, "must be > 0 s");
             }
+            Noise::Trace {
+                rate, samples, hop, ..
+            } => {
+                number("rate", *rate, *rate > 0.0, "must be > 0 Hz");
+                if samples.is_empty() || samples.len() > MAX_TRACE_SAMPLES {
+                    out.push((
+                        format!("{path}.samples"),
+                        format!(
+                            "has {} samples: must have from 1 to {MAX_TRACE_SAMPLES}",
+                            samples.len()
+                        ),
+                    ));
+                }
+                if let Some(j) = samples.iter().position(|v| !v.is_finite()) {
+                    out.push((
+                        format!("{path}.samples[{j}]"),
+                        format!("{} is not a finite number", samples[j]),
+                    ));
+                }
+                hop_rule(&mut out, path, *hop);
+            }
+            Noise::Recorded {
+                file, hop, data, ..
+            } => {
+                if file.trim().is_empty() {
+                    out.push((format!("{path}.file"), "must name a record file".into()));
+                } else if data.is_none() {
+                    out.push((
+                        format!("{path}.file"),
+                        "the record was not read: only a command that reads files attaches                          it (`sond compare`, `tune`, `validate`, …); the service reads no files,                          so send the samples inline as {\"kind\": \"trace\", \"rate\": …, \"samples\": […]}"
+                            .into(),
+                    ));
+                }
+                hop_rule(&mut out, path, *hop);
+            }
         }
         out
+    }
+}
+
+fn hop_rule(out: &mut Vec<(String, String)>, path: &str, hop: Option<u64>) {
+    if hop == Some(0) {
+        out.push((
+            format!("{path}.hop"),
+            "0: must be ≥ 1 sample (windows one after another)".into(),
+        ));
     }
 }
 

@@ -86,6 +86,8 @@ pub struct DifferentiatorObjective {
     aggregate: Aggregate,
     weights: Weights,
     max_step_wn: Option<f64>,
+    /// Noise seeds held out of the tuning, evaluated only when a set is assessed.
+    holdout: Vec<u64>,
 }
 
 impl DifferentiatorObjective {
@@ -113,7 +115,35 @@ impl DifferentiatorObjective {
             aggregate,
             weights,
             max_step_wn,
+            holdout: Vec::new(),
         }
+    }
+
+    /// The objective with `seeds` held out of the tuning (see [`Self::held_out`]).
+    pub fn holding_out(mut self, seeds: &[u64]) -> Self {
+        self.holdout = seeds.to_vec();
+        self
+    }
+
+    /// The held-out noise seeds (none unless the config names some).
+    pub fn holdout_seeds(&self) -> &[u64] {
+        &self.holdout
+    }
+
+    /// The same objective on the held-out seeds instead of the training ones (their inputs
+    /// sampled at its first evaluation), if there are any.
+    pub fn held_out(&self) -> Option<DifferentiatorObjective> {
+        (!self.holdout.is_empty()).then(|| {
+            DifferentiatorObjective::new(
+                self.scenario.clone(),
+                self.template.clone(),
+                self.names.clone(),
+                self.weights,
+                self.max_step_wn,
+                &self.holdout,
+                self.aggregate,
+            )
+        })
     }
 
     /// Number of noise realisations each candidate runs on.
