@@ -417,3 +417,179 @@ fn the_default_tune_reproduces_the_bundled_record() {
     assert_eq!(got["iterations"], bundled["iterations"]);
     assert_eq!(got["evaluations"], bundled["evaluations"]);
 }
+
+/// A short run of the bundled recorded-noise tune.
+const RECORDED: &str = "configs/tune/sond_recorded_noise.json";
+const SHORT_RECORDED: [&str; 4] = [
+    "--set",
+    "solver.pso.iterations=8",
+    "--set",
+    "solver.polish.iterations=8",
+];
+
+/// The bundled encoder record's noise column, read here (not by sond's parser).
+fn encoder_samples() -> Vec<f64> {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/records/encoder_noise.csv"),
+    )
+    .unwrap();
+    let mut rows = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty());
+    assert_eq!(rows.next(), Some("t,noise"));
+    rows.map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect()
+}
+
+fn tune_record(
+    config: &str,
+    threads: &str,
+    extra: &[&str],
+) -> (serde_json::Value, Vec<serde_json::Value>) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec![
+        "tune",
+        config,
+        "--threads",
+        threads,
+        "--out",
+        dir.path().to_str().unwrap(),
+    ];
+    args.extend(SHORT_RECORDED);
+    args.extend(extra);
+    let o = sond(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("held-out noise seeds 4 (not tuned on)"),
+        "{stdout}"
+    );
+    (
+        timeless(json(&dir.path().join("sond_recorded_noise.json"))),
+        log_lines(&dir.path().join("sond_recorded_noise.log.ndjson")),
+    )
+}
+
+#[test]
+fn a_recorded_noise_tune_is_the_tune_of_its_samples_given_inline_on_any_thread_count() {
+    let (one, log1) = tune_record(RECORDED, "1", &[]);
+    let (two, log2) = tune_record(RECORDED, "2", &[]);
+    assert_eq!(one, two, "1 and 2 threads");
+    assert_eq!(log1, log2);
+
+    // The same samples as an explicit trace, in a config written elsewhere.
+    let mut config = json(&Path::new(env!("CARGO_MANIFEST_DIR")).join(RECORDED));
+    config["objective"]["scenario"]["noise"][0] = serde_json::json!({
+        "kind": "trace", "rate": 10000.0, "samples": encoder_samples()
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let inline = dir.path().join("inline.json");
+    std::fs::write(&inline, config.to_string()).unwrap();
+    let (trace, _) = tune_record(inline.to_str().unwrap(), "2", &[]);
+    let close = |a: &serde_json::Value, b: &serde_json::Value, what: &str| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{what}: {a} vs {b}");
+    };
+    for side in ["tuned", "reference"] {
+        for (name, v) in one[side]["parameters"].as_object().unwrap() {
+            close(v, &trace[side]["parameters"][name], name);
+        }
+        close(&one[side]["cost"], &trace[side]["cost"], "cost");
+    }
+    for f in ["tuned_cost", "reference_cost"] {
+        close(&one["held_out"][f], &trace["held_out"][f], f);
+    }
+    assert_eq!(one["iterations"], trace["iterations"]);
+
+    // The record names its file relative to its own directory, with the file's hash.
+    let noise = &one["config"]["objective"]["scenario"]["noise"][0];
+    assert_eq!(noise["sha256"].as_str().map(str::len), Some(64), "{noise}");
+
+    // The held-out figure is the one `sond compare` gives the reference on window 4.
+    let mut scenario = json(&Path::new(env!("CARGO_MANIFEST_DIR")).join(RECORDED))["objective"]
+        ["scenario"]
+        .clone();
+    scenario["noise"][0] = config["objective"]["scenario"]["noise"][0].clone();
+    let file = dir.path().join("scenario.json");
+    std::fs::write(&file, scenario.to_string()).unwrap();
+    let o = sond(&[
+        "compare",
+        file.to_str().unwrap(),
+        "--set",
+        "noise_seed=4",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    close(
+        &rows["rows"][0]["mse"],
+        &one["held_out"]["reference_cost"],
+        "held-out reference MSE",
+    );
+}
+
+#[test]
+fn a_bad_recorded_noise_is_refused_naming_the_field_and_the_rule() {
+    let refused = |extra: &[&str], want: &[&str]| {
+        let mut args = vec!["tune", RECORDED, "--out", "/nonexistent/never-written"];
+        args.extend(extra);
+        let o = sond(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        for w in want {
+            assert!(err.contains(w), "missing `{w}` in: {err}");
+        }
+    };
+    refused(
+        &["--set", "objective.scenario.noise[0].file=missing.csv"],
+        &[
+            "objective.scenario.noise[0].file: cannot read the record",
+            "missing.csv",
+        ],
+    );
+    refused(
+        &["--set", "objective.scenario.noise[0].column=speed"],
+        &[
+            "objective.scenario.noise[0].column",
+            "no column `speed` (the record has t, noise)",
+        ],
+    );
+    refused(
+        &["--set", "objective.scenario.noise[0].sha256=00"],
+        &[
+            "objective.scenario.noise[0].sha256: the record",
+            "the file changed",
+        ],
+    );
+    refused(
+        &[
+            "--set",
+            r#"objective.scenario.mode={"kind": "continuous"}"#,
+            "--set",
+            "objective.scenario.step=0.0001",
+        ],
+        &[
+            "objective.scenario.noise[0].kind: a recorded noise has a sample rate (10000 Hz)",
+            "sampled-data mode",
+        ],
+    );
+    refused(
+        &["--set", "objective.scenario.mode.ts=0.00025"],
+        &["objective.scenario.mode.ts: 0.00025 s is not a whole multiple"],
+    );
+    refused(
+        &["--set", "objective.scenario.horizon=2"],
+        &[
+            "objective.scenario.noise[0].offset: the record has 16384 samples",
+            "needs 20001",
+        ],
+    );
+    refused(
+        &["--set", "objective.noise_seeds=[1, 5]"],
+        &["objective.noise_seeds[1]: 5: the scenario's noise record gives 4 window(s)"],
+    );
+    refused(
+        &["--set", "objective.holdout_seeds=[2]"],
+        &["objective.holdout_seeds[0]: 2 is also a training seed"],
+    );
+}

@@ -499,6 +499,21 @@ fn malformed_bodies_get_4xx_naming_the_field() {
     let (code, s) = send(&with(&["stop", "max_evaluations"], Value::Null));
     assert_eq!(code, 202, "{s}");
     assert_eq!(s["progress"]["max_evaluations"], 2_000_000);
+    // the service reads no files: a recorded noise is refused with the inline form
+    let recorded: Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tune/sond_recorded_noise.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let (code, e) = send(recorded.to_string().as_bytes());
+    assert_eq!(
+        (code, e["field"].as_str()),
+        (400, Some("objective.scenario.noise[0].file")),
+        "{e}"
+    );
+    assert!(e.to_string().contains("trace"), "{e}");
     // routes, methods and ids that do not exist
     assert_eq!(get(addr, "/v1/nothing").0, 404);
     assert_eq!(get(addr, "/v1/jobs/job-999999").0, 404);
