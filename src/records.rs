@@ -14,7 +14,8 @@ use std::path::{Component, Path, PathBuf};
 use anyhow::{anyhow, Context, Result};
 use sha2::{Digest, Sha256};
 use sim::noise::{Noise, TraceData};
-use sim::record::{parse_csv, RecordLimits};
+use sim::record::{parse_csv, Record, RecordLimits};
+use sim::signal::{RecordedSignal, Signal};
 use sim::spec::ScenarioSpec;
 use tune::spec::{ObjectiveSpec, TuneSpec};
 
@@ -40,6 +41,94 @@ impl<R: Read> Read for Hashing<R> {
     }
 }
 
+/// Read the record at `path` (streamed, its size bounded) and its SHA-256, checked against
+/// `want` if given; `field` (the config and the field) prefixes every error.
+fn read(path: &Path, want: Option<&str>, field: &str) -> Result<(Record, String)> {
+    let f = File::open(path)
+        .with_context(|| format!("{field}: cannot read the record {}", path.display()))?;
+    let mut reader = BufReader::new(Hashing {
+        inner: f,
+        hash: Sha256::new(),
+    });
+    let record = parse_csv(&mut reader, None, RecordLimits::default())
+        .map_err(|e| anyhow!("{field}: {}: {e}", path.display()))?;
+    // what the parser left unread still counts in the hash
+    std::io::copy(&mut reader, &mut std::io::sink())
+        .with_context(|| format!("{field}: cannot read the record {}", path.display()))?;
+    let digest: String = reader
+        .into_inner()
+        .hash
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    if let Some(want) = want {
+        if !want.eq_ignore_ascii_case(&digest) {
+            let at = field.strip_suffix(".file").unwrap_or(field);
+            return Err(anyhow!(
+                "{at}.sha256: the record {} has SHA-256 {digest}, the config says {want}: the \
+                 file changed since the config was written (remove `sha256` to accept the file \
+                 as it is now)",
+                path.display()
+            ));
+        }
+    }
+    Ok((record, digest))
+}
+
+/// Read a scenario's measured signal (at JSON path `at`, e.g. `objective.scenario.`) if it
+/// has one that is not attached yet.
+pub fn attach_signal(signal: &mut Signal, base: &Path, at: &str, name: &str) -> Result<()> {
+    let members: Vec<(String, &mut Signal)> = match signal {
+        Signal::Sum { signals } => signals
+            .iter_mut()
+            .enumerate()
+            .map(|(i, s)| (format!("signal.signals[{i}]"), s))
+            .collect(),
+        s => vec![("signal".to_string(), s)],
+    };
+    for (path_in, s) in members {
+        let Signal::Recorded {
+            file,
+            column,
+            derivative_column,
+            sha256,
+            data,
+        } = s
+        else {
+            continue;
+        };
+        if data.is_some() || file.trim().is_empty() {
+            continue;
+        }
+        let path = base.join(&*file);
+        let (record, digest) = read(
+            &path,
+            sha256.as_deref(),
+            &format!("{name}: {at}{path_in}.file"),
+        )?;
+        let col = |field: &str, c: Option<&String>| -> Result<std::sync::Arc<[f64]>> {
+            match c {
+                Some(c) => record.column(c).map(Into::into),
+                None => record.only_data_column().map(|(_, v)| v.into()),
+            }
+            .map_err(|e| anyhow!("{name}: {at}{path_in}.{field}: {}: {e}", path.display()))
+        };
+        let values = col("column", column.as_ref())?;
+        let derivative = match derivative_column {
+            Some(d) => Some(col("derivative_column", Some(d))?),
+            None => None,
+        };
+        *sha256 = Some(digest);
+        *data = Some(RecordedSignal {
+            rate: record.rate,
+            values,
+            derivative,
+        });
+    }
+    Ok(())
+}
+
 /// Read every `recorded` component of `noise` (at JSON path `at`, e.g.
 /// `objective.scenario.`) whose samples are not attached yet; `name` is the config's name
 /// in errors.
@@ -60,24 +149,7 @@ pub fn attach(noise: &mut [Noise], base: &Path, at: &str, name: &str) -> Result<
         }
         let path = base.join(&*file);
         let field = format!("{name}: {at}noise[{i}].file");
-        let f = File::open(&path)
-            .with_context(|| format!("{field}: cannot read the record {}", path.display()))?;
-        let mut reader = BufReader::new(Hashing {
-            inner: f,
-            hash: Sha256::new(),
-        });
-        let record = parse_csv(&mut reader, None, RecordLimits::default())
-            .map_err(|e| anyhow!("{field}: {}: {e}", path.display()))?;
-        // what the parser left unread still counts in the hash
-        std::io::copy(&mut reader, &mut std::io::sink())
-            .with_context(|| format!("{field}: cannot read the record {}", path.display()))?;
-        let digest: String = reader
-            .into_inner()
-            .hash
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect();
+        let (record, digest) = read(&path, sha256.as_deref(), &field)?;
         let samples = match column {
             Some(c) => record.column(c),
             None => record.only_data_column().map(|(_, s)| s),
@@ -86,16 +158,6 @@ pub fn attach(noise: &mut [Noise], base: &Path, at: &str, name: &str) -> Result<
             let what = if column.is_some() { "column" } else { "file" };
             anyhow!("{name}: {at}noise[{i}].{what}: {}: {e}", path.display())
         })?;
-        if let Some(want) = sha256.as_deref() {
-            if !want.eq_ignore_ascii_case(&digest) {
-                return Err(anyhow!(
-                    "{name}: {at}noise[{i}].sha256: the record {} has SHA-256 {digest}, the config \
-                     says {want}: the file changed since the config was written (remove `sha256` \
-                     to accept the file as it is now)",
-                    path.display()
-                ));
-            }
-        }
         *sha256 = Some(digest);
         *data = Some(TraceData {
             rate: record.rate,
@@ -107,6 +169,7 @@ pub fn attach(noise: &mut [Noise], base: &Path, at: &str, name: &str) -> Result<
 
 /// [`attach`] for a scenario config.
 pub fn attach_scenario(spec: &mut ScenarioSpec, base: &Path, name: &str) -> Result<()> {
+    attach_signal(&mut spec.signal, base, "", name)?;
     attach(&mut spec.noise, base, "", name)
 }
 
@@ -114,6 +177,7 @@ pub fn attach_scenario(spec: &mut ScenarioSpec, base: &Path, name: &str) -> Resu
 pub fn attach_tune(spec: &mut TuneSpec, base: &Path, name: &str) -> Result<()> {
     match &mut spec.objective {
         ObjectiveSpec::Differentiator { scenario, .. } => {
+            attach_signal(&mut scenario.signal, base, "objective.scenario.", name)?;
             attach(&mut scenario.noise, base, "objective.scenario.", name)
         }
         // refused by validation: a controller scenario takes no measured noise
@@ -127,17 +191,30 @@ pub fn rebase(spec: &mut TuneSpec, from: &Path, to: &Path) {
     let ObjectiveSpec::Differentiator { scenario, .. } = &mut spec.objective else {
         return;
     };
-    for n in &mut scenario.noise {
-        if let Noise::Recorded { file, .. } = n {
-            if Path::new(file.as_str()).is_relative() {
-                if let (Ok(target), Ok(dir)) = (
-                    std::path::absolute(from.join(&*file)),
-                    std::path::absolute(to),
-                ) {
-                    *file = relative(&normal(&dir), &normal(&target))
-                        .to_string_lossy()
-                        .into_owned();
-                }
+    let signals: Vec<&mut String> = match &mut scenario.signal {
+        Signal::Recorded { file, .. } => vec![file],
+        Signal::Sum { signals } => signals
+            .iter_mut()
+            .filter_map(|s| match s {
+                Signal::Recorded { file, .. } => Some(file),
+                _ => None,
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let noises = scenario.noise.iter_mut().filter_map(|n| match n {
+        Noise::Recorded { file, .. } => Some(file),
+        _ => None,
+    });
+    for file in signals.into_iter().chain(noises) {
+        if Path::new(file.as_str()).is_relative() {
+            if let (Ok(target), Ok(dir)) = (
+                std::path::absolute(from.join(&*file)),
+                std::path::absolute(to),
+            ) {
+                *file = relative(&normal(&dir), &normal(&target))
+                    .to_string_lossy()
+                    .into_owned();
             }
         }
     }

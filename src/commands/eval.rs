@@ -25,12 +25,29 @@ fn objective_text(r: &TunedRecord) -> (String, f64, String) {
     match &r.config.objective {
         // The step the scenario runs at (an `"auto"` step is resolved by validation).
         ObjectiveSpec::Differentiator {
-            scenario, weights, ..
-        } => (
-            terms(&weights.pairs()),
-            scenario.validate().map_or(f64::NAN, |s| s.step),
-            scenario.name.clone(),
-        ),
+            scenario,
+            weights,
+            gamma_rule,
+            ..
+        } => {
+            let step = scenario.validate().map_or(f64::NAN, |s| s.step);
+            let mut w = *weights;
+            if let Some(g) = gamma_rule {
+                w.tv = w.fidelity * g.gamma(step);
+            }
+            let mut t = terms(&w.pairs());
+            if w.is_ground_truth_free() {
+                t.push_str(" (ground-truth-free: no true derivative used");
+                if let Some(g) = gamma_rule {
+                    t.push_str(&format!(
+                        "; TV weight by PyNumDiff's rule for a cutoff of {} Hz",
+                        g.cutoff_hz
+                    ));
+                }
+                t.push(')');
+            }
+            (t, step, scenario.name.clone())
+        }
         ObjectiveSpec::Controller {
             scenario,
             weights,
@@ -122,7 +139,10 @@ fn render(
     }
     let _ = writeln!(out, "  step halving, tuned:     {}", tuned.convergence);
     let _ = writeln!(out, "  step halving, reference: {}", reference.convergence);
-    if let (Some(t), Some(rc)) = (tuned.converged_cost, reference.converged_cost) {
+    let both_at_base = tuned.converged == Some(true) && reference.converged == Some(true);
+    if let (Some(t), Some(rc), false) =
+        (tuned.converged_cost, reference.converged_cost, both_at_base)
+    {
         let _ = writeln!(
             out,
             "  at their converged steps: tuned {t:.6e}, reference {rc:.6e}: {}",

@@ -17,7 +17,12 @@ pub struct MetricWindow {
 
 /// The indices of one run, on the samples `t_k = k·h` inside the window, by the
 /// rectangle rule:
-/// `MSE = mean(e²)`, `IAE = Σ|e|·h`, `ITAE = Σ t|e|·h`, `ITSE = Σ t·e²·h`.
+/// `MSE = mean(e²)`, `IAE = Σ|e|·h`, `ITAE = Σ t|e|·h`, `ITSE = Σ t·e²·h`;
+/// and two that need no true derivative (the ground-truth-free objective, in the spirit of
+/// PyNumDiff's, van Breugel, Kutz & Brunton 2020): the `fidelity`, the RMS of
+/// `y_k − I_k − c` where `y` is the measured input, `I` the trapezoidal integral of the
+/// estimate from the window's first sample and `c` the best constant (their mean
+/// difference), and the `total_variation` `Σ|x̂_k − x̂_{k−1}| / n` of the estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Metrics {
     /// Mean squared error.
@@ -35,6 +40,12 @@ pub struct Metrics {
     pub arrival_time: Option<f64>,
     /// Number of samples the indices cover.
     pub samples: usize,
+    /// RMS of the measured input minus the integrated estimate and its best offset
+    /// (signal units; NaN if the samples were not given).
+    pub fidelity: f64,
+    /// Total variation of the estimate per sample (units of the derivative; NaN if the
+    /// samples were not given).
+    pub total_variation: f64,
 }
 
 impl Metrics {
@@ -74,6 +85,22 @@ pub struct Accumulator {
     n: usize,
     peak: f64,
     inside_since: Option<f64>,
+    free: Free,
+}
+
+/// The running sums of the ground-truth-free indices.
+#[derive(Debug, Clone, Copy, Default)]
+struct Free {
+    n: usize,
+    /// Trapezoidal integral of the estimate since the window's first sample.
+    integral: f64,
+    /// The previous sample's estimate.
+    previous: f64,
+    /// y − I at the first sample (subtracted from every difference, for precision).
+    first: f64,
+    sum_d: f64,
+    sum_d2: f64,
+    sum_tv: f64,
 }
 
 impl Accumulator {
@@ -90,7 +117,31 @@ impl Accumulator {
             n: 0,
             peak: 0.0,
             inside_since: None,
+            free: Free::default(),
         }
+    }
+
+    /// Add a whole sample: the error `e`, the measured input `y` and the estimate `x̂` at
+    /// sample time `t` (ignored outside the window).
+    #[inline]
+    pub fn push_sample(&mut self, t: f64, e: f64, y: f64, estimate: f64) {
+        let w = &self.window;
+        if t < w.start - self.eps || t >= w.end - self.eps {
+            return;
+        }
+        self.push(t, e);
+        let f = &mut self.free;
+        if f.n == 0 {
+            f.first = y;
+        } else {
+            f.integral += 0.5 * self.h * (f.previous + estimate);
+            f.sum_tv += (estimate - f.previous).abs();
+        }
+        let d = (y - f.integral) - f.first;
+        f.sum_d += d;
+        f.sum_d2 += d * d;
+        f.previous = estimate;
+        f.n += 1;
     }
 
     /// Add the error `e` at sample time `t` (ignored outside the window).
@@ -132,7 +183,30 @@ impl Accumulator {
             peak_after_settle: self.peak,
             arrival_time: self.inside_since,
             samples: self.n,
+            fidelity: free_fidelity(self.free.n, self.free.sum_d, self.free.sum_d2),
+            total_variation: free_tv(self.free.n, self.free.sum_tv),
         }
+    }
+}
+
+/// The fidelity from the sums of `n` differences `d` and of their squares: their
+/// standard deviation (the best constant removes their mean).
+#[inline]
+pub fn free_fidelity(n: usize, sum_d: f64, sum_d2: f64) -> f64 {
+    if n == 0 {
+        return f64::NAN;
+    }
+    let mean = sum_d / n as f64;
+    (sum_d2 / n as f64 - mean * mean).max(0.0).sqrt()
+}
+
+/// The total variation per sample from the sum of `|Δx̂|` over `n` samples.
+#[inline]
+pub fn free_tv(n: usize, sum_tv: f64) -> f64 {
+    if n == 0 {
+        f64::NAN
+    } else {
+        sum_tv / n as f64
     }
 }
 
@@ -182,6 +256,38 @@ mod tests {
         assert!((m.itae - (1.0 - 3.0 * (-2.0f64).exp())).abs() < 1e-4);
         let arrival = m.arrival_time.unwrap();
         assert!((arrival - 2f64.ln()).abs() <= h, "{arrival}");
+    }
+
+    /// y = sin t measured exactly: with x̂ = cos t the integrated estimate is y up to a
+    /// constant (fidelity 0 to the trapezoid's O(h²)); with x̂ = cos t + 0.1 the residual
+    /// is a ramp −0.1·t, whose standard deviation over [0, T] is 0.1·T/√12; the total
+    /// variation of cos over one period is 4, per sample 4/n.
+    #[test]
+    fn ground_truth_free_indices_match_closed_forms() {
+        let (h, n) = (1e-4, 62_832); // n·h ≈ 2π
+        let period = n as f64 * h;
+        let run = |bias: f64| {
+            let mut acc = Accumulator::new(window(10.0), h);
+            for k in 0..n {
+                let t = k as f64 * h;
+                acc.push_sample(t, 0.0, t.sin(), t.cos() + bias);
+            }
+            acc.finish()
+        };
+        let exact = run(0.0);
+        assert!(exact.fidelity < 1e-8, "{}", exact.fidelity);
+        assert!((exact.total_variation * n as f64 - 4.0).abs() < 1e-6);
+        let biased = run(0.1);
+        let want = 0.1 * period / 12f64.sqrt();
+        assert!(
+            (biased.fidelity - want).abs() < 1e-4 * want,
+            "{} vs {want}",
+            biased.fidelity
+        );
+        // no samples given: not computed
+        let mut acc = Accumulator::new(window(1.0), h);
+        acc.push(0.0, 1.0);
+        assert!(acc.finish().fidelity.is_nan());
     }
 
     #[test]

@@ -44,7 +44,7 @@ pub trait Observer {
 impl Observer for Accumulator {
     #[inline]
     fn observe(&mut self, s: &Sample) {
-        self.push(s.t, s.error());
+        self.push_sample(s.t, s.error(), s.measured, s.estimate);
     }
 }
 

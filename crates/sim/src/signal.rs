@@ -111,6 +111,52 @@ pub enum Signal {
         /// The terms, 1 … 64.
         signals: Vec<Signal>,
     },
+    /// A measured signal (a CSV record, docs/configs.md "Records"), held between its
+    /// samples from t = 0; sampled-data mode only, at a whole multiple of its period. With
+    /// `derivative_column` (a better sensor, a simulation) that column is the true
+    /// derivative; without it there is none, and only the ground-truth-free indices
+    /// (fidelity, tv) mean anything.
+    Recorded {
+        /// The record's path; a relative path is relative to the directory of the JSON
+        /// file that names it.
+        file: String,
+        /// The signal's column (default: the record's one data column).
+        #[serde(default)]
+        column: Option<String>,
+        /// The column of its reference derivative, if there is one.
+        #[serde(default)]
+        derivative_column: Option<String>,
+        /// SHA-256 of the file's bytes: checked when given, written into tuned records.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        sha256: Option<String>,
+        /// The samples, attached by the command that read the file.
+        #[serde(skip)]
+        #[schemars(skip)]
+        data: Option<RecordedSignal>,
+    },
+}
+
+/// A measured signal's samples, as the command that read its record attached them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedSignal {
+    /// Sample rate in Hz.
+    pub rate: f64,
+    /// The signal.
+    pub values: std::sync::Arc<[f64]>,
+    /// Its reference derivative, if the record has one.
+    pub derivative: Option<std::sync::Arc<[f64]>>,
+}
+
+impl RecordedSignal {
+    /// The sample of `v` held at `t` (NaN outside the record).
+    #[inline]
+    fn at(&self, v: &[f64], t: f64) -> f64 {
+        let j = (t * self.rate + 1e-6).floor();
+        if j.is_nan() || j < 0.0 {
+            return f64::NAN;
+        }
+        v.get(j as usize).copied().unwrap_or(f64::NAN)
+    }
 }
 
 /// The chirp's frequency (Hz) and phase (rad, without φ0) at t ≥ 0.
@@ -178,6 +224,33 @@ impl Signal {
                 None => points[points.len() - 1][1],
             },
             Signal::Sum { signals } => signals.iter().map(|s| s.value(t)).sum(),
+            Signal::Recorded { data, .. } => data.as_ref().map_or(f64::NAN, |d| d.at(&d.values, t)),
+        }
+    }
+
+    /// The measured signals inside it (itself, or a sum's terms), with their paths.
+    pub fn recorded(&self) -> Vec<(String, &Signal)> {
+        match self {
+            Signal::Recorded { .. } => vec![(String::new(), self)],
+            Signal::Sum { signals } => signals
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| matches!(s, Signal::Recorded { .. }))
+                .map(|(i, s)| (format!(".signals[{i}]"), s))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Whether its exact derivative is known (false for a measured signal without a
+    /// reference derivative).
+    pub fn has_derivative(&self) -> bool {
+        match self {
+            Signal::Recorded {
+                derivative_column, ..
+            } => derivative_column.is_some(),
+            Signal::Sum { signals } => signals.iter().all(Signal::has_derivative),
+            _ => true,
         }
     }
 
@@ -217,6 +290,10 @@ impl Signal {
             }
             Signal::PiecewiseLinear { points } => segment(points, t).map_or(0.0, |(_, s)| s),
             Signal::Sum { signals } => signals.iter().map(|s| s.derivative(t)).sum(),
+            Signal::Recorded { data, .. } => data
+                .as_ref()
+                .and_then(|d| d.derivative.as_ref().map(|v| d.at(v, t)))
+                .unwrap_or(f64::NAN),
         }
     }
 
@@ -231,7 +308,8 @@ impl Signal {
             Signal::Step { .. }
             | Signal::Offset { .. }
             | Signal::Polynomial { .. }
-            | Signal::PiecewiseLinear { .. } => Vec::new(),
+            | Signal::PiecewiseLinear { .. }
+            | Signal::Recorded { .. } => Vec::new(),
         }
     }
 
@@ -330,6 +408,17 @@ impl Signal {
                     }
                 }
             }
+            Signal::Recorded { file, data, .. } => {
+                if file.trim().is_empty() {
+                    c.fail(format!("{path}.file"), "must name a record file");
+                } else if data.is_none() {
+                    c.fail(
+                        format!("{path}.file"),
+                        "the record was not read: only a command that reads files attaches it \
+                         (`sond compare`, `tune`, `validate`, …); the service reads no files",
+                    );
+                }
+            }
         }
     }
 
@@ -383,6 +472,22 @@ impl Signal {
                 .map(Signal::describe)
                 .collect::<Vec<_>>()
                 .join(" + "),
+            Signal::Recorded {
+                file,
+                column,
+                derivative_column,
+                ..
+            } => format!(
+                "the measured signal {file}{}{}",
+                column
+                    .as_deref()
+                    .map_or(String::new(), |c| format!(", column `{c}`")),
+                derivative_column
+                    .as_deref()
+                    .map_or(" (no reference derivative)".to_string(), |c| format!(
+                        ", derivative `{c}`"
+                    ))
+            ),
         }
     }
 }

@@ -384,6 +384,9 @@ impl ScenarioSpec {
         if admitted && noise_ok {
             c.0.extend(trace_problems(&self.noise, mode, steps, self.noise_seed));
         }
+        if admitted {
+            c.0.extend(recorded_signal_problems(&self.signal, mode, steps));
+        }
         c.number(
             "refinement.tolerance",
             r.tolerance,
@@ -543,6 +546,46 @@ fn trace_problems(noise: &[Noise], mode: Mode, steps: usize, seed: u64) -> Vec<P
                 ),
             }),
             Ok(_) => {}
+        }
+    }
+    out
+}
+
+/// Every rule a measured signal breaks in `mode` for a run of `steps` steps: sampled-data
+/// mode at a whole multiple of its period, and a record that covers the run.
+fn recorded_signal_problems(signal: &Signal, mode: Mode, steps: usize) -> Vec<Problem> {
+    let mut out = Vec::new();
+    for (at, s) in signal.recorded() {
+        let Signal::Recorded {
+            data: Some(data), ..
+        } = s
+        else {
+            continue; // not attached: refused by the signal's own rules
+        };
+        let Mode::Sampled { ts, phase } = mode else {
+            out.push(Problem {
+                path: format!("signal{at}.kind"),
+                message: format!(
+                    "a measured signal has a sample rate ({} Hz), so it runs in sampled-data \
+                     mode only: set \"mode\": {{\"kind\": \"sampled\", \"ts\": {}}} (or a \
+                     whole multiple of that period) and drop `step`",
+                    data.rate,
+                    1.0 / data.rate
+                ),
+            });
+            continue;
+        };
+        if let Err(e) =
+            crate::noise::plan(data.values.len(), data.rate, (ts, steps, phase), 0, None)
+        {
+            out.push(Problem {
+                path: if e.field == "ts" {
+                    "mode.ts".to_string()
+                } else {
+                    "horizon".to_string()
+                },
+                message: format!("signal{at} (a measured signal): {}", e.message),
+            });
         }
     }
     out

@@ -78,8 +78,9 @@ pub struct Assessment {
     pub converged: Option<bool>,
     /// The refinement's verdict in words.
     pub convergence: String,
-    /// The cost at the converged step, where one was found (for a robust controller
-    /// objective: on the nominal plant).
+    /// The cost at the converged step, where one was found: the cost itself when the base
+    /// step is converged; at a finer step, the refinement's on the scenario's own noise seed
+    /// (for a robust controller objective: on the nominal plant).
     pub converged_cost: Option<f64>,
     /// That step, in s.
     pub converged_step: Option<f64>,
@@ -255,14 +256,23 @@ impl Job {
         match verdict {
             Ok((base, converged, max_halvings)) => {
                 a.converged = Some(base);
-                if let Some((_, step, cost)) = converged {
-                    a.converged_cost = Some(cost);
+                if let Some((halvings, step, cost)) = converged {
+                    // Converged at the base step: the cost there is the objective's own (over
+                    // every noise seed), not the refinement's on the scenario's seed alone.
+                    a.converged_cost = if halvings == 0 { a.cost } else { Some(cost) };
                     a.converged_step = Some(step);
                 }
                 a.convergence = match converged {
                     Some((0, step, _)) => format!("converged at h = {step} s{nominal}"),
                     Some((_, step, cost)) => format!(
-                        "not converged at h = {base_step} s; converged at h = {step} s, where the cost is {cost:.6e}{nominal}"
+                        "not converged at h = {base_step} s; converged at h = {step} s, where the cost is {cost:.6e}{nominal}{}",
+                        match &self.objective {
+                            JobObjective::Differentiator(o) if o.seeds() > 1 => format!(
+                                " (on the scenario's noise_seed {} alone)",
+                                o.scenario().noise_seed
+                            ),
+                            _ => String::new(),
+                        }
                     ),
                     None => format!("not converged within {max_halvings} halvings{nominal}"),
                 };

@@ -83,6 +83,11 @@ pub enum ObjectiveSpec {
         /// the training cost, so over-fitting to the training noise shows (default none).
         #[serde(default)]
         holdout_seeds: Vec<u64>,
+        /// Set the weight of `tv` against `fidelity` by PyNumDiff's rule (the
+        /// ground-truth-free objective): `weights.tv = weights.fidelity · γ`,
+        /// `γ = exp(−1.6·ln f − 0.71·ln Ts − 5.1)` with f the cutoff and Ts the step.
+        #[serde(default)]
+        gamma_rule: Option<GammaRule>,
     },
     /// A controller's weighted closed-loop figures on its plant (`sond simulate` configs);
     /// free parameters are named by their path in it, e.g. `controller.law.k11`.
@@ -95,6 +100,23 @@ pub enum ObjectiveSpec {
         #[serde(default)]
         robust: Option<RobustSpec>,
     },
+}
+
+/// The rule that weighs the total variation against the fidelity (van Breugel, Kutz &
+/// Brunton, "Numerical differentiation of noisy data: a unifying multi-objective
+/// optimization framework", IEEE Access 2020, the heuristic PyNumDiff documents).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GammaRule {
+    /// The highest frequency of the signal to keep, in Hz (f > 0).
+    pub cutoff_hz: f64,
+}
+
+impl GammaRule {
+    /// γ for sample period `ts`: `exp(−1.6·ln f − 0.71·ln Ts − 5.1)`.
+    pub fn gamma(&self, ts: f64) -> f64 {
+        (-1.6 * self.cutoff_hz.ln() - 0.71 * ts.ln() - 5.1).exp()
+    }
 }
 
 /// Collects problems with their field paths.
@@ -237,12 +259,13 @@ impl TuneSpec {
                 noise_seeds,
                 aggregate,
                 holdout_seeds,
+                gamma_rule,
             } => self.differentiator(
                 &mut c,
                 limits,
                 scenario,
                 *method,
-                weights,
+                (weights, gamma_rule.as_ref()),
                 *max_step_wn,
                 (noise_seeds, holdout_seeds, *aggregate),
             ),
@@ -323,7 +346,7 @@ impl TuneSpec {
         limits: &Limits,
         scenario: &ScenarioSpec,
         method: usize,
-        weights: &Weights,
+        (weights, gamma_rule): (&Weights, Option<&GammaRule>),
         max_step_wn: Option<f64>,
         (seeds, holdout, aggregate): (&[u64], &[u64], Aggregate),
     ) -> Option<(JobObjective, Vec<f64>, String)> {
@@ -373,6 +396,41 @@ impl TuneSpec {
             }
         }
         c.weights("objective.weights", &weights.pairs());
+        if !scenario.signal.has_derivative() {
+            for (name, w) in &weights.pairs()[..5] {
+                if *w != 0.0 {
+                    c.fail(
+                        format!("objective.weights.{name}"),
+                        format!(
+                            "{w}: the scenario's signal has no reference derivative (a measured \
+                             signal without derivative_column), so there is no error to weigh: \
+                             weigh only fidelity and tv, the ground-truth-free indices (and set \
+                             their balance with gamma_rule)"
+                        ),
+                    );
+                }
+            }
+        }
+        if let Some(g) = gamma_rule {
+            if !(g.cutoff_hz.is_finite() && g.cutoff_hz > 0.0) {
+                c.fail(
+                    "objective.gamma_rule.cutoff_hz",
+                    format!("{}: must be > 0 Hz", g.cutoff_hz),
+                );
+            }
+            if weights.tv != 0.0 {
+                c.fail(
+                    "objective.weights.tv",
+                    "give weights.tv or gamma_rule, not both: the rule sets tv",
+                );
+            }
+            if weights.fidelity <= 0.0 {
+                c.fail(
+                    "objective.weights.fidelity",
+                    "must be > 0 with gamma_rule: the rule weighs tv against the fidelity",
+                );
+            }
+        }
         let valid = match scenario.validate_within(limits) {
             Ok(s) => Some(s),
             Err(Problems(list)) => {
@@ -463,11 +521,15 @@ impl TuneSpec {
             .map(|n| template.get(n))
             .collect::<Option<Vec<f64>>>()?;
         let label = scenario.methods[method].label.clone();
+        let mut weights = *weights;
+        if let Some(g) = gamma_rule {
+            weights.tv = weights.fidelity * g.gamma(scenario.step);
+        }
         let objective = DifferentiatorObjective::new(
             scenario,
             template,
             names,
-            *weights,
+            weights,
             max_step_wn,
             seeds,
             aggregate,

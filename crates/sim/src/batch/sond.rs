@@ -204,6 +204,10 @@ fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
     let mut diverged = c(f64::NAN); // NaN = not diverged
     let (band, limit, nan) = (c(w.arrival_band), c(DIVERGENCE_LIMIT), c(f64::NAN));
     let mut n = 0usize;
+    // the ground-truth-free sums (as metrics::Accumulator::push_sample)
+    let (mut integral, mut previous, mut first) = (c(0.0), c(0.0), c(0.0));
+    let (mut sd, mut sd2, mut stv) = (c(0.0), c(0.0), c(0.0));
+    let half_h = c(0.5 * h);
     for step in 0..grid.steps() {
         let t = grid.time(step);
         if t >= w.start - eps && t < w.end - eps {
@@ -219,6 +223,17 @@ fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
                 peak = T::select(a.gt(peak), a, peak);
             }
             inside = T::select(a.gt(band), nan, T::select(inside.is_nan(), tv, inside));
+            let (y, estimate) = (c(grid.measured(step)), scale * x[1]);
+            if n == 0 {
+                first = y;
+            } else {
+                integral = integral + half_h * (previous + estimate);
+                stv = stv + (estimate - previous).abs();
+            }
+            let d = (y - integral) - first;
+            sd = sd + d;
+            sd2 = sd2 + d * d;
+            previous = estimate;
             n += 1;
         }
         // the one stepper, on the SOND's ODE over lanes (every call `inline(always)`
@@ -229,14 +244,14 @@ fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
         let bad = !(x[0].abs().lt(limit) & x[1].abs().lt(limit)) & diverged.is_nan();
         diverged = T::select(bad, c(grid.time(step + 1)), diverged);
     }
-    let mut out = [[0.0; MAX_LANES]; 7];
-    for (v, o) in [se2, sa, sta, ste2, peak, inside, diverged]
+    let mut out = [[0.0; MAX_LANES]; 10];
+    for (v, o) in [se2, sa, sta, ste2, peak, inside, diverged, sd, sd2, stv]
         .into_iter()
         .zip(&mut out)
     {
         v.store(o);
     }
-    let [se2, sa, sta, ste2, peak, inside, diverged] = out;
+    let [se2, sa, sta, ste2, peak, inside, diverged, sd, sd2, stv] = out;
     std::array::from_fn(|i| {
         if !diverged[i].is_nan() {
             return Err(SimError::Diverged {
@@ -253,6 +268,8 @@ fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
             peak_after_settle: peak[i],
             arrival_time: (!inside[i].is_nan()).then_some(inside[i]),
             samples: n,
+            fidelity: crate::metrics::free_fidelity(n, sd[i], sd2[i]),
+            total_variation: crate::metrics::free_tv(n, stv[i]),
         })
     })
 }

@@ -26,6 +26,12 @@ pub struct Weights {
     pub itse: f64,
     /// Weight of the peak |e| after the settle time (default 0).
     pub peak: f64,
+    /// Weight of the ground-truth-free fidelity, the RMS of the measured input minus the
+    /// integrated estimate and its best offset (default 0; needs no true derivative).
+    pub fidelity: f64,
+    /// Weight γ of the estimate's total variation per sample (default 0; needs no true
+    /// derivative). `gamma_rule` in the objective sets it by PyNumDiff's rule.
+    pub tv: f64,
 }
 
 impl Default for Weights {
@@ -36,39 +42,61 @@ impl Default for Weights {
             itae: 0.0,
             itse: 0.0,
             peak: 0.0,
+            fidelity: 0.0,
+            tv: 0.0,
         }
     }
 }
 
 impl Weights {
     /// (name, weight) pairs, in order.
-    pub fn pairs(&self) -> [(&'static str, f64); 5] {
+    pub fn pairs(&self) -> [(&'static str, f64); 7] {
         [
             ("mse", self.mse),
             ("iae", self.iae),
             ("itae", self.itae),
             ("itse", self.itse),
             ("peak", self.peak),
+            ("fidelity", self.fidelity),
+            ("tv", self.tv),
         ]
     }
 
+    /// Whether the cost uses an index that needs the true derivative.
+    pub fn needs_truth(&self) -> bool {
+        self.pairs()[..5].iter().any(|(_, w)| *w != 0.0)
+    }
+
+    /// Whether the cost uses a ground-truth-free index (the SOND batch kernel computes
+    /// them too; the flag labels the objective in reports).
+    pub fn is_ground_truth_free(&self) -> bool {
+        !self.needs_truth()
+    }
+
     /// The weighted sum of the indices in `m`.
+    ///
+    /// An index with weight 0 is left out (not added as 0·x): a scenario without a true
+    /// derivative has NaN error indices, and a ground-truth-free cost must not see them.
     pub fn cost(&self, m: &Metrics) -> f64 {
-        self.mse * m.mse
-            + self.iae * m.iae
-            + self.itae * m.itae
-            + self.itse * m.itse
-            + self.peak * m.peak_after_settle
+        let mut sum = 0.0;
+        for ((_, w), (_, v)) in self.pairs().iter().zip(Self::terms(m)) {
+            if *w != 0.0 {
+                sum += w * v;
+            }
+        }
+        sum
     }
 
     /// The index values that the weights multiply, by name.
-    pub fn terms(m: &Metrics) -> [(&'static str, f64); 5] {
+    pub fn terms(m: &Metrics) -> [(&'static str, f64); 7] {
         [
             ("mse", m.mse),
             ("iae", m.iae),
             ("itae", m.itae),
             ("itse", m.itse),
             ("peak", m.peak_after_settle),
+            ("fidelity", m.fidelity),
+            ("tv", m.total_variation),
         ]
     }
 }
@@ -281,9 +309,9 @@ impl Objective for DifferentiatorObjective {
         match self.metrics(x) {
             Ok(ms) => {
                 let costs: Vec<f64> = ms.iter().map(|m| self.weights.cost(m)).collect();
-                let terms: Vec<[(&str, f64); 5]> = ms.iter().map(Weights::terms).collect();
-                let breakdown = match self.aggregate {
-                    Aggregate::Mean => (0..5)
+                let terms: Vec<[(&str, f64); 7]> = ms.iter().map(Weights::terms).collect();
+                let breakdown: Vec<(String, f64)> = match self.aggregate {
+                    Aggregate::Mean => (0..7)
                         .map(|j| {
                             let mean =
                                 terms.iter().map(|t| t[j].1).sum::<f64>() / terms.len() as f64;
@@ -296,6 +324,15 @@ impl Objective for DifferentiatorObjective {
                         terms[w].iter().map(|(n, v)| (n.to_string(), *v)).collect()
                     }
                 };
+                // The error indices where there is a true derivative; the ground-truth-free
+                // ones where the cost uses them.
+                let free = self.weights.fidelity != 0.0 || self.weights.tv != 0.0;
+                let breakdown = breakdown
+                    .into_iter()
+                    .enumerate()
+                    .filter(|(j, (_, v))| if *j < 5 { !v.is_nan() } else { free })
+                    .map(|(_, p)| p)
+                    .collect();
                 Evaluation {
                     cost: self.combine(costs.into_iter()),
                     breakdown,
@@ -307,6 +344,87 @@ impl Objective for DifferentiatorObjective {
                 breakdown: vec![],
                 failure: Some(e),
             },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::GammaRule;
+    use sim::spec::ScenarioSpec;
+
+    /// A linear TD (ζ = 1) on `signal` plus white noise (RMS 0.01 to 499 Hz), sampled at
+    /// 1 kHz, its ωn scanned on a log grid under the true MSE and under the
+    /// ground-truth-free objective (fidelity + γ·TV, γ by PyNumDiff's rule for `cutoff`):
+    /// (ωn minimising the MSE, ωn minimising the free cost, MSE there / minimal MSE).
+    fn scan(signal: &str, cutoff: f64) -> (f64, f64, f64) {
+        let spec: ScenarioSpec = serde_json::from_str(&format!(
+            r#"{{ "name": "gtf", "signal": {signal},
+                "noise": [{{ "kind": "band_limited", "rms": 0.01, "f_low": 0, "f_high": 499, "lines": 2000 }}],
+                "mode": {{ "kind": "sampled", "ts": 0.001 }}, "horizon": 3.0,
+                "metrics": {{ "start": 0.5, "settle_time": 0.5 }},
+                "methods": [{{ "method": {{ "kind": "linear_td", "wn": 50, "zeta": 1 }} }}] }}"#
+        ))
+        .unwrap();
+        let s = spec.validate().unwrap();
+        let template = spec.methods[0].method.clone();
+        let objective = |w: Weights| {
+            DifferentiatorObjective::new(
+                s.clone(),
+                template.clone(),
+                vec!["wn".into()],
+                w,
+                None,
+                &[1, 2],
+                Aggregate::Mean,
+            )
+        };
+        let mse = objective(Weights {
+            mse: 1.0,
+            ..Weights::default()
+        });
+        let gamma = GammaRule { cutoff_hz: cutoff }.gamma(0.001);
+        let free = objective(Weights {
+            fidelity: 1.0,
+            tv: gamma,
+            ..Weights::default()
+        });
+        let grid: Vec<f64> = (0..=80)
+            .map(|i| 10f64.powf(1.0 + 2.0 * i as f64 / 80.0))
+            .collect();
+        let argmin = |o: &DifferentiatorObjective| {
+            grid.iter()
+                .map(|&wn| (wn, o.cost(&[wn])))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap()
+        };
+        let (wn_mse, best) = argmin(&mse);
+        let (wn_free, _) = argmin(&free);
+        (wn_mse, wn_free, mse.cost(&[wn_free]) / best)
+    }
+
+    /// The ground-truth-free objective's optimum, on two synthetic cases where the truth
+    /// is known, lies within a factor 2 of the true-error optimum in ωn, and its true MSE
+    /// within a factor 2 of the least MSE (measured on this grid: sine 1 Hz ωn 0.60×, MSE
+    /// 1.82×; chirp 0.5 → 3 Hz ωn 0.71×, MSE 1.26×, the figures docs/configs.md states).
+    /// It errs towards the smoother estimate, as the TV term asks.
+    #[test]
+    fn the_ground_truth_free_optimum_lies_near_the_true_error_optimum() {
+        for (signal, cutoff) in [
+            (r#"{ "kind": "sine", "amplitude": 1, "frequency": 1 }"#, 1.0),
+            (
+                r#"{ "kind": "chirp", "amplitude": 1, "f_start": 0.5, "f_end": 3, "duration": 3 }"#,
+                3.0,
+            ),
+        ] {
+            let (wn_mse, wn_free, ratio) = scan(signal, cutoff);
+            eprintln!(
+                "{signal}: ωn {wn_mse:.1} (MSE) vs {wn_free:.1} (free), MSE ratio {ratio:.3}"
+            );
+            let q = wn_free / wn_mse;
+            assert!((0.5..=2.0).contains(&q), "{signal}: ωn ratio {q}");
+            assert!(ratio <= 2.0, "{signal}: MSE ratio {ratio}");
         }
     }
 }
