@@ -593,3 +593,169 @@ fn a_bad_recorded_noise_is_refused_naming_the_field_and_the_rule() {
         &["objective.holdout_seeds[0]: 2 is also a training seed"],
     );
 }
+
+/// A measured signal: a 1 Hz sine and its derivative sampled at 1 kHz, computed as
+/// `Signal::Sine` computes them, in a record beside the configs.
+fn write_sine_record(dir: &Path) {
+    use std::f64::consts::TAU;
+    let mut text = String::from("# a 1 Hz sine and its derivative\nt,y,dy\n");
+    for k in 0..=2100 {
+        let t = k as f64 * 0.001;
+        let (y, dy) = (
+            (TAU * 1.0 * t + 0.0).sin(),
+            TAU * 1.0 * (TAU * 1.0 * t + 0.0).cos(),
+        );
+        text.push_str(&format!("{t:?},{y:?},{dy:?}\n"));
+    }
+    std::fs::write(dir.join("sine.csv"), text).unwrap();
+}
+
+fn scenario_with(signal: serde_json::Value) -> serde_json::Value {
+    serde_json::json!({
+        "name": "measured", "signal": signal,
+        "noise": [{"kind": "band_limited", "rms": 0.01, "f_low": 0, "f_high": 499, "lines": 200}],
+        "mode": {"kind": "sampled", "ts": 0.002}, "horizon": 2.0,
+        "methods": [{"method": {"kind": "linear_td", "wn": 60, "zeta": 1}},
+                    {"method": {"kind": "sond", "a": 0.958128, "b": 128.13044, "c": 0.03758384, "rho": 19.159814}}]
+    })
+}
+
+#[test]
+fn a_measured_signal_with_its_derivative_gives_the_figures_of_the_signal_it_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sine_record(dir.path());
+    let measured = scenario_with(serde_json::json!(
+        {"kind": "recorded", "file": "sine.csv", "column": "y", "derivative_column": "dy"}));
+    let exact = scenario_with(serde_json::json!({"kind": "sine", "amplitude": 1, "frequency": 1}));
+    let figures = |doc: &serde_json::Value, name: &str| {
+        let file = dir.path().join(name);
+        std::fs::write(&file, doc.to_string()).unwrap();
+        let o = sond(&["compare", file.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["rows"].as_array().unwrap().clone()
+    };
+    let (a, b) = (
+        figures(&measured, "measured.json"),
+        figures(&exact, "exact.json"),
+    );
+    for (ra, rb) in a.iter().zip(&b) {
+        for index in ["mse", "iae", "itae", "itse", "fidelity", "total_variation"] {
+            let (x, y) = (ra[index].as_f64().unwrap(), rb[index].as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-12 * y.abs(),
+                "{}: {index} {x} vs {y}",
+                ra["method"]
+            );
+        }
+    }
+    // a continuous scenario and a record too short are refused naming the field
+    let mut continuous = measured.clone();
+    continuous["mode"] = serde_json::json!({"kind": "continuous"});
+    continuous["step"] = 0.001.into();
+    let file = dir.path().join("continuous.json");
+    std::fs::write(&file, continuous.to_string()).unwrap();
+    let o = sond(&["compare", file.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("signal.kind: a measured signal has a sample rate (1000 Hz)"),
+        "{err}"
+    );
+    let mut long = measured.clone();
+    long["horizon"] = 4.0.into();
+    std::fs::write(&file, long.to_string()).unwrap();
+    let o = sond(&["compare", file.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("horizon: signal (a measured signal): the record has 2101 samples"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_measured_signal_without_a_derivative_tunes_on_the_ground_truth_free_objective_only() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sine_record(dir.path());
+    let mut scenario =
+        scenario_with(serde_json::json!({"kind": "recorded", "file": "sine.csv", "column": "y"}));
+    scenario["methods"] =
+        serde_json::json!([{"method": {"kind": "linear_td", "wn": 60, "zeta": 1}}]);
+    let config = |weights: serde_json::Value| {
+        serde_json::json!({
+            "name": "free", "objective": {"kind": "differentiator", "scenario": scenario,
+                "weights": weights, "gamma_rule": {"cutoff_hz": 1.0}},
+            "free": [{"name": "wn", "lower": 5, "upper": 500, "log": true}],
+            "solver": {"kind": "nelder_mead", "nm": {"iterations": 40}}
+        })
+    };
+    let file = dir.path().join("free.json");
+    std::fs::write(
+        &file,
+        config(serde_json::json!({"fidelity": 1, "mse": 1})).to_string(),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = sond(&[
+        "tune",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("objective.weights.mse: 1: the scenario's signal has no reference derivative"),
+        "{err}"
+    );
+    std::fs::write(
+        &file,
+        config(serde_json::json!({"fidelity": 1})).to_string(),
+    )
+    .unwrap();
+    let o = sond(&[
+        "tune",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        text.contains("ground-truth-free: no true derivative used"),
+        "{text}"
+    );
+    let record = json(&out.join("free.json"));
+    let b = &record["tuned"]["breakdown"];
+    assert!(
+        b["fidelity"].is_number() && b["tv"].is_number() && b.get("mse").is_none(),
+        "{b}"
+    );
+    // the record names the signal's file relative to its own directory
+    assert_eq!(
+        record["config"]["objective"]["scenario"]["signal"]["file"],
+        "../sine.csv"
+    );
+    let o = sond(&["eval", out.join("free.json").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn the_readme_shows_what_the_bundled_recorded_noise_tune_prints() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&["tune", RECORDED, "--out", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let guide =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/guide.md"))
+            .unwrap();
+    let shown: Vec<&str> = printed
+        .lines()
+        .filter(|l| l.starts_with("  cost ") || l.starts_with("  held-out"))
+        .collect();
+    assert_eq!(shown.len(), 3, "{printed}");
+    for line in shown {
+        assert!(readme.contains(line), "README.md lacks `{line}`");
+        assert!(guide.contains(line), "docs/guide.md lacks `{line}`");
+    }
+}

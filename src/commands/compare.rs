@@ -45,6 +45,9 @@ pub(super) struct Row {
     itse: Option<f64>,
     peak_after_settle: Option<f64>,
     arrival_time: Option<f64>,
+    /// The ground-truth-free indices (they need no true derivative).
+    pub(super) fidelity: Option<f64>,
+    pub(super) total_variation: Option<f64>,
     pub(super) paper: Option<PaperFigures>,
     pub(super) converged: Option<bool>,
     pub(super) refinement: Option<RefinementReport>,
@@ -161,6 +164,8 @@ fn assess(path: &Path, s: &Scenario) -> Vec<Row> {
                 itse: None,
                 peak_after_settle: None,
                 arrival_time: None,
+                fidelity: None,
+                total_variation: None,
                 paper: entry.paper,
                 converged: None,
                 refinement: None,
@@ -176,6 +181,8 @@ fn assess(path: &Path, s: &Scenario) -> Vec<Row> {
                     row.itse = Some(m.itse);
                     row.peak_after_settle = Some(m.peak_after_settle);
                     row.arrival_time = m.arrival_time;
+                    row.fidelity = Some(m.fidelity);
+                    row.total_variation = Some(m.total_variation);
                     row.converged = Some(r.base_converged());
                     row.refinement = Some(refinement_report(s, &r));
                 }

@@ -95,6 +95,22 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 (None, None) => unreachable!("a row has figures or an error"),
             }
         }
+        if !s.signal.has_derivative() {
+            let _ = writeln!(
+                out,
+                "  the measured signal has no reference derivative: the error indices are \
+                 undefined (NaN); the ground-truth-free ones (docs/configs.md):"
+            );
+            for r in &mine {
+                if let (Some(f), Some(tv)) = (r.fidelity, r.total_variation) {
+                    let _ = writeln!(
+                        out,
+                        "    {:<10} fidelity {f:.6e}, total variation per sample {tv:.6e}",
+                        r.method
+                    );
+                }
+            }
+        }
         for r in mine.iter().filter(|r| r.approximation) {
             let _ = writeln!(
                 out,
