@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, Result};
 use tune::spec::ObjectiveSpec;
+use tune::verdicts::Verdict;
 use tune::{Assessment, HeldOut, TunedRecord};
 
 use crate::cli::EvalArgs;
@@ -85,7 +86,13 @@ fn verdict(tuned: Option<f64>, reference: Option<f64>) -> String {
 
 /// A record (as written, or as re-simulated) as a table.
 pub fn print_record(path: &Path, r: &TunedRecord) -> String {
-    render(path, r, (&r.tuned, &r.reference), r.held_out.as_ref())
+    render(
+        path,
+        r,
+        (&r.tuned, &r.reference),
+        r.held_out.as_ref(),
+        (&r.verdicts, &r.reference_verdicts),
+    )
 }
 
 fn render(
@@ -93,6 +100,7 @@ fn render(
     r: &TunedRecord,
     (tuned, reference): (&Assessment, &Assessment),
     held_out: Option<&HeldOut>,
+    (verdicts, reference_verdicts): (&[Verdict], &[Verdict]),
 ) -> String {
     let (objective, step, scenario) = objective_text(r);
     let mut out = String::new();
@@ -167,17 +175,24 @@ fn render(
                 .map_or("–".to_string(), |q| format!("{q:.3}"))
         );
     }
+    for v in verdicts {
+        let _ = writeln!(out, "  NOTE (tuned set): {v}");
+    }
+    for v in reference_verdicts {
+        let _ = writeln!(out, "  NOTE (reference set): {v}");
+    }
     out
 }
 
 /// A re-simulated record: its path, the record, the tuned and reference assessments and
-/// the held-out costs.
+/// the held-out costs, the verdicts.
 type Row = (
     PathBuf,
     TunedRecord,
     Assessment,
     Assessment,
     Option<HeldOut>,
+    (Vec<Verdict>, Vec<Verdict>),
 );
 
 /// One Markdown row per record, for docs/results.md.
@@ -185,7 +200,7 @@ fn markdown(rows: &[Row]) -> String {
     let mut out = String::from(
         "| tuning config | cost | h [s] | tuned cost | reference cost | tuned / reference | converged at h? (tuned; reference) | cost at the converged step (tuned; reference) |\n|---|---|---|---|---|---|---|---|\n",
     );
-    for (path, r, t, re, _) in rows {
+    for (path, r, t, re, _, _) in rows {
         let (objective, step, _) = objective_text(r);
         let ratio = match (t.cost, re.cost) {
             (Some(a), Some(b)) => verdict(Some(a), Some(b)),
@@ -247,6 +262,10 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode> {
         let tuned = job.assess(&x);
         let reference = job.assess(&job.reference);
         let held_out = job.held_out(&x, tuned.cost);
+        let verdicts = (
+            tune::verdicts::verdicts(&job, &x),
+            tune::verdicts::reference_verdicts(&job),
+        );
         if let (Some(now), Some(then)) = (tuned.cost, r.tuned.cost) {
             if (now - then).abs() > 1e-9 * then.abs() {
                 eprintln!(
@@ -256,21 +275,21 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode> {
                 );
             }
         }
-        rows.push((path.clone(), r, tuned, reference, held_out));
+        rows.push((path.clone(), r, tuned, reference, held_out, verdicts));
     }
     if args.markdown {
         print!("{}", markdown(&rows));
     } else if args.json {
         let v: Vec<_> = rows
             .iter()
-            .map(|(p, r, t, re, h)| {
-                serde_json::json!({"record": p, "name": r.name, "tuned": t, "reference": re, "held_out": h})
+            .map(|(p, r, t, re, h, v)| {
+                serde_json::json!({"record": p, "name": r.name, "tuned": t, "reference": re, "held_out": h, "verdicts": v.0, "reference_verdicts": v.1})
             })
             .collect();
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        for (p, r, t, re, h) in &rows {
-            println!("{}", render(p, r, (t, re), h.as_ref()));
+        for (p, r, t, re, h, v) in &rows {
+            println!("{}", render(p, r, (t, re), h.as_ref(), (&v.0, &v.1)));
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::differentiator::{
-    Differentiator, HanTd, Hcnd, Hgtd, LinearTd, Provenance, Rcnd, Red, Reucaod, Sond,
+    Differentiator, HanTd, Hcnd, Hgtd, LinearTd, Provenance, Rcnd, Red, Reucaod, Saturation, Sond,
 };
 use crate::error::SimError;
 use crate::input::InputGrid;
@@ -110,6 +110,28 @@ impl Method {
     /// The linear second-order system the method reduces to near zero error, if any.
     pub fn linearisation(&self) -> Option<SecondOrder> {
         with_method!(self, d => d.linearisation())
+    }
+
+    /// The largest |argument| of the method's saturating nonlinearity over every sample of
+    /// a run on `grid` (with what is linear to 1 %), if it has one.
+    pub fn largest_saturation(&self, grid: &InputGrid) -> Result<Option<Saturation>, SimError> {
+        fn of<D: Differentiator>(d: &D, grid: &InputGrid) -> Result<Option<Saturation>, SimError> {
+            struct Largest<'a, D>(&'a D, Option<Saturation>);
+            impl<D: Differentiator> Observer for Largest<'_, D> {
+                fn observe(&mut self, s: &run::Sample) {
+                    if let Some(now) = self.0.saturation(s.tracked, s.measured) {
+                        let a = now.argument.abs();
+                        if self.1.is_none_or(|b| a > b.argument) {
+                            self.1 = Some(Saturation { argument: a, ..now });
+                        }
+                    }
+                }
+            }
+            let mut obs = Largest(d, None);
+            run::run(d, grid, &mut obs)?;
+            Ok(obs.1)
+        }
+        with_method!(self, d => of(d, grid))
     }
 }
 

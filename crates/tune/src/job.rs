@@ -127,6 +127,13 @@ pub struct TunedRecord {
     /// Both sets on the held-out noise seeds, if the objective names some.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub held_out: Option<HeldOut>,
+    /// What the tuned set says about itself: parameters on a bound, a nonlinear method
+    /// that stays linear, redundant free parameters (see `tune::verdicts`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub verdicts: Vec<crate::verdicts::Verdict>,
+    /// The same for the reference set (whether it stays in its linear region).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reference_verdicts: Vec<crate::verdicts::Verdict>,
     /// The whole tuning config: objective, scenario, bounds, solver settings, stop rules, seed.
     pub config: TuneSpec,
     /// SHA-256 of the config's canonical form (see `tune::integrity`; the hash its
@@ -325,6 +332,8 @@ impl Job {
             _ => None,
         };
         let held_out = self.held_out(&out.best, tuned.cost);
+        let verdicts = crate::verdicts::verdicts(self, &out.best);
+        let reference_verdicts = crate::verdicts::reference_verdicts(self);
         TunedRecord {
             schema_version: RECORD_VERSION,
             tool_version: tool_version.to_string(),
@@ -335,6 +344,8 @@ impl Job {
             reference,
             cost_ratio,
             held_out,
+            verdicts,
+            reference_verdicts,
             config: self.spec.clone(),
             config_hash: Some(self.stamp().hash),
             iterations: out.iterations,

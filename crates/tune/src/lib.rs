@@ -18,6 +18,7 @@ pub mod settings;
 pub mod space;
 pub mod spec;
 pub mod stage;
+pub mod verdicts;
 
 pub use driver::{Checkpoint, Flow, LogRecord, Monitor, Outcome, Run, Termination};
 pub use error::TuneError;

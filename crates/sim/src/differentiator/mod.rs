@@ -89,7 +89,28 @@ pub trait Differentiator {
     fn linearisation(&self) -> Option<SecondOrder> {
         None
     }
+
+    /// The argument of the method's saturating nonlinearity at a sample (its tracked
+    /// signal and the measured input), and the |argument| up to which that nonlinearity
+    /// is linear to 1 %; `None` for a method without one (or not assessed).
+    fn saturation(&self, _tracked: f64, _measured: f64) -> Option<Saturation> {
+        None
+    }
 }
+
+/// Where a method's saturating nonlinearity stands at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Saturation {
+    /// The nonlinearity's argument.
+    pub argument: f64,
+    /// The |argument| below which it is linear to 1 %.
+    pub linear_below: f64,
+    /// The nonlinearity, e.g. `tanh`.
+    pub what: &'static str,
+}
+
+/// The |z| up to which tanh z is within 1 % of z: tanh(z)/z = 0.99 at z = 0.17425.
+pub const TANH_LINEAR_1PCT: f64 = 0.174_25;
 
 /// The `advance` of a continuous method: one step of the scenario's scheme.
 macro_rules! continuous_advance {

@@ -224,6 +224,17 @@ impl Differentiator for Sond {
     }
 
     /// Near zero tanh argument: `s² + ρ·s + ρ²·b/c`, so ωn = ρ√(b/c), ξ = ½√(c/b).
+    /// tanh's argument `(b·x1 − (1−a)·r)/c = (1−a)·(y − r)/c`, y = b/(1−a)·x1 the tracked
+    /// signal.
+    fn saturation(&self, tracked: f64, measured: f64) -> Option<super::Saturation> {
+        let p = self.params;
+        Some(super::Saturation {
+            argument: (1.0 - p.a) * (tracked - measured) / p.c,
+            linear_below: super::TANH_LINEAR_1PCT,
+            what: "tanh",
+        })
+    }
+
     fn linearisation(&self) -> Option<SecondOrder> {
         let p = self.params;
         Some(SecondOrder::from_polynomial(

@@ -203,8 +203,13 @@ impl DifferentiatorObjective {
         p
     }
 
+    /// The free parameters' names, in the space's order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
     /// The method for `x`, validated and checked against `max_step_wn`.
-    fn method(&self, x: &[f64]) -> Result<Method, String> {
+    pub fn method(&self, x: &[f64]) -> Result<Method, String> {
         let method = self.params(x).build().map_err(|e| e.to_string())?;
         if let (Some(limit), Some(lin)) = (self.max_step_wn, method.linearisation()) {
             let hw = lin.wn * self.scenario.step;
