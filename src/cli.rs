@@ -129,10 +129,14 @@ pub struct JobArgs {
 #[derive(Debug, Args)]
 pub struct FreqArgs {
     /// Scenario config (JSON): its methods are analysed; its signal and noise are not used.
+    /// Or a tuned differentiator record: its tuned parameters.
     #[arg(value_name = "CONFIG")]
     pub config: PathBuf,
     #[command(flatten)]
     pub overrides: ConfigArgs,
+    /// With a tuned record: analyse the reference parameters beside the tuned ones.
+    #[arg(long)]
+    pub reference: bool,
     /// Directory for freq.csv, freq.json and the Bode plots.
     #[arg(long, default_value = "freq", value_name = "DIR")]
     pub out: PathBuf,
@@ -164,11 +168,16 @@ pub struct ConfigArgs {
 /// `sond compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// Scenario configs (JSON), e.g. configs/paper/case1.json.
+    /// Scenario configs (JSON), e.g. configs/paper/case1.json, or tuned differentiator
+    /// records (tuned/<name>.json: their scenario with the tuned parameters).
     #[arg(required = true, value_name = "CONFIG")]
     pub configs: Vec<PathBuf>,
     #[command(flatten)]
     pub config: ConfigArgs,
+    /// With a tuned record: run the reference parameters (e.g. the paper's) beside the
+    /// tuned ones.
+    #[arg(long)]
+    pub reference: bool,
     /// Print JSON instead of the table.
     #[arg(long, conflicts_with = "markdown")]
     pub json: bool,
@@ -236,11 +245,15 @@ pub struct PlotLogArgs {
 /// `sond simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Controller configs (JSON), e.g. configs/iadrc/paper_pmdc.json.
+    /// Controller configs (JSON), e.g. configs/iadrc/paper_pmdc.json, or tuned controller
+    /// records (tuned/<name>.json: their scenario with the tuned gains).
     #[arg(required = true, value_name = "CONFIG")]
     pub configs: Vec<PathBuf>,
     #[command(flatten)]
     pub config: ConfigArgs,
+    /// With a tuned record: run the reference gains (e.g. the paper's) beside the tuned ones.
+    #[arg(long)]
+    pub reference: bool,
     /// Directory for `<name>.csv` (time series) and `<name>.metrics.json`.
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,

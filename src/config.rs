@@ -7,10 +7,11 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::de::DeserializeOwned;
 use serde_json::Value;
-use sim::spec::{Problems, ScenarioSpec};
+use sim::spec::{MethodSpec, Problems, ScenarioSpec};
 use sim::Scenario;
 use tune::objectives::differentiator::Weights;
-use tune::{NmSettings, PsoSettings, TuneSpec};
+use tune::spec::ObjectiveSpec;
+use tune::{NmSettings, PsoSettings, TuneSpec, TunedRecord};
 
 use crate::fsutil::read_input;
 use crate::strict_json::first_duplicate;
@@ -305,13 +306,86 @@ fn strip_position(msg: &str) -> &str {
     msg.rfind(" at line ").map_or(msg, |i| &msg[..i])
 }
 
-/// Load and validate a scenario config.
-pub fn load_scenario(file: &Path, overrides: &[Override]) -> Result<Scenario> {
-    let mut spec: ScenarioSpec = load_json(file, overrides)?;
+/// Load and validate a scenario config, or the scenario of a tuned differentiator record
+/// with its tuned parameters (and, with `reference`, the reference ones beside them); for a
+/// record, the `--set` paths are those of its scenario.
+pub fn load_scenario(file: &Path, overrides: &[Override], reference: bool) -> Result<Scenario> {
     let name = file.display().to_string();
+    let text = read_input(file)?;
+    let mut spec: ScenarioSpec = parse_json_as(&name, &text, &[], |doc| {
+        if doc.get("tuned").is_some() && doc.get("config").is_some() {
+            let record: TunedRecord = typed(doc)?;
+            let mut scenario =
+                scenario_of_record(&record, reference).map_err(|message| DocError {
+                    field: Some("config.objective".into()),
+                    message,
+                })?;
+            for o in overrides {
+                o.apply(&mut scenario).map_err(|e| DocError {
+                    field: None,
+                    message: format!("{e:#}"),
+                })?;
+            }
+            typed(scenario)
+        } else {
+            let mut doc = doc;
+            for o in overrides {
+                o.apply(&mut doc).map_err(|e| DocError {
+                    field: None,
+                    message: format!("{e:#}"),
+                })?;
+            }
+            typed(doc)
+        }
+    })?;
     crate::records::attach_scenario(&mut spec, &crate::records::base_of(file), &name)?;
     spec.validate()
         .map_err(|p| invalid(&file.display().to_string(), &p))
+}
+
+/// The scenario of a tuned differentiator record as a document: its tuned method (labelled
+/// `<label> tuned`) with every tuned parameter set, then with `reference` the method as the
+/// config gives it (`<label> ref`, with the paper's figures if it has them).
+fn scenario_of_record(r: &TunedRecord, reference: bool) -> Result<Value, String> {
+    let ObjectiveSpec::Differentiator {
+        scenario, method, ..
+    } = &r.config.objective
+    else {
+        return Err(
+            "this record tunes a controller: `sond simulate` and `sond eval` run it".to_string(),
+        );
+    };
+    let mut spec = scenario.clone();
+    let Some(entry) = spec.methods.get(*method).cloned() else {
+        return Err(format!("method {method} is not in the scenario"));
+    };
+    let mut tuned = entry.clone();
+    for (name, v) in &r.tuned.parameters {
+        if !tuned.method.set(name, *v) {
+            return Err(format!(
+                "the tuned parameter `{name}` is not one of {}",
+                tuned.method.kind()
+            ));
+        }
+    }
+    let base = entry.label.clone().unwrap_or_else(|| {
+        entry.method.build().map_or_else(
+            |_| entry.method.kind().to_uppercase(),
+            |m| m.name().to_string(),
+        )
+    });
+    tuned.label = Some(format!("{base} tuned"));
+    tuned.paper = None;
+    let mut methods = vec![tuned];
+    if reference {
+        methods.push(MethodSpec {
+            label: Some(format!("{base} ref")),
+            ..entry
+        });
+    }
+    spec.methods = methods;
+    spec.name = format!("{} (tuned record {})", spec.name, r.name);
+    serde_json::to_value(&spec).map_err(|e| e.to_string())
 }
 
 /// The error for a config that parsed but breaks rules: every problem, one a line.

@@ -320,3 +320,73 @@ fn the_bundled_signal_config_runs() {
         "{out}"
     );
 }
+
+/// compare and freq take a tuned record: its scenario with the tuned parameters, and with
+/// `--reference` the reference ones beside them; the figures are the record's own.
+#[test]
+fn a_tuned_record_runs_in_compare_and_freq_with_its_reference_beside_it() {
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tuned/sond_converged_case1.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let o = sond(&[
+        "compare",
+        "tuned/sond_converged_case1.json",
+        "--reference",
+        "--json",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["method"], "SOND tuned");
+    assert_eq!(rows[1]["method"], "SOND ref");
+    // the objective is 1·ITAE on the scenario's own seed: compare gives the record's costs
+    for (row, side) in [(&rows[0], "tuned"), (&rows[1], "reference")] {
+        let want = record[side]["cost"].as_f64().unwrap();
+        let got = row["itae"].as_f64().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "{side}: {got} vs {want}"
+        );
+    }
+    // --set paths are the scenario's
+    let o = sond(&[
+        "compare",
+        "tuned/sond_converged_case1.json",
+        "--set",
+        "step=0.000125",
+        "--json",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["rows"][0]["step"], 0.000125);
+    // freq analyses the tuned set (and the reference)
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&[
+        "freq",
+        "tuned/sond_converged_case1.json",
+        "--reference",
+        "--points",
+        "5",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let csv = std::fs::read_to_string(dir.path().join("freq.csv")).unwrap();
+    assert!(
+        csv.contains("SOND tuned") && csv.contains("SOND ref"),
+        "{csv}"
+    );
+    // a controller record is refused with the command that runs it
+    let o = sond(&["compare", "tuned/iadrc_pmdc.json"]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains("tunes a controller: `sond simulate`"), "{err}");
+}

@@ -150,3 +150,62 @@ fn results_page_holds_the_current_controller_table() {
         "docs/results.md's controller table is stale; replace it with:\n{table}"
     );
 }
+
+/// simulate takes a tuned controller record: its scenario with the tuned gains (and with
+/// `--reference` the config's own), whose figures give the record's costs.
+#[test]
+fn a_tuned_controller_record_runs_with_its_reference_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&[
+        "simulate",
+        "tuned/iadrc_pmdc.json",
+        "--reference",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tuned/iadrc_pmdc.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let w = &record["config"]["objective"]["weights"];
+    for (which, side) in [("tuned", "tuned"), ("ref", "reference")] {
+        let m: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(
+                dir.path()
+                    .join(format!("iadrc-paper-pmdc_{which}.metrics.json")),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        let m = &m["metrics"];
+        let cost = w["itae"].as_f64().unwrap() * m["itae"].as_f64().unwrap()
+            + w["isu"].as_f64().unwrap() * m["isu"].as_f64().unwrap();
+        let want = record[side]["cost"].as_f64().unwrap();
+        assert!(
+            (cost - want).abs() <= 1e-9 * want,
+            "{side}: {cost} vs {want}"
+        );
+    }
+    assert!(
+        text(&o.stdout).contains("IADRC (paper) tuned"),
+        "{}",
+        text(&o.stdout)
+    );
+    // a differentiator record is refused with the commands that run it
+    let o = sond(&[
+        "simulate",
+        "tuned/sond_paper_case1.json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("tunes a differentiator: `sond compare`"),
+        "{}",
+        text(&o.stderr)
+    );
+}

@@ -110,7 +110,12 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     let scenarios = args
         .configs
         .iter()
-        .map(|path| Ok((path.as_path(), load_scenario(path, &args.config.overrides)?)))
+        .map(|path| {
+            Ok((
+                path.as_path(),
+                load_scenario(path, &args.config.overrides, args.reference)?,
+            ))
+        })
         .collect::<Result<Vec<_>>>()?;
     let mut rows = Vec::new();
     for (path, scenario) in &scenarios {

@@ -140,7 +140,7 @@ fn admit(s: &sim::Scenario, args: &FreqArgs) -> Result<()> {
 }
 
 pub fn run(args: &FreqArgs) -> Result<ExitCode> {
-    let s = load_scenario(&args.config, &args.overrides.overrides)?;
+    let s = load_scenario(&args.config, &args.overrides.overrides, args.reference)?;
     if !(args.f_min > 0.0 && args.f_max > args.f_min && args.f_max.is_finite()) {
         bail!(
             "--f-min and --f-max: need 0 < f-min < f-max (got {} and {})",

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use serde::Serialize;
 use sim::closed_loop::{ControlSample, Mode};
 use sim::control_metrics::ControlMetrics;
@@ -52,9 +52,55 @@ struct Outcome {
     error: Option<String>,
 }
 
+/// Load and validate a controller config, or the controller scenario of a tuned
+/// controller record with its tuned numbers (labelled `tuned`; with `reference`, the
+/// config's own numbers beside it, labelled `ref`); for a record the `--set` paths are
+/// those of its scenario.
+pub fn load_all(
+    file: &Path,
+    overrides: &[Override],
+    reference: bool,
+) -> Result<Vec<ControlScenario>> {
+    let name = file.display().to_string();
+    let text = crate::fsutil::read_input(file)?;
+    let doc: serde_json::Value = crate::config::parse_json(&name, &text, &[])?;
+    if !(doc.get("tuned").is_some() && doc.get("config").is_some()) {
+        return Ok(vec![load(file, overrides)?]);
+    }
+    let r: tune::TunedRecord = crate::config::parse_json(&name, &text, &[])?;
+    let tune::spec::ObjectiveSpec::Controller { scenario, .. } = &r.config.objective else {
+        bail!("{name}: this record tunes a differentiator: `sond compare` and `sond freq` run it");
+    };
+    let base = serde_json::to_value(scenario)?;
+    let label = validated(file, scenario)?.label;
+    let mut tuned = base.clone();
+    for (path, v) in &r.tuned.parameters {
+        if !tune::objectives::controller::set_path(&mut tuned, path, *v) {
+            bail!("{name}: tuned.parameters: `{path}` is not a number of the record's scenario");
+        }
+    }
+    let mut docs = vec![(tuned, "tuned")];
+    if reference {
+        docs.push((base, "ref"));
+    }
+    docs.into_iter()
+        .map(|(mut doc, which)| {
+            doc["controller"]["label"] = format!("{label} {which}").into();
+            doc["name"] = format!("{}_{which}", scenario.name).into();
+            let text = doc.to_string();
+            let spec: ControlScenarioSpec = crate::config::parse_json(&name, &text, overrides)?;
+            validated(file, &spec)
+        })
+        .collect()
+}
+
 /// Load and validate a controller config; every problem is listed with its field path.
 pub fn load(file: &Path, overrides: &[Override]) -> Result<ControlScenario> {
     let spec: ControlScenarioSpec = load_json(file, overrides)?;
+    validated(file, &spec)
+}
+
+fn validated(file: &Path, spec: &ControlScenarioSpec) -> Result<ControlScenario> {
     spec.validate().map_err(|problems| {
         let list: Vec<String> = problems.0.iter().map(|p| format!("  - {p}")).collect();
         anyhow!(
@@ -72,8 +118,15 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     let scenarios = args
         .configs
         .iter()
-        .map(|p| Ok((p.as_path(), load(p, &args.config.overrides)?)))
-        .collect::<Result<Vec<_>>>()?;
+        .map(|p| {
+            Ok(load_all(p, &args.config.overrides, args.reference)?
+                .into_iter()
+                .map(move |s| (p.as_path(), s)))
+        })
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .flatten()
+        .collect::<Vec<_>>();
     ensure_dir(&args.out)?;
     let mut outcomes = Vec::new();
     let mut traces = Vec::new();
