@@ -229,6 +229,11 @@ pub struct EvalArgs {
     /// Sample period for --f32 in s (default: the record's scenario step).
     #[arg(long, value_name = "S", requires = "f32")]
     pub ts: Option<f64>,
+    /// Also draw the tuned set beside the reference (a differentiator's input, estimates
+    /// and errors and their overlay; a controller's Fig. 9 panels and the overlay of the
+    /// outputs) as SVG and PNG files in this directory.
+    #[arg(long, value_name = "DIR", conflicts_with = "f32")]
+    pub plot: Option<PathBuf>,
 }
 
 /// `sond plot-log`.

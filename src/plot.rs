@@ -91,6 +91,8 @@ pub struct Figure {
 const PANEL_W: u32 = 900;
 const PANEL_H: u32 = 380;
 const TITLE_H: u32 = 50;
+/// Width kept right of each panel's axes for its legend.
+const LEGEND_W: u32 = 170;
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
 /// Pixel size of a figure's PNG (and of its SVG canvas).
@@ -160,7 +162,13 @@ where
     root.fill(&WHITE).map_err(err)?;
     let (body, _) = {
         let (title, body) = root.split_vertically(TITLE_H);
-        title.titled(&fig.title, ("sans-serif", 26)).map_err(err)?;
+        // the title's font shrinks until it fits the width (about 0.56 em a character)
+        let (w, _) = title.dim_in_pixel();
+        let chars = fig.title.chars().count().max(1) as f64;
+        let size = (0.94 * w as f64 / (0.56 * chars)).clamp(12.0, 26.0);
+        title
+            .titled(&fig.title, ("sans-serif", size))
+            .map_err(err)?;
         (body, ())
     };
     let cols = fig.columns.max(1);
@@ -238,7 +246,16 @@ fn draw_panel<DB: DrawingBackend>(
         }
     };
     let (y0, y1) = p.y_range.unwrap_or_else(|| bounds(pts().map(|q| q.1)));
-    let mut builder = ChartBuilder::on(area);
+    // the legend gets its own strip right of the axes: it never covers the data
+    let (area, key) = area.split_horizontally(area.dim_in_pixel().0.saturating_sub(LEGEND_W));
+    let key_styles: Vec<(String, ShapeStyle, bool)> = p
+        .series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.name.clone(), series_style(p, i), s.dashed))
+        .collect();
+    draw_key(&key, &key_styles)?;
+    let mut builder = ChartBuilder::on(&area);
     builder
         .caption(&p.title, ("sans-serif", 18))
         .margin(10)
@@ -255,18 +272,14 @@ fn draw_panel<DB: DrawingBackend>(
             .label_style(("sans-serif", 14))
             .draw()?;
         for (i, s) in p.series.iter().enumerate() {
-            let style = COLOURS[i % COLOURS.len()].stroke_width(2);
+            let style = series_style(p, i);
             let data = s
                 .points
                 .iter()
                 .copied()
                 .filter(|q| q.0 > 0.0 && q.1.is_finite());
-            chart
-                .draw_series(LineSeries::new(data, style))?
-                .label(&s.name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            chart.draw_series(LineSeries::new(data, style))?;
         }
-        legend(&mut chart)?;
     } else {
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
         chart
@@ -278,9 +291,15 @@ fn draw_panel<DB: DrawingBackend>(
             .y_desc(&p.y_label)
             .label_style(("sans-serif", 14))
             .draw()?;
-        for (i, s) in p.series.iter().enumerate() {
-            let colour = COLOURS[i % COLOURS.len()];
-            let style = colour.stroke_width(if s.dashed { 1 } else { 2 });
+        // references (dashed: the true derivative) last, on top of the estimates, in black
+        let order = p
+            .series
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| !s.dashed)
+            .chain(p.series.iter().enumerate().filter(|(_, s)| s.dashed));
+        for (i, s) in order {
+            let style = series_style(p, i);
             let data: Vec<(f64, f64)> = s
                 .points
                 .iter()
@@ -288,32 +307,42 @@ fn draw_panel<DB: DrawingBackend>(
                 .filter(|q| q.1.is_finite())
                 .collect();
             if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(data, 6, 4, style))?
-                    .label(&s.name)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                chart.draw_series(DashedLineSeries::new(data, 6, 4, style))?;
             } else {
-                chart
-                    .draw_series(LineSeries::new(data, style))?
-                    .label(&s.name)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                chart.draw_series(LineSeries::new(data, style))?;
             }
         }
-        legend(&mut chart)?;
     }
     Ok(())
 }
 
-fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
+/// The style of series `i` of `p`: a reference (dashed) in black, the others in turn.
+fn series_style(p: &Panel, i: usize) -> ShapeStyle {
+    let colour = if p.series[i].dashed {
+        BLACK
+    } else {
+        COLOURS[i % COLOURS.len()]
+    };
+    colour.stroke_width(2)
+}
+
+/// The legend, one swatch and name a line, in its own strip.
+fn draw_key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, ShapeStyle, bool)],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
+    for (k, (name, style, dashed)) in entries.iter().enumerate() {
+        let y = 48 + 20 * k as i32;
+        if *dashed {
+            for x in [4, 14] {
+                area.draw(&PathElement::new(vec![(x, y), (x + 6, y)], *style))?;
+            }
+        } else {
+            area.draw(&PathElement::new(vec![(4, y), (24, y)], *style))?;
+        }
+        area.draw(&Text::new(name.clone(), (30, y - 8), ("sans-serif", 14)))?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -60,3 +60,44 @@ fn figures_for_every_method_and_the_overlay() {
         "an approximation says so in its title"
     );
 }
+
+/// `eval --plot` draws a record's tuned set beside its reference: for a differentiator each
+/// set's panels and their overlay (the legend in its own strip, the true derivative named in
+/// it), for a controller each set's Fig. 9 panels and the overlay.
+#[test]
+fn eval_plot_draws_the_tuned_set_beside_the_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args([
+            "eval",
+            "tuned/sond_converged_case1.json",
+            "tuned/iadrc_pmdc.json",
+            "--plot",
+        ])
+        .arg(dir.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("sond runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stem = "paper_case1_converged__tuned_record_sond_converged_case1";
+    for name in [
+        format!("{stem}_sond_tuned"),
+        format!("{stem}_sond_ref"),
+        format!("{stem}_overlay"),
+        "iadrc-paper-pmdc_tuned_fig9".into(),
+        "iadrc-paper-pmdc_ref_fig9".into(),
+        "controllers_overlay".into(),
+    ] {
+        let png = std::fs::read(dir.path().join(format!("{name}.png")))
+            .unwrap_or_else(|e| panic!("{name}.png: {e}"));
+        assert!(png.len() > 20_000, "{name}.png has content");
+    }
+    let svg = std::fs::read_to_string(dir.path().join(format!("{stem}_overlay.svg"))).unwrap();
+    for label in ["SOND tuned", "SOND ref", "true derivative", "[units/s]"] {
+        assert!(svg.contains(label), "the overlay names `{label}`");
+    }
+}

@@ -184,6 +184,35 @@ fn render(
     out
 }
 
+/// The figures of a record's tuned set beside its reference, in `dir`.
+fn plot(path: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
+    crate::fsutil::ensure_dir(dir)?;
+    let r = load_record(path)?;
+    let mut written = Vec::new();
+    match &r.config.objective {
+        ObjectiveSpec::Differentiator { .. } => {
+            let s = crate::config::load_scenario(path, &[], true)?;
+            let traces: Vec<_> = super::figures::traces(&s).into_iter().flatten().collect();
+            written.extend(super::figures::write(&s, &traces, dir)?);
+        }
+        ObjectiveSpec::Controller { .. } => {
+            let scenarios = super::simulate::load_all(path, &[], true)?;
+            let mut runs = Vec::new();
+            for s in &scenarios {
+                if let Ok((trace, _)) = s.trace() {
+                    written.extend(super::control_figures::write_one(s, &trace.samples, dir)?);
+                    runs.push((s.label.as_str(), trace.samples));
+                }
+            }
+            let all: Vec<(&str, &[_])> = runs.iter().map(|(l, t)| (*l, &t[..])).collect();
+            if all.len() > 1 {
+                written.extend(super::control_figures::write_overlay(&all, dir)?);
+            }
+        }
+    }
+    Ok(written)
+}
+
 /// A re-simulated record: its path, the record, the tuned and reference assessments and
 /// the held-out costs, the verdicts.
 type Row = (
@@ -276,6 +305,13 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode> {
             }
         }
         rows.push((path.clone(), r, tuned, reference, held_out, verdicts));
+    }
+    if let Some(dir) = &args.plot {
+        for path in &args.records {
+            for file in plot(path, dir)? {
+                eprintln!("wrote {}", file.display());
+            }
+        }
     }
     if args.markdown {
         print!("{}", markdown(&rows));

@@ -58,6 +58,24 @@ fn slug(s: &str) -> String {
         .to_string()
 }
 
+/// The error's range over the samples at or after the settle time inside the metric
+/// window, padded by 10 % (none if there are no such samples).
+fn settled_range(s: &Scenario, samples: &[Sample]) -> Option<(f64, f64)> {
+    let from = s.window.settle_time.max(s.window.start);
+    let (lo, hi) = samples
+        .iter()
+        .filter(|q| q.t >= from && q.t < s.window.end)
+        .map(Sample::error)
+        .filter(|e| e.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), e| {
+            (a.min(e), b.max(e))
+        });
+    (lo < hi).then(|| {
+        let pad = 0.1 * (hi - lo);
+        (lo - pad, hi + pad)
+    })
+}
+
 /// Write the per-method figures and the overlay for scenario `s` into `dir`.
 pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
@@ -85,7 +103,7 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                 Panel::new(
                     "input and tracked signal",
                     "t [s]",
-                    "signal",
+                    "r [signal units]",
                     vec![
                         Series::dashed("measured r(t)", series(&t.samples, |q| q.measured)),
                         Series::line("tracked", series(&t.samples, |q| q.tracked)),
@@ -94,18 +112,28 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                 Panel::new(
                     "derivative",
                     "t [s]",
-                    "dr/dt",
+                    "dr/dt [units/s]",
                     vec![
                         Series::dashed("true derivative", series(&t.samples, |q| q.truth)),
                         Series::line("estimate", series(&t.samples, |q| q.estimate)),
                     ],
                 ),
-                Panel::new(
-                    "error e = true − estimate",
-                    "t [s]",
-                    "e",
-                    vec![Series::line("e", series(&t.samples, Sample::error))],
-                ),
+                Panel {
+                    // the range of the samples the settled indices cover: a start-up
+                    // transient does not flatten the rest
+                    y_range: settled_range(s, &t.samples),
+                    ..Panel::new(
+                        format!(
+                            "error e = true − estimate (range from t ≥ {} s; indices on [{}, {}) s)",
+                            s.window.settle_time.max(s.window.start),
+                            s.window.start,
+                            s.window.end
+                        ),
+                        "t [s]",
+                        "e [units/s]",
+                        vec![Series::line("e", series(&t.samples, Sample::error))],
+                    )
+                },
             ],
         };
         written.extend(plot::save(
@@ -136,7 +164,12 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                 }
             ),
             columns: 1,
-            panels: vec![Panel::new("derivative estimates", "t [s]", "dr/dt", lines)],
+            panels: vec![Panel::new(
+                "derivative estimates",
+                "t [s]",
+                "dr/dt [units/s]",
+                lines,
+            )],
         };
         written.extend(plot::save(
             &fig,
