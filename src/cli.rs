@@ -199,8 +199,10 @@ pub struct TuneArgs {
     pub config: Option<PathBuf>,
     #[command(flatten)]
     pub overrides: ConfigArgs,
-    /// Directory for the tuned record, the log and the checkpoint.
-    #[arg(long, default_value = "tuned", value_name = "DIR")]
+    /// Directory for the tuned record, the log and the checkpoint (default `out/`, a working
+    /// directory: the repository's own `tuned/` records are only replaced on purpose, with
+    /// `--out tuned`).
+    #[arg(long, default_value = "out", value_name = "DIR")]
     pub out: PathBuf,
     /// Worker threads for the candidates (default: all cores); results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]

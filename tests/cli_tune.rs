@@ -759,3 +759,18 @@ fn the_readme_shows_what_the_bundled_recorded_noise_tune_prints() {
         assert!(guide.contains(line), "docs/guide.md lacks `{line}`");
     }
 }
+
+#[test]
+fn tune_without_out_writes_a_working_directory_not_the_repositorys_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec!["tune"];
+    args.extend(SHORT);
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(&args)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.path().join("out/sond_paper_case1.json").exists());
+    assert!(!dir.path().join("tuned").exists(), "tuned/ is written only with --out tuned");
+}
