@@ -199,6 +199,10 @@ pub struct TuneArgs {
     pub config: Option<PathBuf>,
     #[command(flatten)]
     pub overrides: ConfigArgs,
+    /// Seconds between the plain progress lines written to stderr when it is not a
+    /// terminal (a log file, CI); on a terminal a progress bar is drawn instead.
+    #[arg(long, default_value_t = 10.0, value_name = "S", value_parser = positive_seconds)]
+    pub progress_every: f64,
     /// Directory for the tuned record, the log and the checkpoint (default `out/`, a working
     /// directory: the repository's own `tuned/` records are only replaced on purpose, with
     /// `--out tuned`).
@@ -402,4 +406,12 @@ pub struct ServeArgs {
     /// connection is closed.
     #[arg(long, value_name = "S", default_value_t = 60, value_parser = clap::value_parser!(u64).range(1..=3600))]
     pub idle_timeout_s: u64,
+}
+
+/// A number of seconds > 0 and finite.
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}`: must be a number of seconds > 0")),
+    }
 }

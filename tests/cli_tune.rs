@@ -772,5 +772,51 @@ fn tune_without_out_writes_a_working_directory_not_the_repositorys_records() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.path().join("out/sond_paper_case1.json").exists());
-    assert!(!dir.path().join("tuned").exists(), "tuned/ is written only with --out tuned");
+    assert!(
+        !dir.path().join("tuned").exists(),
+        "tuned/ is written only with --out tuned"
+    );
+}
+
+#[test]
+fn without_a_terminal_progress_is_a_plain_line_and_the_log_names_the_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec![
+        "tune",
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--progress-every",
+        "0.000001",
+    ];
+    args.extend(SHORT);
+    let o = sond(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("progress: iteration "))
+        .unwrap_or_else(|| panic!("no progress line in: {err}"));
+    // 15 PSO + 15 polish iterations allowed by the solver
+    assert!(
+        line.contains("of at most 30 (pso)") || line.contains("of at most 30 (nelder_mead)"),
+        "{line}"
+    );
+    assert!(line.contains("s to go"), "{line}");
+    for rec in log_lines(&dir.path().join("sond_paper_case1.log.ndjson")) {
+        assert_eq!(rec["parameter_names"], serde_json::json!(["b", "c", "rho"]));
+    }
+    // max_evaluations cuts the iterations the progress counts on
+    let mut args = vec![
+        "tune",
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--progress-every",
+        "0.000001",
+        "--set",
+        "stop.max_evaluations=200",
+    ];
+    args.extend(SHORT);
+    let o = sond(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("of at most 5 (pso)"), "{err}");
 }

@@ -3,6 +3,7 @@
 //! written), 3 when the run fails (every candidate diverged, or a result cannot be
 //! written), 1 for a refused config or checkpoint.
 
+use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -70,9 +71,9 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
         None
     };
     ensure_dir(&args.out)?;
-    let (start_evals, start_s) = resume
-        .as_ref()
-        .map_or((0, 0.0), |ck| (ck.evaluations, ck.elapsed_s));
+    let (start_evals, start_s, start_it) = resume.as_ref().map_or((0, 0.0, 0), |ck| {
+        (ck.evaluations, ck.elapsed_s, ck.iteration)
+    });
 
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -80,7 +81,27 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
         // A second handler cannot be installed in one process; tests run one job each.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let bar = ProgressBar::new(budget(&job.spec.solver));
+    // The iterations the stopping rules in force allow: the solver's budget, cut by
+    // max_evaluations (a stall or the wall time may end the run sooner still).
+    let iterations = {
+        let b = budget(&job.spec.solver);
+        match job.spec.stop.max_evaluations {
+            Some(m) => {
+                let per = job
+                    .spec
+                    .solver
+                    .evaluations_per_iteration(job.space.dim())
+                    .max(1.0);
+                b.min((m as f64 / per).ceil() as u64)
+            }
+            None => b,
+        }
+    };
+    let wall = job.spec.stop.wall_time_s;
+    let bar = ProgressBar::new(iterations);
+    // Without a terminal (a log file, CI, a pipe) a plain line every --progress-every s.
+    let plain = !std::io::stderr().is_terminal();
+    let mut last_line = std::time::Instant::now();
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} it  {msg}  ETA {eta}")
             .expect("static template"),
@@ -99,6 +120,19 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
             "{}  evals {}  best {:.6e}  {:.0} evals/s",
             rec.stage, rec.evaluations, rec.best_cost, rate
         ));
+        if plain && last_line.elapsed().as_secs_f64() >= args.progress_every {
+            last_line = std::time::Instant::now();
+            let per_it = dt / (rec.iteration.saturating_sub(start_it).max(1)) as f64;
+            let mut eta = iterations.saturating_sub(rec.iteration) as f64 * per_it;
+            if let Some(w) = wall {
+                eta = eta.min((w - rec.elapsed_s).max(0.0));
+            }
+            eprintln!(
+                "progress: iteration {} of at most {iterations} ({}), {} evaluations, best cost \
+                 {:.6e}, {rate:.0} evals/s, {:.1} s elapsed, at most {eta:.1} s to go",
+                rec.iteration, rec.stage, rec.evaluations, rec.best_cost, rec.elapsed_s
+            );
+        }
         if stop.load(Ordering::SeqCst) {
             Flow::Interrupt
         } else {

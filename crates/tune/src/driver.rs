@@ -50,6 +50,10 @@ pub struct LogRecord {
     pub best_cost: f64,
     /// Best parameters so far (physical values, in the space's order).
     pub best_parameters: Vec<f64>,
+    /// The free parameters' names, in the order of `best_parameters` (logs written before
+    /// it existed have none).
+    #[serde(default)]
+    pub parameter_names: Vec<String>,
     /// Swarm spread or simplex size, in unit coordinates.
     pub spread: f64,
     /// Wall time since the run started, in s (the only field that differs between runs).
@@ -397,6 +401,7 @@ impl Run<'_> {
                 evaluations: ck.evaluations,
                 best_cost: ck.best_cost,
                 best_parameters: self.space.to_physical(&ck.best_unit),
+                parameter_names: self.space.free().iter().map(|p| p.name.clone()).collect(),
                 spread: ck.stage.spread(),
                 elapsed_s: ck.elapsed_s,
             };
