@@ -52,6 +52,8 @@ pub struct Panel {
     pub y_label: String,
     /// Logarithmic x axis (Bode plots).
     pub log_x: bool,
+    /// Logarithmic y axis (costs that span decades); with a linear x axis only.
+    pub log_y: bool,
     /// Fixed y range; `None` fits the data.
     pub y_range: Option<(f64, f64)>,
     /// The lines.
@@ -71,6 +73,7 @@ impl Panel {
             x_label: x_label.to_string(),
             y_label: y_label.to_string(),
             log_x: false,
+            log_y: false,
             y_range: None,
             series,
         }
@@ -279,6 +282,43 @@ fn draw_panel<DB: DrawingBackend>(
                 .copied()
                 .filter(|q| q.0 > 0.0 && q.1.is_finite());
             chart.draw_series(LineSeries::new(data, style))?;
+        }
+    } else if p.log_y {
+        // the positive data's own span, a tenth of a decade beyond each end
+        let (lo, hi) = pts()
+            .map(|q| q.1)
+            .filter(|y| y.is_finite() && *y > 0.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
+                (l.min(y), h.max(y))
+            });
+        let (y0, y1) = match p.y_range {
+            Some(r) => r,
+            None if lo < hi => (lo / 1.26, hi * 1.26),
+            None if lo.is_finite() => (lo / 2.0, lo * 2.0),
+            None => (1e-12, 1.0),
+        };
+        let mut chart = builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_label_formatter(&tick_formatter(x0, x1))
+            .y_label_formatter(&|v: &f64| format!("{v:.1e}"))
+            .x_desc(&p.x_label)
+            .y_desc(&p.y_label)
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        for (i, s) in p.series.iter().enumerate() {
+            let data: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|q| q.1.is_finite() && q.1 > 0.0)
+                .collect();
+            let style = series_style(p, i);
+            if s.dashed {
+                chart.draw_series(DashedLineSeries::new(data, 6, 4, style))?;
+            } else {
+                chart.draw_series(LineSeries::new(data, style))?;
+            }
         }
     } else {
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;

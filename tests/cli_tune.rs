@@ -264,6 +264,14 @@ fn eval_and_plot_log_read_what_tune_wrote() {
             f.display()
         );
     }
+    // the reference set's cost from the record beside the log, on a log axis
+    let svg = std::fs::read_to_string(dir.path().join("sond_paper_case1.convergence.svg")).unwrap();
+    let reference = written["reference"]["cost"].as_f64().unwrap();
+    assert!(
+        svg.contains(&format!("reference {reference:.3e}")),
+        "no reference line"
+    );
+    assert!(svg.contains("e-2"), "log-axis ticks in scientific notation");
 }
 
 #[test]

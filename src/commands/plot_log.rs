@@ -84,22 +84,38 @@ pub fn run(args: &PlotLogArgs) -> Result<ExitCode> {
         .trim_end_matches(".ndjson")
         .trim_end_matches(".log")
         .to_string();
+    // The reference set's cost, from the tuned record beside the log, if it is there.
+    let mut costs = by_stage(&|r| r.best_cost);
+    let record = path.with_file_name(format!("{name}.json"));
+    let reference = std::fs::read_to_string(&record)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["reference"]["cost"].as_f64());
+    if let Some(c) = reference.filter(|c| c.is_finite() && *c > 0.0) {
+        let first = records.first().map_or(0.0, |r| r.iteration as f64);
+        let last = records.last().map_or(1.0, |r| r.iteration as f64);
+        costs.push(Series::dashed(
+            format!("reference {c:.3e}"),
+            vec![(first, c), (last, c)],
+        ));
+    }
     let fig = Figure {
         title: format!("convergence: {name}"),
         columns: 1,
         panels: vec![
-            Panel::new(
-                "best cost so far",
-                "iteration",
-                "log10(best cost)",
-                by_stage(&|r| r.best_cost.max(1e-300).log10()),
-            ),
-            Panel::new(
-                "swarm spread / simplex size (unit box)",
-                "iteration",
-                "log10(spread)",
-                by_stage(&|r| r.spread.max(1e-300).log10()),
-            ),
+            Panel {
+                log_y: true,
+                ..Panel::new("best cost so far", "iteration", "best cost", costs)
+            },
+            Panel {
+                log_y: true,
+                ..Panel::new(
+                    "swarm spread / simplex size (unit box)",
+                    "iteration",
+                    "spread",
+                    by_stage(&|r| r.spread),
+                )
+            },
         ],
     };
     let dir = args
