@@ -154,16 +154,43 @@ pub struct FreqArgs {
     pub amplitudes: Vec<f64>,
 }
 
-/// Options shared by every command that reads configs.
-#[derive(Debug, Args)]
-pub struct ConfigArgs {
-    /// Override a config field before validation, e.g. `--set step=0.001` or
-    /// `--set methods.5.method.rho=20` (or `methods[5].method.rho=20`, as errors write the
-    /// path); the value is JSON (a bare word is a string), and a path segment in double
-    /// quotes may contain dots.
-    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = Override::parse)]
-    pub overrides: Vec<Override>,
+/// The `--set` option of a command, with examples for the kind of file it reads (a test
+/// runs every example of every `--help` on a bundled file of that kind).
+macro_rules! overrides {
+    ($(#[$meta:meta])* $name:ident, $doc:literal) => {
+        $(#[$meta])*
+        #[derive(Debug, Args)]
+        pub struct $name {
+            #[doc = $doc]
+            #[arg(long = "set", value_name = "PATH=VALUE", value_parser = Override::parse)]
+            pub overrides: Vec<Override>,
+        }
+    };
 }
+
+overrides!(
+    /// `--set` for the commands that read scenario configs.
+    ConfigArgs,
+    "Override a field of the scenario config before validation, e.g. `--set step=0.001` or `--set methods[5].method.rho=20` (or `methods.5.method.rho=20`); for a tuned record, a field of its scenario. The value is JSON (a bare word is a string); a path segment in double quotes may contain dots"
+);
+
+overrides!(
+    /// `--set` for `sond tune`.
+    TuneOverrides,
+    "Override a field of the tuning config before validation, e.g. `--set solver.pso.iterations=20` or `--set objective.scenario.step=0.0005`. The value is JSON (a bare word is a string); a path segment in double quotes may contain dots"
+);
+
+overrides!(
+    /// `--set` for `sond simulate`.
+    ControllerOverrides,
+    "Override a field of the controller config before validation, e.g. `--set controller.law.k11=150` or `--set step=0.0005`; for a tuned record, a field of its scenario. The value is JSON (a bare word is a string); a path segment in double quotes may contain dots"
+);
+
+overrides!(
+    /// `--set` for `sond validate` (any kind of file).
+    AnyOverrides,
+    "Override a field of every file before it is checked, e.g. `--set horizon=1` (a scenario or controller config) or `--set seed=7` (a tuning config). The value is JSON (a bare word is a string); a path segment in double quotes may contain dots"
+);
 
 /// `sond compare`.
 #[derive(Debug, Args)]
@@ -198,7 +225,7 @@ pub struct TuneArgs {
     #[arg(value_name = "CONFIG")]
     pub config: Option<PathBuf>,
     #[command(flatten)]
-    pub overrides: ConfigArgs,
+    pub overrides: TuneOverrides,
     /// Seconds between the plain progress lines written to stderr when it is not a
     /// terminal (a log file, CI); on a terminal a progress bar is drawn instead.
     #[arg(long, default_value_t = 10.0, value_name = "S", value_parser = positive_seconds)]
@@ -261,7 +288,7 @@ pub struct SimulateArgs {
     #[arg(required = true, value_name = "CONFIG")]
     pub configs: Vec<PathBuf>,
     #[command(flatten)]
-    pub config: ConfigArgs,
+    pub config: ControllerOverrides,
     /// With a tuned record: run the reference gains (e.g. the paper's) beside the tuned ones.
     #[arg(long)]
     pub reference: bool,
@@ -287,7 +314,7 @@ pub struct ValidateArgs {
     /// Applied to every file before it is checked (the schema and the rules see the
     /// overridden document), as the commands apply it.
     #[command(flatten)]
-    pub config: ConfigArgs,
+    pub config: AnyOverrides,
 }
 
 /// `sond export`.

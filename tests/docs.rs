@@ -362,3 +362,70 @@ fn the_parsers_find_what_they_should() {
         Some(vec!["compare".to_string(), "a.json".to_string()])
     );
 }
+
+/// Every `--set` example in every command's `--help` is a path that exists in the files that
+/// command reads: each is applied to a bundled file of that kind and passes `sond validate`
+/// (the commands apply `--set` the same way).
+/// The `--set PATH=VALUE` examples of a help text (written in backticks).
+fn set_examples(help: &str) -> Vec<String> {
+    help.split('`')
+        .skip(1)
+        .step_by(2)
+        .filter_map(|s| s.strip_prefix("--set "))
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn every_set_example_in_every_help_applies_to_the_files_of_its_command() {
+    let scenario = "configs/paper/case1.json";
+    let controller = "configs/iadrc/paper_pmdc.json";
+    let tuning = "configs/tune/sond_paper_case1.json";
+    let mut checked = 0;
+    for (command, files) in [
+        ("compare", vec![scenario]),
+        ("freq", vec![scenario]),
+        ("tune", vec![tuning]),
+        ("simulate", vec![controller]),
+        ("validate", vec![scenario, controller, tuning]),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+            .args([command, "--help"])
+            .output()
+            .unwrap();
+        let help = String::from_utf8_lossy(&o.stdout);
+        let found = set_examples(&help);
+        assert!(
+            !found.is_empty(),
+            "sond {command} --help shows no --set example"
+        );
+        for example in found {
+            // each example must hold for at least one of the command's kinds of file
+            let results: Vec<(bool, String)> = files
+                .iter()
+                .map(|f| {
+                    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+                        .args(["validate", f, "--set", &example])
+                        .current_dir(ROOT)
+                        .output()
+                        .unwrap();
+                    (
+                        o.status.success(),
+                        format!(
+                            "{f}: {}{}",
+                            String::from_utf8_lossy(&o.stdout),
+                            String::from_utf8_lossy(&o.stderr)
+                        ),
+                    )
+                })
+                .collect();
+            assert!(
+                results.iter().any(|r| r.0),
+                "sond {command} --help: `--set {example}` fails: {:?}",
+                results.iter().map(|r| &r.1).collect::<Vec<_>>()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 9, "{checked} examples checked");
+}
