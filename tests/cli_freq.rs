@@ -54,3 +54,73 @@ fn freq_writes_data_and_bode_plots() {
         }
     }
 }
+
+/// On a sampled-data scenario freq gives the response of the update `sond export` writes
+/// (the closed form in z, and sine streams through the sampled run that agree with it),
+/// finds the SOND's lightly damped peak on its resonance-aware grid with the default 25
+/// points, unwraps the phase and records each point's step, and writes the continuous and
+/// discrete transfer functions.
+#[test]
+fn freq_on_a_sampled_scenario_gives_the_sampled_updates_response() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(["freq", "configs/honest/case2_sampled_500hz.json", "--out"])
+        .arg(dir.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8(o.stdout).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("freq.json")).unwrap())
+            .unwrap();
+    let sond = v["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["label"] == "SOND")
+        .unwrap();
+    // the peak of ωn²/(s² + 2ξωn·s + ωn²) is 1/(2ξ·√(1−ξ²)): 35.33 dB for Table I
+    let (wn, zeta) = (
+        sond["linearisation"]["wn_rad_s"].as_f64().unwrap(),
+        sond["linearisation"]["zeta"].as_f64().unwrap(),
+    );
+    let peak = 20.0 * (1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt())).log10();
+    let found = sond["peak"]["gain_db"].as_f64().unwrap();
+    assert!((found - peak).abs() < 0.5, "peak {found} dB vs {peak} dB");
+    assert!(wn > 1000.0);
+    // the update's low-frequency gain: sine stream through the run = closed form in z
+    let (d, s) = (&sond["discrete"], &sond["sampled"][0]);
+    let gain = |f: &serde_json::Value| f["gain_db"][0].as_f64().unwrap();
+    assert!(
+        (gain(d) - gain(s)).abs() < 0.01,
+        "{} vs {}",
+        gain(d),
+        gain(s)
+    );
+    assert!(
+        gain(d) < -8.0,
+        "the 500 Hz SOND update reads slow slopes at a third: {}",
+        gain(d)
+    );
+    assert!(
+        out.contains("sampled update (what `sond export` writes"),
+        "{out}"
+    );
+    // steps recorded, phase unwrapped (no jump over 180°), transfer functions present
+    assert!(s["step_s"][0].as_f64().unwrap() == 0.002);
+    let ph: Vec<f64> = d["phase_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_f64().unwrap())
+        .collect();
+    assert!(
+        ph.windows(2).all(|w| (w[1] - w[0]).abs() <= 180.0),
+        "{ph:?}"
+    );
+    let tf = &sond["transfer_functions"];
+    assert_eq!(tf["continuous"]["den"].as_array().unwrap().len(), 3);
+    assert_eq!(tf["discrete"]["ts"], 0.002);
+    assert_eq!(tf["discrete"]["den"][0], 1.0);
+}

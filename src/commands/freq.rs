@@ -40,18 +40,56 @@ struct Frd {
     re: Vec<f64>,
     im: Vec<f64>,
     gain_db: Vec<f64>,
+    /// Unwrapped: no jump of more than 180° from one frequency to the next.
     phase_deg: Vec<f64>,
     thd: Option<Vec<f64>>,
+    /// The step each point ran at (a sine stream's h, or the sample period), in s.
+    step_s: Option<Vec<f64>>,
     error: Option<String>,
+}
+
+/// `num(s)/den(s)` or `num(z)/den(z)`, highest power first, of the estimate over the input.
+#[derive(Debug, Serialize)]
+struct TransferFunctions {
+    /// The linearisation: `ωn²·s / (s² + 2ξωn·s + ωn²)`.
+    continuous: Tf,
+    /// The sampled update (sampled-data scenarios): `(n1·z + n0)/(z² + d1·z + d0)`.
+    discrete: Option<sim::discrete_response::Discrete2>,
+    /// How to load them.
+    load: &'static str,
+}
+
+#[derive(Debug, Serialize)]
+struct Tf {
+    num: Vec<f64>,
+    den: Vec<f64>,
 }
 
 #[derive(Debug, Serialize)]
 struct MethodReport {
     label: String,
     linearisation: Option<Linearisation>,
+    /// The largest gain of the closed form and where (found on the resonance-aware grid).
+    peak: Option<Peak>,
     analytic: Option<Frd>,
     empirical: Vec<Frd>,
+    /// Sampled-data scenarios: the closed form in z of the update `sond export` writes.
+    discrete: Option<Frd>,
+    /// Sampled-data scenarios: sine streams through the sampled update, one per amplitude
+    /// (each frequency moved to a whole number of periods in the measured window).
+    sampled: Vec<Frd>,
+    transfer_functions: Option<TransferFunctions>,
 }
+
+#[derive(Debug, Serialize)]
+struct Peak {
+    gain_db: f64,
+    frequency_hz: f64,
+}
+
+const TF_LOAD: &str =
+    "python-control: control.tf(num, den) (continuous), control.tf(num, den, ts) \
+(discrete); MATLAB: tf(num, den), tf(num, den, ts)";
 
 const NOTE: &str = "Each response is the derivative estimate over the true derivative. \
 python-control: control.frd(np.array(re) + 1j*np.array(im), np.array(omega_rad_s)); \
@@ -65,10 +103,45 @@ fn frd(amplitude: Option<f64>, f: &[f64], z: &[(f64, f64)], thd: Option<Vec<f64>
         re: z.iter().map(|z| z.0).collect(),
         im: z.iter().map(|z| z.1).collect(),
         gain_db: z.iter().map(|z| 20.0 * z.0.hypot(z.1).log10()).collect(),
-        phase_deg: z.iter().map(|z| z.1.atan2(z.0).to_degrees()).collect(),
+        phase_deg: unwrap(z.iter().map(|z| z.1.atan2(z.0).to_degrees())),
         thd,
+        step_s: None,
         error: None,
     }
+}
+
+/// Phases in degrees with every jump of more than 180° taken out.
+fn unwrap(phases: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for p in phases {
+        let mut q = p;
+        if let Some(&last) = out.last() {
+            q -= 360.0 * ((q - last) / 360.0).round();
+        }
+        out.push(q);
+    }
+    out
+}
+
+/// Frequencies around a lightly damped resonance (ξ < 0.3), ξωr/8 apart over ±5ξωr, so
+/// that its peak is found to far better than 0.5 dB, inside [f_min, f_max].
+fn resonance(l: &SecondOrder, f_min: f64, f_max: f64) -> Vec<f64> {
+    if l.zeta >= 0.3 {
+        return Vec::new();
+    }
+    let wr = l.wn * (1.0 - 2.0 * l.zeta * l.zeta).max(0.0).sqrt();
+    (-40..=40)
+        .map(|k| wr * (1.0 + k as f64 * l.zeta / 8.0) / TAU)
+        .filter(|f| *f >= f_min && *f <= f_max)
+        .collect()
+}
+
+/// `base` and `extra`, sorted, without repeats.
+fn merged(base: &[f64], extra: &[f64]) -> Vec<f64> {
+    let mut all: Vec<f64> = base.iter().chain(extra).copied().collect();
+    all.sort_by(f64::total_cmp);
+    all.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
+    all
 }
 
 fn linearisation(l: &SecondOrder) -> Linearisation {
@@ -79,6 +152,17 @@ fn linearisation(l: &SecondOrder) -> Linearisation {
         bandwidth_rad_s: b,
         bandwidth_hz: b / TAU,
     }
+}
+
+/// Samples a sampled sine stream settles for: the continuous stream's settling time (20/(ξωn)
+/// for a linearised method, 1 s otherwise) in samples, at least 1000.
+fn sampled_settle(m: &sim::Method, ts: f64) -> usize {
+    ((SineStream::for_method(m).settle / ts).ceil() as usize).max(1000)
+}
+
+/// Samples a sampled sine stream measures over: 8 periods, at least 2000.
+fn sampled_window(f: f64, ts: f64) -> usize {
+    ((8.0 / (f * ts)).ceil() as usize).max(2000)
 }
 
 /// The sine streams' size under the commands' limits, from the settings alone: each
@@ -128,6 +212,33 @@ fn admit(s: &sim::Scenario, args: &FreqArgs) -> Result<()> {
             l.max_job_work,
             "max_job_work",
         );
+        // sampled-data: the sine streams through the update, up to the Nyquist frequency
+        if let sim::stepping::Mode::Sampled { ts, .. } = s.mode {
+            for (i, e) in s.methods.iter().enumerate() {
+                let settle = (SineStream::for_method(&e.method).settle / ts)
+                    .ceil()
+                    .max(1000.0);
+                for k in 0..args.points {
+                    let f = args.f_min * (args.f_max / args.f_min).powf(k as f64 / (points - 1.0));
+                    if f >= 0.5 / ts {
+                        continue;
+                    }
+                    let steps = settle + (8.0 / (f * ts)).ceil().max(2000.0);
+                    let at = format!("methods[{i}].method");
+                    let what = format!("samples of its sampled sine stream at {} Hz", figure(f));
+                    at_most(&mut problems, &at, &what, steps, l.max_steps, "max_steps");
+                    work += steps * 2.0 * amplitudes;
+                }
+            }
+            at_most(
+                &mut problems,
+                "(--points)",
+                "work of the sine streams, the sampled ones included",
+                work,
+                l.max_job_work,
+                "max_job_work",
+            );
+        }
         problems.dedup_by(|a, b| a.path == b.path);
     }
     if problems.is_empty() {
@@ -163,16 +274,82 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
     let freqs: Vec<f64> = (0..n)
         .map(|i| args.f_min * (args.f_max / args.f_min).powf(i as f64 / (n - 1) as f64))
         .collect();
+    let sampled_ts = match s.mode {
+        sim::stepping::Mode::Sampled { ts, .. } => Some(ts),
+        sim::stepping::Mode::Continuous => None,
+    };
     let mut methods = Vec::new();
     for entry in &s.methods {
         let m = &entry.method;
         let lin = m.linearisation();
+        let dense = lin.map_or_else(
+            || freqs.clone(),
+            |l| merged(&freqs, &resonance(&l, args.f_min, args.f_max)),
+        );
         let analytic = lin.map(|l| {
-            let z: Vec<_> = freqs
+            let z: Vec<_> = dense
                 .iter()
                 .map(|f| frequency::analytic(&l, TAU * f))
                 .collect();
-            frd(None, &freqs, &z, None)
+            frd(None, &dense, &z, None)
+        });
+        let peak = analytic.as_ref().and_then(|a| {
+            let i = (0..a.gain_db.len()).max_by(|&i, &j| a.gain_db[i].total_cmp(&a.gain_db[j]))?;
+            Some(Peak {
+                gain_db: a.gain_db[i],
+                frequency_hz: a.frequency_hz[i],
+            })
+        });
+        // Sampled-data: the update itself, up to the Nyquist frequency.
+        let (mut discrete, mut sampled, mut discrete_tf) = (None, Vec::new(), None);
+        if let Some(ts) = sampled_ts {
+            let below = |f: &&f64| **f < 0.5 / ts;
+            if let Some(d) = sim::discrete_response::DiscreteLinear::of(m, s.scheme, ts) {
+                let fs: Vec<f64> = dense.iter().filter(below).copied().collect();
+                let z: Vec<_> = fs.iter().map(|f| d.response(TAU * f)).collect();
+                let mut f = frd(None, &fs, &z, None);
+                f.step_s = Some(vec![ts; fs.len()]);
+                discrete = Some(f);
+                discrete_tf = Some(d.transfer_function());
+            }
+            let settle = sampled_settle(m, ts);
+            for &a in &args.amplitudes {
+                let points: Result<Vec<(f64, (f64, f64))>, _> = freqs
+                    .iter()
+                    .filter(below)
+                    .map(|f| {
+                        sim::discrete_response::sampled_stream(
+                            m,
+                            s.scheme,
+                            ts,
+                            (a, *f),
+                            (settle, sampled_window(*f, ts)),
+                        )
+                    })
+                    .collect();
+                sampled.push(match points {
+                    Ok(p) => {
+                        let fs: Vec<f64> = p.iter().map(|p| p.0).collect();
+                        let z: Vec<_> = p.iter().map(|p| p.1).collect();
+                        let mut f = frd(Some(a), &fs, &z, None);
+                        f.step_s = Some(vec![ts; fs.len()]);
+                        f
+                    }
+                    Err(e) => {
+                        let mut f = frd(Some(a), &[], &[], None);
+                        f.error = Some(e.to_string());
+                        f
+                    }
+                });
+            }
+        }
+        let transfer_functions = lin.map(|l| TransferFunctions {
+            continuous: Tf {
+                num: vec![l.wn * l.wn, 0.0],
+                den: vec![1.0, 2.0 * l.zeta * l.wn, l.wn * l.wn],
+            },
+            discrete: discrete_tf,
+            load: TF_LOAD,
         });
         let mut empirical = Vec::new();
         for &a in &args.amplitudes {
@@ -183,7 +360,9 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
             empirical.push(match points {
                 Ok(p) => {
                     let z: Vec<_> = p.iter().map(|p| (p.re, p.im)).collect();
-                    frd(Some(a), &freqs, &z, Some(p.iter().map(|p| p.thd).collect()))
+                    let mut f = frd(Some(a), &freqs, &z, Some(p.iter().map(|p| p.thd).collect()));
+                    f.step_s = Some(p.iter().map(|p| p.step).collect());
+                    f
                 }
                 Err(e) => {
                     let mut f = frd(Some(a), &[], &[], None);
@@ -195,8 +374,12 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
         methods.push(MethodReport {
             label: entry.label.clone(),
             linearisation: lin.as_ref().map(linearisation),
+            peak,
             analytic,
             empirical,
+            discrete,
+            sampled,
+            transfer_functions,
         });
     }
     let report = Report {
@@ -216,10 +399,42 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
     for m in &report.methods {
         match &m.linearisation {
             Some(l) => println!(
-                "{}: ωn = {:.4} rad/s, ξ = {:.5}, bandwidth {:.4} rad/s ({:.4} Hz)",
-                m.label, l.wn_rad_s, l.zeta, l.bandwidth_rad_s, l.bandwidth_hz
+                "{}: ωn = {:.4} rad/s, ξ = {:.5}, bandwidth {:.4} rad/s ({:.4} Hz){}",
+                m.label,
+                l.wn_rad_s,
+                l.zeta,
+                l.bandwidth_rad_s,
+                l.bandwidth_hz,
+                m.peak.as_ref().map_or(String::new(), |p| format!(
+                    ", peak {:.2} dB at {:.4} Hz",
+                    p.gain_db, p.frequency_hz
+                ))
             ),
             None => println!("{}: no linearisation (empirical response only)", m.label),
+        }
+        if let (Some(d), Some(a)) = (&m.discrete, &m.analytic) {
+            // the update against the ODE: gain at the lowest frequency, and the largest
+            // extra phase lag below Nyquist
+            let lag = d
+                .frequency_hz
+                .iter()
+                .zip(&d.phase_deg)
+                .filter_map(|(f, p)| {
+                    let i = a.frequency_hz.iter().position(|g| g == f)?;
+                    Some((a.phase_deg[i] - p, *f))
+                })
+                .max_by(|x, y| x.0.total_cmp(&y.0));
+            if let (Some(g0), Some((lag, f))) = (d.gain_db.first(), lag) {
+                println!(
+                    "  sampled update (what `sond export` writes, {} per sample): gain {:.2} dB at \
+                     {} Hz where the ODE has {:.2} dB; up to {lag:.1}° more phase lag than the ODE \
+                     (at {f:.4} Hz)",
+                    s.scheme.name(),
+                    g0,
+                    d.frequency_hz[0],
+                    a.gain_db[0]
+                );
+            }
         }
         for e in m.empirical.iter().filter_map(|e| e.error.as_ref()) {
             println!("  sine stream failed: {e}");
@@ -230,18 +445,21 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
 
 fn render_csv(r: &Report) -> String {
     let mut out =
-        "method,kind,amplitude,frequency_hz,omega_rad_s,re,im,gain_db,phase_deg,thd\n".to_string();
+        "method,kind,amplitude,frequency_hz,omega_rad_s,re,im,gain_db,phase_deg,thd,step_s\n"
+            .to_string();
     for m in &r.methods {
         let rows = m
             .analytic
             .iter()
             .map(|f| ("analytic", f))
-            .chain(m.empirical.iter().map(|f| ("empirical", f)));
+            .chain(m.empirical.iter().map(|f| ("empirical", f)))
+            .chain(m.discrete.iter().map(|f| ("discrete", f)))
+            .chain(m.sampled.iter().map(|f| ("sampled", f)));
         for (kind, f) in rows {
             for i in 0..f.frequency_hz.len() {
                 let _ = writeln!(
                     out,
-                    "{},{kind},{},{},{},{},{},{},{},{}",
+                    "{},{kind},{},{},{},{},{},{},{},{},{}",
                     m.label,
                     f.amplitude.map_or(String::new(), |a| a.to_string()),
                     f.frequency_hz[i],
@@ -251,6 +469,9 @@ fn render_csv(r: &Report) -> String {
                     f.gain_db[i],
                     f.phase_deg[i],
                     f.thd.as_ref().map_or(String::new(), |t| t[i].to_string()),
+                    f.step_s
+                        .as_ref()
+                        .map_or(String::new(), |t| t[i].to_string()),
                 );
             }
         }
@@ -280,6 +501,21 @@ fn bode(r: &Report) -> Figure {
             mag.push(Series::line(name.clone(), zip(&e.frequency_hz, &e.gain_db)));
             phase.push(Series::line(name, zip(&e.frequency_hz, &e.phase_deg)));
         }
+        if let Some(d) = &m.discrete {
+            mag.push(Series::line(
+                "sampled update (z)",
+                zip(&d.frequency_hz, &d.gain_db),
+            ));
+            phase.push(Series::line(
+                "sampled update (z)",
+                zip(&d.frequency_hz, &d.phase_deg),
+            ));
+        }
+        for e in &m.sampled {
+            let name = format!("sampled stream, A = {}", e.amplitude.unwrap_or(0.0));
+            mag.push(Series::line(name.clone(), zip(&e.frequency_hz, &e.gain_db)));
+            phase.push(Series::line(name, zip(&e.frequency_hz, &e.phase_deg)));
+        }
         let title = match &m.linearisation {
             Some(l) => format!(
                 "{}: ωn = {:.1} rad/s, ξ = {:.4}, bandwidth {:.1} Hz",
@@ -301,7 +537,6 @@ fn bode(r: &Report) -> Figure {
             phase,
         );
         pp.log_x = true;
-        pp.y_range = Some((-190.0, 190.0));
         panels.push(pm);
         panels.push(pp);
     }

@@ -16,6 +16,7 @@ pub mod control_metrics;
 pub mod control_scenario;
 pub mod control_spec;
 pub mod differentiator;
+pub mod discrete_response;
 pub mod error;
 pub mod fast_tanh;
 pub mod frequency;

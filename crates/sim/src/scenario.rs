@@ -107,6 +107,11 @@ impl Method {
         with_method!(self, d => run::run(d, grid, obs))
     }
 
+    /// The derivative estimate held in state `x`.
+    pub fn estimate(&self, x: &[f64; 2]) -> f64 {
+        with_method!(self, d => d.derivative_estimate(x))
+    }
+
     /// The linear second-order system the method reduces to near zero error, if any.
     pub fn linearisation(&self) -> Option<SecondOrder> {
         with_method!(self, d => d.linearisation())
