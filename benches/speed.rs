@@ -2,7 +2,7 @@
 //! one machine, printed as a Markdown table (pasted into the README).
 //!
 //! SOND case-1 cost evaluations per second per core (one thread) on the scalar and the
-//! batch path, beside the C reference `../shared/bench/sond_limit.c` built here with
+//! batch path, beside the C reference `benches/c/sond_limit.c` built here with
 //! `cc -O3 -march=native`; IADRC evaluations per second; the wall time of a
 //! 40-particle × 200-iteration PSO on 1 and on 2 threads, and whether the two cores slow
 //! each other down when both compute; the peak resident memory of `sond tune` on its
@@ -64,7 +64,7 @@ fn case1() -> (InputGrid, MetricWindow) {
 /// The C reference, built with the system compiler.
 fn c_reference() -> Result<std::path::PathBuf, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let src = root.join("../shared/bench/sond_limit.c");
+    let src = root.join("benches/c/sond_limit.c");
     let out_dir = root.join("target/speed");
     std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
     let exe = out_dir.join("sond_limit");

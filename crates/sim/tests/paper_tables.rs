@@ -1,6 +1,6 @@
 //! The bundled paper configs reproduce the SOND's ITAE and ITSE of Tables II and III
 //! to the printed six digits (±1 in the last), and the plain MSE agrees with the C
-//! reference program in shared/bench (0.050122 for case 1).
+//! reference program in benches/c (0.050122 for case 1).
 
 use sim::spec::ScenarioSpec;
 use sim::Scenario;
