@@ -222,7 +222,11 @@ fn python_export_matches_rust() {
         let script = format!(
             "import sys\nsys.path.insert(0, {:?})\nimport td_{kind}_{scheme} as m\n\
              assert m.METHOD == {kind:?}\nassert set(m.PARAMS) == set({names:?})\n\
-             s = m.init()\nfor line in sys.stdin:\n    s = m.update(s, float(line))\n    print(repr(m.estimate(s)))\n",
+             r = [float(line) for line in sys.stdin]\ns = m.init()\nloop = []\n\
+             for u in r:\n    s = m.update(s, u)\n    loop.append(m.estimate(s))\n\
+             assert m.filter(r) == loop, 'filter differs from the per-sample loop'\n\
+             assert m.filter(tuple(r)) == loop\n\
+             for e in loop:\n    print(repr(e))\n",
             dir.path().to_str().unwrap(),
             kind = p.kind(),
             scheme = scheme.name(),
@@ -302,6 +306,15 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
                 }
             );
             let got = octave_column(dir.path(), &script);
+            // the vector form gives the per-sample loop's numbers, bit for bit
+            let whole = octave_column(
+                dir.path(),
+                &format!(
+                    "r = load('{}'); e = {id}('filter', r); printf('%.17g\\n', e);",
+                    dir.path().join("r.txt").display()
+                ),
+            );
+            assert_eq!(whole, got, "{id}: {id}('filter', r) differs from the loop");
             let want = reference(&p, scheme, &r);
             let n = compared(&p, scheme, want.len());
             let d = max_abs_diff(&got[..n], &want[..n]);

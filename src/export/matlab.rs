@@ -71,7 +71,8 @@ pub fn render(set: &ExportSet) -> String {
          % Step: {}.\n\
          % P = {id}() returns the parameter struct; s = {id}(s, u) steps the state\n\
          % s = [x0; x1; k] (start from [0; 0; 0]) by one sample with input u; the derivative\n\
-         % estimate is P.out_scale * s(2), the tracked input P.out_scale * s(1).",
+         % estimate is P.out_scale * s(2), the tracked input P.out_scale * s(1).\n\
+         % est = {id}('filter', r) gives the estimate after each sample of a whole vector r.",
         set.kind,
         set.name,
         set.ts,
@@ -110,6 +111,15 @@ pub fn render(set: &ExportSet) -> String {
     let _ = writeln!(b, "P.out_scale = {scale};");
     built_once(&mut o, &b);
     let _ = writeln!(o, "if nargin == 0\n  out = P;\n  return;\nend");
+    let _ = writeln!(
+        o,
+        "if ischar(s) && strcmp(s, 'filter')\n  \
+         % est = {id}('filter', r): the estimate after each sample of the vector r, from the\n  \
+         % zero state (the per-sample update in a loop, so the same numbers)\n  \
+         st = [0; 0; 0];\n  out = zeros(size(u));\n  \
+         for j = 1:numel(u)\n    st = {id}(st, u(j));\n    out(j) = P.out_scale * st(2);\n  end\n  \
+         return;\nend"
+    );
     let _ = writeln!(
         o,
         "ts = P.ts;\nx0 = s(1); x1 = s(2); k = s(3);\nt = k * ts;"

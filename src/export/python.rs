@@ -162,7 +162,15 @@ pub fn render(set: &ExportSet) -> String {
     let _ = writeln!(
         o,
         "def estimate(state):\n    \"\"\"The derivative estimate held in the state.\"\"\"\n    return {scale}state[1]\n\n\n\
-         def tracked(state):\n    \"\"\"The tracked input held in the state.\"\"\"\n    return {scale}state[0]"
+         def tracked(state):\n    \"\"\"The tracked input held in the state.\"\"\"\n    return {scale}state[0]\n\n\n\
+         def filter(samples, state=None):\n    \"\"\"The estimate after each sample of a whole record: `update` then `estimate` per\n    \
+         sample from `state` (default the zero state), so the same numbers as the loop. A list\n    \
+         (or any iterable) in, a list out; a numpy array in, a numpy array out (numpy is\n    \
+         optional). The update is a recursion, so this is the per-sample loop, not vectorised.\"\"\"\n    \
+         s = init() if state is None else state\n    out = []\n    for u in samples:\n        \
+         s = update(s, float(u))\n        out.append(estimate(s))\n    \
+         if type(samples).__module__ == \"numpy\":\n        import numpy\n        return numpy.asarray(out)\n    \
+         return out"
     );
     o
 }

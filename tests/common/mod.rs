@@ -152,7 +152,7 @@ pub fn check_built_once(id: &str, text: &str) {
     );
 }
 
-/// The block structure of a MATLAB function file: every `function`/`if` closed by
+/// The block structure of a MATLAB function file: every `function`/`if`/`for` closed by
 /// `end`, every statement terminated by `;` — a lint for where Octave is missing, not
 /// an interpreter.
 pub fn check_matlab_blocks(id: &str, text: &str) {
@@ -160,7 +160,7 @@ pub fn check_matlab_blocks(id: &str, text: &str) {
     for line in text.lines().map(str::trim) {
         let first = line.split([' ', '(']).next().unwrap_or("");
         match first {
-            "function" | "if" => depth += 1,
+            "function" | "if" | "for" => depth += 1,
             "end" => depth -= 1,
             "else" | "elseif" | "" | "return;" => {}
             _ if line.starts_with('%') => {}
