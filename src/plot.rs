@@ -276,12 +276,17 @@ fn draw_panel<DB: DrawingBackend>(
             .draw()?;
         for (i, s) in p.series.iter().enumerate() {
             let style = series_style(p, i);
-            let data = s
+            let data: Vec<(f64, f64)> = s
                 .points
                 .iter()
                 .copied()
-                .filter(|q| q.0 > 0.0 && q.1.is_finite());
-            chart.draw_series(LineSeries::new(data, style))?;
+                .filter(|q| q.0 > 0.0 && q.1.is_finite())
+                .collect();
+            if s.dashed {
+                chart.draw_series(DashedLineSeries::new(data, 6, 4, style))?;
+            } else {
+                chart.draw_series(LineSeries::new(data, style))?;
+            }
         }
     } else if p.log_y {
         // the positive data's own span, a tenth of a decade beyond each end

@@ -600,6 +600,11 @@ fn a_bad_recorded_noise_is_refused_naming_the_field_and_the_rule() {
         &["--set", "objective.holdout_seeds=[2]"],
         &["objective.holdout_seeds[0]: 2 is also a training seed"],
     );
+    // with a hop shorter than a window, window 4 shares samples with window 3
+    refused(
+        &["--set", "objective.scenario.noise[0].hop=100"],
+        &["objective.holdout_seeds[0]: window 4 shares samples with training window 1"],
+    );
 }
 
 /// A measured signal: a 1 Hz sine and its derivative sampled at 1 kHz, computed as

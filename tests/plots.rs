@@ -88,8 +88,8 @@ fn eval_plot_draws_the_tuned_set_beside_the_reference() {
         format!("{stem}_sond_tuned"),
         format!("{stem}_sond_ref"),
         format!("{stem}_overlay"),
-        "iadrc-paper-pmdc_tuned_fig9".into(),
-        "iadrc-paper-pmdc_ref_fig9".into(),
+        "iadrc-paper-pmdc_iadrc_pmdc_tuned_fig9".into(),
+        "iadrc-paper-pmdc_iadrc_pmdc_ref_fig9".into(),
         "controllers_overlay".into(),
     ] {
         let png = std::fs::read(dir.path().join(format!("{name}.png")))

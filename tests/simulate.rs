@@ -176,7 +176,7 @@ fn a_tuned_controller_record_runs_with_its_reference_beside_it() {
         let m: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(
                 dir.path()
-                    .join(format!("iadrc-paper-pmdc_{which}.metrics.json")),
+                    .join(format!("iadrc-paper-pmdc_iadrc_pmdc_{which}.metrics.json")),
             )
             .unwrap(),
         )

@@ -304,16 +304,38 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
         let (mut discrete, mut sampled, mut discrete_tf) = (None, Vec::new(), None);
         if let Some(ts) = sampled_ts {
             let below = |f: &&f64| **f < 0.5 / ts;
+            let mut unstable = None;
             if let Some(d) = sim::discrete_response::DiscreteLinear::of(m, s.scheme, ts) {
                 let fs: Vec<f64> = dense.iter().filter(below).copied().collect();
-                let z: Vec<_> = fs.iter().map(|f| d.response(TAU * f)).collect();
-                let mut f = frd(None, &fs, &z, None);
-                f.step_s = Some(vec![ts; fs.len()]);
+                let mut f = if d.is_stable() {
+                    let z: Vec<_> = fs.iter().map(|f| d.response(TAU * f)).collect();
+                    let mut f = frd(None, &fs, &z, None);
+                    f.step_s = Some(vec![ts; fs.len()]);
+                    f
+                } else {
+                    frd(None, &[], &[], None)
+                };
+                if !d.is_stable() {
+                    let why = format!(
+                        "the sampled update ({} at Ts = {ts} s) is unstable: a pole of its z \
+                         transfer function lies on or outside the unit circle, so it has no \
+                         steady response to a sine (a smaller Ts or another scheme)",
+                        s.scheme.name()
+                    );
+                    f.error = Some(why.clone());
+                    unstable = Some(why);
+                }
                 discrete = Some(f);
                 discrete_tf = Some(d.transfer_function());
             }
             let settle = sampled_settle(m, ts);
             for &a in &args.amplitudes {
+                if let Some(why) = &unstable {
+                    let mut f = frd(Some(a), &[], &[], None);
+                    f.error = Some(why.clone());
+                    sampled.push(f);
+                    continue;
+                }
                 let points: Result<Vec<(f64, (f64, f64))>, _> = freqs
                     .iter()
                     .filter(below)
@@ -411,6 +433,9 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
                 ))
             ),
             None => println!("{}: no linearisation (empirical response only)", m.label),
+        }
+        if let Some(e) = m.discrete.as_ref().and_then(|d| d.error.as_ref()) {
+            println!("  {e}");
         }
         if let (Some(d), Some(a)) = (&m.discrete, &m.analytic) {
             // the update against the ODE: gain at the lowest frequency, and the largest

@@ -86,7 +86,8 @@ pub fn load_all(
     docs.into_iter()
         .map(|(mut doc, which)| {
             doc["controller"]["label"] = format!("{label} {which}").into();
-            doc["name"] = format!("{}_{which}", scenario.name).into();
+            // the record's name too: two records of one scenario do not overwrite each other
+            doc["name"] = format!("{}_{}_{which}", scenario.name, r.name).into();
             let text = doc.to_string();
             let spec: ControlScenarioSpec = crate::config::parse_json(&name, &text, overrides)?;
             validated(file, &spec)

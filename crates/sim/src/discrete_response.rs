@@ -3,14 +3,15 @@
 //!
 //! For a method with a linearisation the update is linear near the origin,
 //! `x_{k+1} = Φ·x_k + Γ·r_k`, estimate `y_k = C·x_k` (the state before r_k is used). Φ, Γ
-//! and C are read off the update itself (unit steps for the linear TD and the HGTD, whose
-//! updates are linear; central differences of 1e-7 for the SOND, inside its tanh's linear
-//! region), so the response is the exported code's, not the continuous ODE's:
+//! and C are read off the update by unit steps: the update itself for the linear TD and the
+//! HGTD, whose updates are linear; for the SOND the same scheme step of its ODE with tanh
+//! replaced by its slope at 0, which is its update's derivative at the origin. So the
+//! response is the exported code's, not the continuous ODE's:
 //! `H(z) = C·(zI − Φ)⁻¹·Γ`, and against the true derivative of `e^{jωt}` the estimate is
 //! `D(ω) = H(e^{jωTs}) / (jω)`.
 
 use crate::input::InputGrid;
-use crate::integrate::Scheme;
+use crate::integrate::{Scheme, StageInputs};
 use crate::measurement::Measurement;
 use crate::run::{Observer, Sample};
 use crate::sampled::sampled_step;
@@ -31,6 +32,22 @@ pub struct DiscreteLinear {
     pub ts: f64,
 }
 
+/// The SOND's ODE with its tanh linearised: `x1' = x2`,
+/// `x2' = −(ρ²b/c)·x1 + (ρ²(1−a)/c)·r − ρ·x2`.
+struct LinearSond {
+    k: f64,
+    kr: f64,
+    rho: f64,
+}
+
+impl crate::System<2> for LinearSond {
+    type Input = f64;
+
+    fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
+        [x[1], -self.k * x[0] + self.kr * r - self.rho * x[1]]
+    }
+}
+
 /// `H(z) = (n1·z + n0) / (z² + d1·z + d0)` of the estimate over the input.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Discrete2 {
@@ -47,16 +64,24 @@ impl DiscreteLinear {
     /// linearisation; `None` for the others.
     pub fn of(m: &Method, scheme: Scheme, ts: f64) -> Option<Self> {
         m.linearisation()?;
-        let linear = matches!(m, Method::LinearTd(_) | Method::Hgtd(_));
-        let eps = if linear { 1.0 } else { 1e-7 };
-        let step = |x: [f64; 2], r: f64| sampled_step(m, scheme, 0.0, &x, r, ts);
-        let diff = |x: [f64; 2], r: f64| {
-            let (p, q) = (step(x, r), step([-x[0], -x[1]], -r));
-            [(p[0] - q[0]) / (2.0 * eps), (p[1] - q[1]) / (2.0 * eps)]
+        // The update is linear for the linear TD and the HGTD; the SOND's is the same scheme
+        // step of its ODE with tanh replaced by its slope at 0 (tanh'(0) = 1), which is the
+        // derivative of its update at the origin, exactly: unit steps either way.
+        let step = |x: [f64; 2], r: f64| match m {
+            Method::Sond(s) => {
+                let p = s.params();
+                let sys = LinearSond {
+                    k: p.rho * p.rho * p.b / p.c,
+                    kr: p.rho * p.rho * (1.0 - p.a) / p.c,
+                    rho: p.rho,
+                };
+                crate::integrate::step(scheme, &sys, 0.0, &x, ts, StageInputs::held(r))
+            }
+            _ => sampled_step(m, scheme, 0.0, &x, r, ts),
         };
-        let col0 = diff([eps, 0.0], 0.0);
-        let col1 = diff([0.0, eps], 0.0);
-        let gamma = diff([0.0, 0.0], eps);
+        let col0 = step([1.0, 0.0], 0.0);
+        let col1 = step([0.0, 1.0], 0.0);
+        let gamma = step([0.0, 0.0], 1.0);
         Some(Self {
             phi: [[col0[0], col1[0]], [col0[1], col1[1]]],
             gamma,
@@ -79,6 +104,13 @@ impl DiscreteLinear {
             den: [1.0, -(a + d), a * d - b * c],
             ts: self.ts,
         }
+    }
+
+    /// Whether both poles lie inside the unit circle (Jury: |d0| < 1 and |d1| < 1 + d0):
+    /// only then has the update a steady response to a sine.
+    pub fn is_stable(&self) -> bool {
+        let [_, d1, d0] = self.transfer_function().den;
+        d0.abs() < 1.0 && d1.abs() < 1.0 + d0
     }
 
     /// `D(ω)`: the estimate over the true derivative at ω rad/s, as (re, im).
@@ -108,7 +140,11 @@ pub fn sampled_stream(
     (settle, window): (usize, usize),
 ) -> Result<(f64, (f64, f64)), SimError> {
     let span = window as f64 * ts;
-    let f = ((frequency * span).round().max(1.0)) / span;
+    // a whole number of periods, below the window's Nyquist bin (where sin(πk) = 0)
+    let periods = (frequency * span)
+        .round()
+        .clamp(1.0, (window / 2).saturating_sub(1).max(1) as f64);
+    let f = periods / span;
     let signal = Signal::Sine {
         amplitude,
         frequency: f,
@@ -187,8 +223,7 @@ mod tests {
                 let Some(d) = DiscreteLinear::of(&m, scheme, ts) else {
                     panic!("{} has a linearisation", m.name())
                 };
-                let stable = d.transfer_function().den;
-                if (stable[2]).abs() >= 1.0 {
+                if !d.is_stable() {
                     continue; // an unstable update has no steady sine response
                 }
                 checked.push((m.name(), scheme));
@@ -215,6 +250,38 @@ mod tests {
                 ("SOND", Scheme::Rk4)
             ]
         );
+    }
+
+    /// Jury's test against the poles themselves, and the stream never lands on Nyquist.
+    #[test]
+    fn stability_is_the_poles_inside_the_unit_circle() {
+        let sond = method(MethodParams::Sond(SondParams::PAPER));
+        // RK4 at ωn·Ts = 1.1 keeps the SOND (ζ = 0.0086) stable, Euler does not
+        assert!(DiscreteLinear::of(&sond, Scheme::Rk4, 1e-3)
+            .unwrap()
+            .is_stable());
+        assert!(!DiscreteLinear::of(&sond, Scheme::Euler, 1e-3)
+            .unwrap()
+            .is_stable());
+        for ts in [1e-4, 1e-3, 3e-3, 1e-2] {
+            let d = DiscreteLinear::of(&sond, Scheme::Rk4, ts).unwrap();
+            let [_, d1, d0] = d.transfer_function().den;
+            // |roots of z² + d1 z + d0| < 1
+            let disc = d1 * d1 - 4.0 * d0;
+            let radius = if disc < 0.0 {
+                d0.sqrt()
+            } else {
+                let s = disc.sqrt();
+                ((-d1 + s) / 2.0).abs().max(((-d1 - s) / 2.0).abs())
+            };
+            assert_eq!(d.is_stable(), radius < 1.0, "Ts = {ts}: radius {radius}");
+        }
+        let m = method(MethodParams::LinearTd(LinearTdParams {
+            wn: 200.0,
+            zeta: 0.7,
+        }));
+        let (f, _) = sampled_stream(&m, Scheme::Rk4, 2e-3, (1.0, 249.9), (1000, 2000)).unwrap();
+        assert!(f < 249.9, "{f}");
     }
 
     /// As Ts → 0 the sampled update's response tends to the continuous one.

@@ -151,7 +151,7 @@ impl RecordedSignal {
     /// The sample of `v` held at `t` (NaN outside the record).
     #[inline]
     fn at(&self, v: &[f64], t: f64) -> f64 {
-        let j = (t * self.rate + 1e-6).floor();
+        let j = crate::noise::sample_index(t, self.rate);
         if j.is_nan() || j < 0.0 {
             return f64::NAN;
         }

@@ -594,18 +594,21 @@ fn recorded_signal_problems(signal: &Signal, mode: Mode, steps: usize) -> Vec<Pr
 /// The noise windows the scenario's records give (the fewest over its `trace` and
 /// `recorded` components), if it has any: valid noise seeds are 1 … that number.
 pub fn noise_windows(s: &Scenario) -> Option<u64> {
+    noise_window_plans(s).iter().map(|p| p.count).min()
+}
+
+/// How each `trace` or `recorded` component of the scenario is cut into windows.
+pub fn noise_window_plans(s: &Scenario) -> Vec<crate::noise::WindowPlan> {
     let Mode::Sampled { ts, phase } = s.mode else {
-        return None;
+        return Vec::new();
     };
     s.noise
         .iter()
         .filter_map(|n| n.trace())
         .filter_map(|tr| {
-            crate::noise::plan(tr.len, tr.rate, (ts, s.steps, phase), tr.offset, tr.hop)
-                .ok()
-                .map(|p| p.count)
+            crate::noise::plan(tr.len, tr.rate, (ts, s.steps, phase), tr.offset, tr.hop).ok()
         })
-        .min()
+        .collect()
 }
 
 #[cfg(test)]

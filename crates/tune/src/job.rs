@@ -78,9 +78,10 @@ pub struct Assessment {
     pub converged: Option<bool>,
     /// The refinement's verdict in words.
     pub convergence: String,
-    /// The cost at the converged step, where one was found: the cost itself when the base
-    /// step is converged; at a finer step, the refinement's on the scenario's own noise seed
-    /// (for a robust controller objective: on the nominal plant).
+    /// The cost at the converged step, where one was found: for a differentiator the
+    /// objective's own at that step (every noise seed, combined as in the tune); for a
+    /// controller the cost on the nominal plant (for a robust objective, its cost is over
+    /// the varied plants too).
     pub converged_cost: Option<f64>,
     /// That step, in s.
     pub converged_step: Option<f64>,
@@ -235,11 +236,19 @@ impl Job {
                             paper: None,
                         }];
                         let r = scenario.assess().remove(0).map_err(|e| e.to_string())?;
-                        let w = o.weights();
+                        // the cost at the converged step is the objective's own there (every
+                        // noise seed, combined as in the tune): the refinement ran on the
+                        // scenario's own seed only
                         Ok((
                             r.base_converged(),
-                            r.converged()
-                                .map(|l| (l.halvings, l.step, w.cost(&l.result))),
+                            r.converged().map(|l| {
+                                let cost = if l.halvings == 0 {
+                                    o.cost(x)
+                                } else {
+                                    o.at_halvings(l.halvings).cost(x)
+                                };
+                                (l.halvings, l.step, cost)
+                            }),
                             r.settings.max_halvings,
                         ))
                     })
@@ -263,23 +272,14 @@ impl Job {
         match verdict {
             Ok((base, converged, max_halvings)) => {
                 a.converged = Some(base);
-                if let Some((halvings, step, cost)) = converged {
-                    // Converged at the base step: the cost there is the objective's own (over
-                    // every noise seed), not the refinement's on the scenario's seed alone.
-                    a.converged_cost = if halvings == 0 { a.cost } else { Some(cost) };
+                if let Some((_, step, cost)) = converged {
+                    a.converged_cost = Some(cost);
                     a.converged_step = Some(step);
                 }
                 a.convergence = match converged {
                     Some((0, step, _)) => format!("converged at h = {step} s{nominal}"),
                     Some((_, step, cost)) => format!(
-                        "not converged at h = {base_step} s; converged at h = {step} s, where the cost is {cost:.6e}{nominal}{}",
-                        match &self.objective {
-                            JobObjective::Differentiator(o) if o.seeds() > 1 => format!(
-                                " (on the scenario's noise_seed {} alone)",
-                                o.scenario().noise_seed
-                            ),
-                            _ => String::new(),
-                        }
+                        "not converged at h = {base_step} s; converged at h = {step} s, where the cost is {cost:.6e}{nominal}"
                     ),
                     None => format!("not converged within {max_halvings} halvings{nominal}"),
                 };

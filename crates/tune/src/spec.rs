@@ -441,6 +441,30 @@ impl TuneSpec {
             }
         };
         if let Some(s) = &valid {
+            // A held-out window must share no sample with a training window (an explicit hop
+            // shorter than the window overlaps them).
+            for p in sim::spec::noise_window_plans(s) {
+                for (i, h) in holdout.iter().enumerate() {
+                    if let Some(t) = training
+                        .iter()
+                        .find(|t| h.abs_diff(**t).saturating_mul(p.hop) < p.length)
+                    {
+                        c.fail(
+                            format!("objective.holdout_seeds[{i}]"),
+                            format!(
+                                "window {h} shares samples with training window {t} (windows of {} \
+                                 samples start {} apart): a held-out window must not overlap one \
+                                 the tune sees; pick windows at least {} apart, or a hop ≥ {}",
+                                p.length,
+                                p.hop,
+                                p.length.div_ceil(p.hop.max(1)),
+                                p.length
+                            ),
+                        );
+                        break;
+                    }
+                }
+            }
             // A recorded noise has as many seeds as its record has windows.
             if let Some(w) = sim::spec::noise_windows(s) {
                 for (field, list) in [("noise_seeds", seeds), ("holdout_seeds", holdout)] {

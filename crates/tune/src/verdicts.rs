@@ -61,8 +61,8 @@ fn linear_region(job: &Job, x: &[f64]) -> Option<Verdict> {
                         kind: "linear_region".into(),
                         parameters: Vec::new(),
                         message: format!(
-                            "in effect linear: the largest |argument| of its {} over the run is \
-                             {:.3e}, inside {:.4} where {} is linear to 1 %, so it never leaves its \
+                            "in effect linear: the largest |argument| of its {} at the run's sample \
+                             times is {:.3e}, inside {:.4} where {} is linear to 1 %, so it never leaves its \
                              linear region and acts as the linear second-order filter ωn = {:.4} \
                              rad/s, ζ = {:.4} (a linear TD with these gains does the same)",
                             s.what, s.argument, s.linear_below, s.what, lin.wn, lin.zeta

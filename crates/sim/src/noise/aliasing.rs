@@ -184,7 +184,7 @@ impl Source {
                 }
                 let d = (tr.rate() / grid.rate).round();
                 let seen = format!(
-                    "every {d}th sample of the record: its content from {} to {top} Hz folded                      into 0–{} Hz (no anti-alias filter)",
+                    "every {d}th sample of the record: its content from {} to {top} Hz folded into 0–{} Hz (no anti-alias filter)",
                     grid.nyquist, grid.nyquist
                 );
                 (seen, top, fold(top, grid.rate), [0.0, grid.nyquist])

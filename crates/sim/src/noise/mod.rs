@@ -10,7 +10,9 @@ mod trace;
 pub use aliasing::{fold, AliasReport, SampleGrid};
 pub use multisine::{linear_edges, log_edges, loglog_interpolate, Line, Multisine};
 pub use pulses::Pulses;
-pub use trace::{default_hop, plan, PlanError, Trace, TraceData, WindowPlan, MAX_TRACE_SAMPLES};
+pub use trace::{
+    default_hop, plan, sample_index, PlanError, Trace, TraceData, WindowPlan, MAX_TRACE_SAMPLES,
+};
 
 use std::f64::consts::TAU;
 
@@ -478,7 +480,7 @@ impl Noise {
                 } else if data.is_none() {
                     out.push((
                         format!("{path}.file"),
-                        "the record was not read: only a command that reads files attaches                          it (`sond compare`, `tune`, `validate`, …); the service reads no files,                          so send the samples inline as {\"kind\": \"trace\", \"rate\": …, \"samples\": […]}"
+                        "the record was not read: only a command that reads files attaches it (`sond compare`, `tune`, `validate`, …); the service reads no files, so send the samples inline as {\"kind\": \"trace\", \"rate\": …, \"samples\": […]}"
                             .into(),
                     ));
                 }

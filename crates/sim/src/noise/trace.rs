@@ -78,11 +78,23 @@ pub fn plan(
             ),
         });
     }
-    let d = d as u64;
-    // the phase (0 ≤ phase < ts) shifts every sample by ⌊phase·rate⌋ record samples
-    let length = steps as u64 * d + 1 + (phase * rate + 1e-6).floor() as u64;
-    let hop = hop.unwrap_or_else(|| default_hop((steps as f64 + 1.0) * ts, rate));
     let len = len as u64;
+    // the phase (0 ≤ phase < ts) shifts every sample by ⌊phase·rate⌋ record samples; in
+    // checked integers (an absurd rate or step must be refused, not overflow)
+    let length = (d <= len as f64)
+        .then_some(d as u64)
+        .and_then(|d| (steps as u64).checked_mul(d))
+        .and_then(|n| n.checked_add(1 + (phase * rate + 1e-6).floor().min(len as f64) as u64));
+    let Some(length) = length else {
+        return Err(PlanError {
+            field: "offset",
+            message: format!(
+                "the record has {len} samples; a run of {steps} steps of {ts} s reads every \
+                 {d}th of them, far more than it holds: shorten the horizon or record longer"
+            ),
+        });
+    };
+    let hop = hop.unwrap_or_else(|| default_hop((steps as f64 + 1.0) * ts, rate));
     if len < offset.saturating_add(length) {
         return Err(PlanError {
             field: "offset",
@@ -94,12 +106,26 @@ pub fn plan(
         });
     }
     Ok(WindowPlan {
-        decimation: d,
+        decimation: d as u64,
         length,
         hop,
         offset,
         count: (len - offset - length) / hop + 1,
     })
+}
+
+/// The record sample held at time `t` of a record at `rate`: ⌊t·rate⌋, except that a time
+/// within rounding of a sample instant is that sample (a run's times phase + k·Ts, with
+/// Ts·rate a whole number to 1e-9, land on k·d even after 10⁷ samples).
+#[inline]
+pub fn sample_index(t: f64, rate: f64) -> f64 {
+    let j = t * rate;
+    let near = j.round();
+    if (j - near).abs() <= 1e-6 + RATE_TOLERANCE * j.abs() {
+        near
+    } else {
+        j.floor()
+    }
 }
 
 /// A trace realised for one seed: its samples from the window's start.
@@ -135,8 +161,7 @@ impl Trace {
     /// The sample held at time `t` (t ≥ 0 from the window's start), NaN outside the record.
     #[inline]
     pub fn value(&self, t: f64) -> f64 {
-        // 1e-6 of a record sample: a time computed as phase + k·Ts lands on its sample.
-        let j = (t * self.rate + 1e-6).floor();
+        let j = sample_index(t, self.rate);
         if j.is_nan() || j < 0.0 {
             return f64::NAN;
         }
@@ -189,6 +214,29 @@ mod tests {
         let p = plan(100, 1000.0, (0.001, 10, 0.0), 50, Some(5)).unwrap();
         // starts 50, 55, …, 85 (85 + 11 = 96 ≤ 100; 90 + 11 > 100)
         assert_eq!(p.count, 8);
+    }
+
+    #[test]
+    fn an_absurd_rate_is_refused_not_overflowed_and_a_near_whole_ratio_keeps_its_samples() {
+        let e = plan(1000, 1e300, (1.0, 10, 0.5), 0, None).unwrap_err();
+        assert_eq!(e.field, "offset", "{}", e.message);
+        let e = plan(1000, 1e18, (1e3, usize::MAX / 2, 0.0), 0, None).unwrap_err();
+        assert_eq!(e.field, "offset", "{}", e.message);
+        // 44.1 kHz read at Ts = 2.267573696e-5 s: Ts·rate = 1 − 6.4e-11, accepted as d = 1;
+        // every sample k stays sample k, also after 10⁶ of them
+        let (rate, ts) = (44_100.0, 2.267573696e-5);
+        assert_eq!(
+            plan(2_000_000, rate, (ts, 1_000_000, 0.0), 0, None)
+                .unwrap()
+                .decimation,
+            1
+        );
+        for k in [15_600u64, 100_000, 999_999] {
+            assert_eq!(sample_index(k as f64 * ts, rate), k as f64, "k = {k}");
+        }
+        // between samples, the one before (the record is held)
+        assert_eq!(sample_index(0.5e-3, 1000.0), 0.0);
+        assert_eq!(sample_index(1.7e-3, 1000.0), 1.0);
     }
 
     #[test]

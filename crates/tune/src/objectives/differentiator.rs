@@ -203,6 +203,23 @@ impl DifferentiatorObjective {
         p
     }
 
+    /// The same objective at the base step halved `halvings` times (the convergence
+    /// check's finer steps): every noise seed's input sampled again at that step.
+    pub fn at_halvings(&self, halvings: u32) -> DifferentiatorObjective {
+        let mut scenario = self.scenario.clone();
+        scenario.step = self.scenario.step_at(halvings);
+        scenario.steps = self.scenario.steps << halvings;
+        DifferentiatorObjective::new(
+            scenario,
+            self.template.clone(),
+            self.names.clone(),
+            self.weights,
+            None,
+            &self.seeds,
+            self.aggregate,
+        )
+    }
+
     /// The free parameters' names, in the space's order.
     pub fn names(&self) -> &[String] {
         &self.names
