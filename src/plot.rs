@@ -56,6 +56,9 @@ pub struct Panel {
     pub log_y: bool,
     /// Fixed y range; `None` fits the data.
     pub y_range: Option<(f64, f64)>,
+    /// An x interval shaded behind the data (e.g. the samples the indices cover), with a
+    /// legend entry; linear x axes only.
+    pub shade: Option<(f64, f64, String)>,
     /// The lines.
     pub series: Vec<Series>,
 }
@@ -75,6 +78,7 @@ impl Panel {
             log_x: false,
             log_y: false,
             y_range: None,
+            shade: None,
             series,
         }
     }
@@ -94,6 +98,9 @@ pub struct Figure {
 const PANEL_W: u32 = 900;
 const PANEL_H: u32 = 380;
 const TITLE_H: u32 = 50;
+/// The fill of a shaded interval: a pale grey that every line colour reads over.
+const SHADE: RGBColor = RGBColor(232, 236, 242);
+
 /// Width kept right of each panel's axes for its legend.
 const LEGEND_W: u32 = 170;
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
@@ -251,12 +258,15 @@ fn draw_panel<DB: DrawingBackend>(
     let (y0, y1) = p.y_range.unwrap_or_else(|| bounds(pts().map(|q| q.1)));
     // the legend gets its own strip right of the axes: it never covers the data
     let (area, key) = area.split_horizontally(area.dim_in_pixel().0.saturating_sub(LEGEND_W));
-    let key_styles: Vec<(String, ShapeStyle, bool)> = p
+    let mut key_styles: Vec<(String, ShapeStyle, bool)> = p
         .series
         .iter()
         .enumerate()
         .map(|(i, s)| (s.name.clone(), series_style(p, i), s.dashed))
         .collect();
+    if let Some((_, _, name)) = &p.shade {
+        key_styles.push((name.clone(), SHADE.stroke_width(8), false));
+    }
     draw_key(&key, &key_styles)?;
     let mut builder = ChartBuilder::on(&area);
     builder
@@ -327,6 +337,15 @@ fn draw_panel<DB: DrawingBackend>(
         }
     } else {
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
+        if let Some((a, b, _)) = &p.shade {
+            let (a, b) = (a.max(x0), b.min(x1));
+            if a < b {
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(a, y0), (b, y1)],
+                    SHADE.filled(),
+                )))?;
+            }
+        }
         chart
             .configure_mesh()
             .x_label_formatter(&tick_formatter(x0, x1))
@@ -345,16 +364,22 @@ fn draw_panel<DB: DrawingBackend>(
             .chain(p.series.iter().enumerate().filter(|(_, s)| s.dashed));
         for (i, s) in order {
             let style = series_style(p, i);
-            let data: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|q| q.1.is_finite())
-                .collect();
-            if s.dashed {
-                chart.draw_series(DashedLineSeries::new(data, 6, 4, style))?;
-            } else {
-                chart.draw_series(LineSeries::new(data, style))?;
+            // with a fixed range, each stretch inside it is its own line (plotters does not
+            // clip lines to the axes): what lies beyond is left out, not joined across
+            let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+            for &(x, y) in &s.points {
+                if y.is_finite() && (p.y_range.is_none() || (y0..=y1).contains(&y)) {
+                    runs.last_mut().expect("one run at least").push((x, y));
+                } else if !runs.last().is_some_and(Vec::is_empty) {
+                    runs.push(Vec::new());
+                }
+            }
+            for data in runs.into_iter().filter(|r| !r.is_empty()) {
+                if s.dashed {
+                    chart.draw_series(DashedLineSeries::new(data, 6, 4, style))?;
+                } else {
+                    chart.draw_series(LineSeries::new(data, style))?;
+                }
             }
         }
     }

@@ -100,4 +100,11 @@ fn eval_plot_draws_the_tuned_set_beside_the_reference() {
     for label in ["SOND tuned", "SOND ref", "true derivative", "[units/s]"] {
         assert!(svg.contains(label), "the overlay names `{label}`");
     }
+    // each set's error panel shades the samples the indices cover, and no line of a panel
+    // with a fixed range leaves it (each stretch inside the range is its own line)
+    let one = std::fs::read_to_string(dir.path().join(format!("{stem}_sond_tuned.svg"))).unwrap();
+    assert!(
+        one.contains("metrics window"),
+        "the error panel marks the metrics window"
+    );
 }

@@ -122,6 +122,11 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                     // the range of the samples the settled indices cover: a start-up
                     // transient does not flatten the rest
                     y_range: settled_range(s, &t.samples),
+                    shade: Some((
+                        s.window.start,
+                        s.window.end,
+                        "metrics window".to_string(),
+                    )),
                     ..Panel::new(
                         format!(
                             "error e = true − estimate (range from t ≥ {} s; indices on [{}, {}) s)",
