@@ -312,31 +312,21 @@ fn strip_position(msg: &str) -> &str {
 pub fn load_scenario(file: &Path, overrides: &[Override], reference: bool) -> Result<Scenario> {
     let name = file.display().to_string();
     let text = read_input(file)?;
-    let mut spec: ScenarioSpec = parse_json_as(&name, &text, &[], |doc| {
-        if doc.get("tuned").is_some() && doc.get("config").is_some() {
-            let record: TunedRecord = typed(doc)?;
-            let mut scenario =
-                scenario_of_record(&record, reference).map_err(|message| DocError {
-                    field: Some("config.objective".into()),
-                    message,
-                })?;
-            for o in overrides {
-                o.apply(&mut scenario).map_err(|e| DocError {
-                    field: None,
-                    message: format!("{e:#}"),
-                })?;
-            }
-            typed(scenario)
-        } else {
-            let mut doc = doc;
-            for o in overrides {
-                o.apply(&mut doc).map_err(|e| DocError {
-                    field: None,
-                    message: format!("{e:#}"),
-                })?;
-            }
-            typed(doc)
-        }
+    // A record stands for its scenario; the overrides apply to that scenario.
+    let doc: Value = parse_json(&name, &text, &[])?;
+    let mut scenario = if doc.get("tuned").is_some() && doc.get("config").is_some() {
+        let record: TunedRecord = parse_json(&name, &text, &[])?;
+        scenario_of_record(&record, reference)
+            .map_err(|m| anyhow!("{name}: config.objective: {m}"))?
+    } else {
+        doc
+    };
+    for o in overrides {
+        o.apply(&mut scenario).with_context(|| name.clone())?;
+    }
+    let mut spec: ScenarioSpec = typed(scenario).map_err(|e| {
+        let field = e.field.unwrap_or_else(|| "(top level)".to_string());
+        anyhow!("{name}: {field}: {}", e.message)
     })?;
     crate::records::attach_scenario(&mut spec, &crate::records::base_of(file), &name)?;
     spec.validate()

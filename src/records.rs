@@ -76,6 +76,17 @@ fn read(path: &Path, want: Option<&str>, field: &str) -> Result<(Record, String)
     Ok((record, digest))
 }
 
+/// The column called `name`, or without a name the record's one data column.
+fn named_or_only<'a>(
+    record: &'a Record,
+    name: Option<&String>,
+) -> Result<&'a [f64], sim::record::RecordError> {
+    match name {
+        Some(c) => record.column(c),
+        None => record.only_data_column().map(|(_, v)| v),
+    }
+}
+
 /// Read a scenario's measured signal (at JSON path `at`, e.g. `objective.scenario.`) if it
 /// has one that is not attached yet.
 pub fn attach_signal(signal: &mut Signal, base: &Path, at: &str, name: &str) -> Result<()> {
@@ -108,11 +119,9 @@ pub fn attach_signal(signal: &mut Signal, base: &Path, at: &str, name: &str) -> 
             &format!("{name}: {at}{path_in}.file"),
         )?;
         let col = |field: &str, c: Option<&String>| -> Result<std::sync::Arc<[f64]>> {
-            match c {
-                Some(c) => record.column(c).map(Into::into),
-                None => record.only_data_column().map(|(_, v)| v.into()),
-            }
-            .map_err(|e| anyhow!("{name}: {at}{path_in}.{field}: {}: {e}", path.display()))
+            named_or_only(&record, c)
+                .map(Into::into)
+                .map_err(|e| anyhow!("{name}: {at}{path_in}.{field}: {}: {e}", path.display()))
         };
         let values = col("column", column.as_ref())?;
         let derivative = match derivative_column {
@@ -150,11 +159,7 @@ pub fn attach(noise: &mut [Noise], base: &Path, at: &str, name: &str) -> Result<
         let path = base.join(&*file);
         let field = format!("{name}: {at}noise[{i}].file");
         let (record, digest) = read(&path, sha256.as_deref(), &field)?;
-        let samples = match column {
-            Some(c) => record.column(c),
-            None => record.only_data_column().map(|(_, s)| s),
-        }
-        .map_err(|e| {
+        let samples = named_or_only(&record, column.as_ref()).map_err(|e| {
             let what = if column.is_some() { "column" } else { "file" };
             anyhow!("{name}: {at}noise[{i}].{what}: {}: {e}", path.display())
         })?;

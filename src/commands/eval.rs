@@ -32,10 +32,7 @@ fn objective_text(r: &TunedRecord) -> (String, f64, String) {
             ..
         } => {
             let step = scenario.validate().map_or(f64::NAN, |s| s.step);
-            let mut w = *weights;
-            if let Some(g) = gamma_rule {
-                w.tv = w.fidelity * g.gamma(step);
-            }
+            let w = tune::spec::GammaRule::applied(gamma_rule.as_ref(), weights, step);
             let mut t = terms(&w.pairs());
             if w.is_ground_truth_free() {
                 t.push_str(" (ground-truth-free: no true derivative used");

@@ -156,13 +156,15 @@ fn linearisation(l: &SecondOrder) -> Linearisation {
 
 /// Samples a sampled sine stream settles for: the continuous stream's settling time (20/(ξωn)
 /// for a linearised method, 1 s otherwise) in samples, at least 1000.
-fn sampled_settle(m: &sim::Method, ts: f64) -> usize {
-    ((SineStream::for_method(m).settle / ts).ceil() as usize).max(1000)
+/// In f64, so that admission compares it with the limits before anything is cast.
+fn sampled_settle(m: &sim::Method, ts: f64) -> f64 {
+    (SineStream::for_method(m).settle / ts).ceil().max(1000.0)
 }
 
-/// Samples a sampled sine stream measures over: 8 periods, at least 2000.
-fn sampled_window(f: f64, ts: f64) -> usize {
-    ((8.0 / (f * ts)).ceil() as usize).max(2000)
+/// Samples a sampled sine stream measures over: 8 periods, at least 2000 (in f64, as
+/// [`sampled_settle`]).
+fn sampled_window(f: f64, ts: f64) -> f64 {
+    (8.0 / (f * ts)).ceil().max(2000.0)
 }
 
 /// The sine streams' size under the commands' limits, from the settings alone: each
@@ -215,15 +217,13 @@ fn admit(s: &sim::Scenario, args: &FreqArgs) -> Result<()> {
         // sampled-data: the sine streams through the update, up to the Nyquist frequency
         if let sim::stepping::Mode::Sampled { ts, .. } = s.mode {
             for (i, e) in s.methods.iter().enumerate() {
-                let settle = (SineStream::for_method(&e.method).settle / ts)
-                    .ceil()
-                    .max(1000.0);
+                let settle = sampled_settle(&e.method, ts);
                 for k in 0..args.points {
                     let f = args.f_min * (args.f_max / args.f_min).powf(k as f64 / (points - 1.0));
                     if f >= 0.5 / ts {
                         continue;
                     }
-                    let steps = settle + (8.0 / (f * ts)).ceil().max(2000.0);
+                    let steps = settle + sampled_window(f, ts);
                     let at = format!("methods[{i}].method");
                     let what = format!("samples of its sampled sine stream at {} Hz", figure(f));
                     at_most(&mut problems, &at, &what, steps, l.max_steps, "max_steps");
@@ -345,7 +345,8 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
                             s.scheme,
                             ts,
                             (a, *f),
-                            (settle, sampled_window(*f, ts)),
+                            // admitted: both under max_steps
+                            (settle as usize, sampled_window(*f, ts) as usize),
                         )
                     })
                     .collect();

@@ -125,11 +125,10 @@ impl Accumulator {
     /// sample time `t` (ignored outside the window).
     #[inline]
     pub fn push_sample(&mut self, t: f64, e: f64, y: f64, estimate: f64) {
-        let w = &self.window;
-        if t < w.start - self.eps || t >= w.end - self.eps {
+        if !self.inside(t) {
             return;
         }
-        self.push(t, e);
+        self.add_error(t, e);
         let f = &mut self.free;
         if f.n == 0 {
             f.first = y;
@@ -147,10 +146,21 @@ impl Accumulator {
     /// Add the error `e` at sample time `t` (ignored outside the window).
     #[inline]
     pub fn push(&mut self, t: f64, e: f64) {
-        let w = &self.window;
-        if t < w.start - self.eps || t >= w.end - self.eps {
-            return;
+        if self.inside(t) {
+            self.add_error(t, e);
         }
+    }
+
+    /// Whether sample time `t` lies in the window.
+    #[inline]
+    fn inside(&self, t: f64) -> bool {
+        t >= self.window.start - self.eps && t < self.window.end - self.eps
+    }
+
+    /// The error indices' sums, for a sample inside the window.
+    #[inline]
+    fn add_error(&mut self, t: f64, e: f64) {
+        let w = &self.window;
         let a = e.abs();
         let e2 = e * e;
         self.sum_e2 += e2;

@@ -117,6 +117,16 @@ impl GammaRule {
     pub fn gamma(&self, ts: f64) -> f64 {
         (-1.6 * self.cutoff_hz.ln() - 0.71 * ts.ln() - 5.1).exp()
     }
+
+    /// The weights the cost uses: `weights` with `tv = fidelity·γ` at step `ts` where a
+    /// rule is given.
+    pub fn applied(rule: Option<&GammaRule>, weights: &Weights, ts: f64) -> Weights {
+        let mut w = *weights;
+        if let Some(g) = rule {
+            w.tv = w.fidelity * g.gamma(ts);
+        }
+        w
+    }
 }
 
 /// Collects problems with their field paths.
@@ -545,10 +555,7 @@ impl TuneSpec {
             .map(|n| template.get(n))
             .collect::<Option<Vec<f64>>>()?;
         let label = scenario.methods[method].label.clone();
-        let mut weights = *weights;
-        if let Some(g) = gamma_rule {
-            weights.tv = weights.fidelity * g.gamma(scenario.step);
-        }
+        let weights = GammaRule::applied(gamma_rule, weights, scenario.step);
         let objective = DifferentiatorObjective::new(
             scenario,
             template,

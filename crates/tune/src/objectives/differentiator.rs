@@ -67,8 +67,8 @@ impl Weights {
         self.pairs()[..5].iter().any(|(_, w)| *w != 0.0)
     }
 
-    /// Whether the cost uses a ground-truth-free index (the SOND batch kernel computes
-    /// them too; the flag labels the objective in reports).
+    /// Whether the cost uses no index that needs the true derivative (reports label such a
+    /// cost ground-truth-free).
     pub fn is_ground_truth_free(&self) -> bool {
         !self.needs_truth()
     }
@@ -161,17 +161,22 @@ impl DifferentiatorObjective {
     /// The same objective on the held-out seeds instead of the training ones (their inputs
     /// sampled at its first evaluation), if there are any.
     pub fn held_out(&self) -> Option<DifferentiatorObjective> {
-        (!self.holdout.is_empty()).then(|| {
-            DifferentiatorObjective::new(
-                self.scenario.clone(),
-                self.template.clone(),
-                self.names.clone(),
-                self.weights,
-                self.max_step_wn,
-                &self.holdout,
-                self.aggregate,
-            )
-        })
+        (!self.holdout.is_empty())
+            .then(|| self.variant(self.scenario.clone(), self.max_step_wn, &self.holdout))
+    }
+
+    /// The same method, names, weights and aggregation on another scenario and seeds (their
+    /// inputs sampled at its first evaluation).
+    fn variant(&self, scenario: Scenario, max_step_wn: Option<f64>, seeds: &[u64]) -> Self {
+        DifferentiatorObjective::new(
+            scenario,
+            self.template.clone(),
+            self.names.clone(),
+            self.weights,
+            max_step_wn,
+            seeds,
+            self.aggregate,
+        )
     }
 
     /// Number of noise realisations each candidate runs on.
@@ -209,15 +214,7 @@ impl DifferentiatorObjective {
         let mut scenario = self.scenario.clone();
         scenario.step = self.scenario.step_at(halvings);
         scenario.steps = self.scenario.steps << halvings;
-        DifferentiatorObjective::new(
-            scenario,
-            self.template.clone(),
-            self.names.clone(),
-            self.weights,
-            None,
-            &self.seeds,
-            self.aggregate,
-        )
+        self.variant(scenario, None, &self.seeds)
     }
 
     /// The free parameters' names, in the space's order.
