@@ -358,12 +358,10 @@ fn scenario_of_record(r: &TunedRecord, reference: bool) -> Result<Value, String>
             ));
         }
     }
-    let base = entry.label.clone().unwrap_or_else(|| {
-        entry.method.build().map_or_else(
-            |_| entry.method.kind().to_uppercase(),
-            |m| m.name().to_string(),
-        )
-    });
+    let base = entry
+        .label
+        .clone()
+        .unwrap_or_else(|| entry.method.name().to_string());
     tuned.label = Some(format!("{base} tuned"));
     tuned.paper = None;
     let mut methods = vec![tuned];

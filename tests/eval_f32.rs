@@ -52,7 +52,7 @@ fn f32_parity_reports_every_index_against_the_sampled_reference() {
         let t = k as f64 * ts;
         let r = sc.measurement.measure(sc.signal.value(t), t);
         acc.push(t, sc.signal.derivative(t) - law.estimate(&x));
-        x = sampled_step(&m, sc.scheme, t, &x, r, ts);
+        x = sampled_step(&m, sc.scheme, t, &x, r, ts).expect("a two-number method");
     }
     let want = acc.finish();
     let idx = p["indices"].as_array().unwrap();

@@ -108,7 +108,7 @@ fn reference(p: &MethodParams, scheme: Scheme, r: &[f64]) -> Vec<f64> {
     r.iter()
         .enumerate()
         .map(|(k, &rk)| {
-            x = sampled_step(&m, scheme, k as f64 * TS, &x, rk, TS);
+            x = sampled_step(&m, scheme, k as f64 * TS, &x, rk, TS).expect("a two-number method");
             law.estimate(&x)
         })
         .collect()

@@ -79,6 +79,50 @@ struct MethodReport {
     /// (each frequency moved to a whole number of periods in the measured window).
     sampled: Vec<Frd>,
     transfer_functions: Option<TransferFunctions>,
+    /// A discrete-time baseline's design.
+    filter: Option<FilterReport>,
+}
+
+/// What a discrete-time baseline is, for the report.
+#[derive(Debug, Serialize)]
+struct FilterReport {
+    /// `fir` or `state_space`.
+    realisation: &'static str,
+    /// FIR taps, or the state-space order.
+    size: usize,
+    /// The sample period it was designed for, in s.
+    ts: f64,
+    /// The latency its design states, in samples (beyond the one-sample hold of every
+    /// method's estimate).
+    latency_samples: f64,
+}
+
+impl FilterReport {
+    fn of(f: &sim::differentiator::filters::LinearFilter) -> Self {
+        use sim::differentiator::filters::Realisation;
+        Self {
+            realisation: match f.realisation {
+                Realisation::Fir { .. } => "fir",
+                Realisation::StateSpace(_) => "state_space",
+            },
+            size: f.size(),
+            ts: f.ts,
+            latency_samples: f.latency_samples,
+        }
+    }
+
+    fn describe(&self) -> String {
+        let what = match self.realisation {
+            "fir" => format!("a {}-tap FIR", self.size),
+            _ => format!("a state-space filter of order {}", self.size),
+        };
+        format!(
+            "discrete-time filter designed for Ts = {} s: {what}, latency {} sample(s) \
+             beyond the one-sample hold every method has; response in closed form from its \
+             design",
+            self.ts, self.latency_samples
+        )
+    }
 }
 
 #[derive(Debug, Serialize)]
@@ -327,6 +371,13 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
                 }
                 discrete = Some(f);
                 discrete_tf = Some(d.transfer_function());
+            } else if let Some(filter) = m.filter() {
+                // a discrete-time baseline: its closed form from its taps or matrices
+                let fs: Vec<f64> = dense.iter().filter(below).copied().collect();
+                let z: Vec<_> = fs.iter().map(|f| filter.response(TAU * f)).collect();
+                let mut f = frd(None, &fs, &z, None);
+                f.step_s = Some(vec![ts; fs.len()]);
+                discrete = Some(f);
             }
             let settle = sampled_settle(m, ts);
             for &a in &args.amplitudes {
@@ -375,7 +426,8 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
             load: TF_LOAD,
         });
         let mut empirical = Vec::new();
-        for &a in &args.amplitudes {
+        // a discrete-time filter has no continuous form to stream sines through
+        for &a in args.amplitudes.iter().filter(|_| m.filter().is_none()) {
             let points: Result<Vec<EmpiricalPoint>, _> = freqs
                 .iter()
                 .map(|f| frequency::empirical(m, a, *f, SineStream::for_method(m)))
@@ -403,6 +455,7 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
             discrete,
             sampled,
             transfer_functions,
+            filter: m.filter().map(FilterReport::of),
         });
     }
     let report = Report {
@@ -433,7 +486,10 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
                     p.gain_db, p.frequency_hz
                 ))
             ),
-            None => println!("{}: no linearisation (empirical response only)", m.label),
+            None => match &m.filter {
+                Some(f) => println!("{}: {}", m.label, f.describe()),
+                None => println!("{}: no linearisation (empirical response only)", m.label),
+            },
         }
         if let Some(e) = m.discrete.as_ref().and_then(|d| d.error.as_ref()) {
             println!("  {e}");
@@ -547,6 +603,7 @@ fn bode(r: &Report) -> Figure {
                 "{}: ωn = {:.1} rad/s, ξ = {:.4}, bandwidth {:.1} Hz",
                 m.label, l.wn_rad_s, l.zeta, l.bandwidth_hz
             ),
+            None if m.filter.is_some() => format!("{}: discrete-time filter", m.label),
             None => format!("{}: no linearisation", m.label),
         };
         let mut pm = Panel::new(

@@ -247,7 +247,13 @@ pub fn record_problems(r: &tune::TunedRecord) -> Option<Problems> {
                 message: format!("not a parameter set of method `{}`: {e}", r.method),
             }),
             Ok(p) => {
-                if let Err(e) = p.build() {
+                let ts = match &r.config.objective {
+                    tune::spec::ObjectiveSpec::Differentiator { scenario, .. } => {
+                        scenario.sample_period()
+                    }
+                    _ => None,
+                };
+                if let Err(e) = p.build_at(ts) {
                     out.push(Problem {
                         path: format!("{field}.parameters.{}", e.name),
                         message: format!("{}: {}", e.value, e.rule),

@@ -77,7 +77,7 @@ impl DiscreteLinear {
                 };
                 crate::integrate::step(scheme, &sys, 0.0, &x, ts, StageInputs::held(r))
             }
-            _ => sampled_step(m, scheme, 0.0, &x, r, ts),
+            _ => sampled_step(m, scheme, 0.0, &x, r, ts).expect("a method with a linearisation"),
         };
         let col0 = step([1.0, 0.0], 0.0);
         let col1 = step([0.0, 1.0], 0.0);
@@ -85,7 +85,7 @@ impl DiscreteLinear {
         Some(Self {
             phi: [[col0[0], col1[0]], [col0[1], col1[1]]],
             gamma,
-            c: [m.estimate(&[1.0, 0.0]), m.estimate(&[0.0, 1.0])],
+            c: [m.estimate(&[1.0, 0.0])?, m.estimate(&[0.0, 1.0])?],
             ts,
         })
     }

@@ -58,4 +58,18 @@ pub enum SimError {
         /// The bound.
         limit: f64,
     },
+    /// A discrete-time filter asked to run at a step other than the sample period it was
+    /// designed for.
+    #[error(
+        "{what} is designed for the sample period Ts = {designed} s and cannot run at a step of \
+         {got} s (a discrete-time filter runs in sampled-data mode at its own Ts)"
+    )]
+    WrongStep {
+        /// The method's name.
+        what: &'static str,
+        /// The sample period it was designed for, in s.
+        designed: f64,
+        /// The step asked for, in s.
+        got: f64,
+    },
 }

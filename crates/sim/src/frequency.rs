@@ -107,9 +107,11 @@ impl SineStream {
     /// 1 s otherwise; 8 periods measured, 200 steps per period at least.
     pub fn for_method(m: &Method) -> Self {
         Self {
-            settle: m
-                .linearisation()
-                .map_or(1.0, |l| 20.0 / (l.zeta * l.wn).max(1e-9)),
+            settle: match (m.linearisation(), m.filter()) {
+                (Some(l), _) => 20.0 / (l.zeta * l.wn).max(1e-9),
+                (None, Some(f)) => f.settle_time(),
+                (None, None) => 1.0,
+            },
             min_periods: 5,
             periods: 8,
             steps_per_period: 200,

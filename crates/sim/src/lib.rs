@@ -44,9 +44,9 @@ pub mod stepping;
 mod system;
 
 pub use differentiator::{
-    Differentiator, HanTd, HanTdParams, Hcnd, HcndParams, Hgtd, HgtdParams, LinearTd,
-    LinearTdParams, Provenance, Rcnd, RcndParams, Red, RedParams, Reucaod, ReucaodParams, Sond,
-    SondParams,
+    Butterworth, ButterworthParams, Differentiator, HanTd, HanTdParams, Hcnd, HcndParams, Hgtd,
+    HgtdParams, Kalman, KalmanParams, LinearTd, LinearTdParams, Provenance, Rcnd, RcndParams, Red,
+    RedParams, Reucaod, ReucaodParams, Savgol, SavgolParams, Sond, SondParams,
 };
 pub use error::{ParamError, SimError};
 pub use input::InputGrid;

@@ -1,18 +1,27 @@
 //! Named access to a method's parameters, for tuning: which parameters a method has,
 //! read one by name, set one by name, and build the validated method.
 
-use crate::differentiator::{HanTd, Hcnd, Hgtd, LinearTd, Rcnd, Red, Reucaod, Sond};
+use crate::differentiator::{
+    Butterworth, HanTd, Hcnd, Hgtd, Kalman, LinearTd, Rcnd, Red, Reucaod, Savgol, Sond,
+};
 use crate::error::ParamError;
 use crate::scenario::Method;
 use crate::spec::MethodParams;
 
 /// One table of every method: variant, config kind, model type, parameter fields.
 macro_rules! named_params {
-    ($( $variant:ident => $kind:literal, $model:ident, [$($field:ident),+] ;)+) => {
+    ($( $variant:ident => $kind:literal, $model:ident, [$($field:ident),+] $(, $at:ident)? ;)+) => {
         impl MethodParams {
             /// The method's kind, as written in configs (`"sond"`).
             pub fn kind(&self) -> &'static str {
                 match self { $( MethodParams::$variant(_) => $kind, )+ }
+            }
+
+            /// The method's display name, as in tables (`"SOND"`).
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $( MethodParams::$variant(_) => <$model as crate::Differentiator>::NAME, )+
+                }
             }
 
             /// The names of the method's parameters, in config order.
@@ -40,17 +49,67 @@ macro_rules! named_params {
                 }
             }
 
-            /// Validate and build the method.
-            pub fn build(&self) -> Result<Method, ParamError> {
-                match self { $( MethodParams::$variant(p) => $model::new(*p).map(Method::$variant), )+ }
+            /// Validate and build the method for a run at sample period `ts` (`None`: a
+            /// continuous-time run, where a discrete-time filter is refused).
+            pub fn build_at(&self, ts: Option<f64>) -> Result<Method, ParamError> {
+                match self {
+                    $( MethodParams::$variant(p) => {
+                        named_params!(@new $model, p, ts $(, $at)?).map(Method::$variant)
+                    } )+
+                }
             }
 
-            /// Every rule the parameters break (empty when [`MethodParams::build`] succeeds).
-            pub fn problems(&self) -> Vec<ParamError> {
-                match self { $( MethodParams::$variant(p) => $model::problems(p), )+ }
+            /// Every rule the parameters break for a run at `ts` (empty when
+            /// [`MethodParams::build_at`] succeeds).
+            pub fn problems_at(&self, ts: Option<f64>) -> Vec<ParamError> {
+                match self {
+                    $( MethodParams::$variant(p) => named_params!(@problems $model, p, ts $(, $at)?), )+
+                }
+            }
+
+            /// Whether the method is a discrete-time filter designed for one sample period.
+            pub fn needs_sample_period(&self) -> bool {
+                match self { $( MethodParams::$variant(_) => named_params!(@at $($at)?), )+ }
             }
         }
     };
+    (@new $model:ident, $p:ident, $ts:ident) => { $model::new(*$p) };
+    (@new $model:ident, $p:ident, $ts:ident, ts) => {
+        match $ts {
+            Some(ts) => $model::new(*$p, ts),
+            None => Err(NEEDS_SAMPLED),
+        }
+    };
+    (@problems $model:ident, $p:ident, $ts:ident) => { $model::problems($p) };
+    (@problems $model:ident, $p:ident, $ts:ident, ts) => {
+        match $ts {
+            Some(ts) => $model::problems($p, ts),
+            None => vec![NEEDS_SAMPLED],
+        }
+    };
+    (@at) => { false };
+    (@at ts) => { true };
+}
+
+/// A discrete-time filter asked for outside sampled-data mode.
+const NEEDS_SAMPLED: ParamError = ParamError {
+    name: "kind",
+    value: f64::NAN,
+    rule: "is a discrete-time filter, designed for one sample period: it runs only in \
+           sampled-data mode (\"mode\": {\"kind\": \"sampled\", \"ts\": …})",
+};
+
+impl MethodParams {
+    /// Validate and build a method that does not need a sample period (see
+    /// [`MethodParams::build_at`]).
+    pub fn build(&self) -> Result<Method, ParamError> {
+        self.build_at(None)
+    }
+
+    /// Every rule broken in a continuous-time run (see [`MethodParams::problems_at`]).
+    pub fn problems(&self) -> Vec<ParamError> {
+        self.problems_at(None)
+    }
 }
 
 named_params! {
@@ -62,6 +121,9 @@ named_params! {
     Reucaod => "reucaod", Reucaod, [c2, k1, k2, kappa1, kappa2, alpha, tu];
     HanTd => "han_td", HanTd, [r, h0];
     LinearTd => "linear_td", LinearTd, [wn, zeta];
+    Savgol => "savgol", Savgol, [window, order, delay], ts;
+    Butterworth => "butterworth", Butterworth, [order, cutoff], ts;
+    Kalman => "kalman", Kalman, [states, q_over_r], ts;
 }
 
 impl MethodParams {

@@ -1,6 +1,6 @@
 //! The one loop that owns time for the open-loop (differentiator) scenarios.
 
-use crate::differentiator::Differentiator;
+use crate::differentiator::{Differentiator, State};
 use crate::error::SimError;
 use crate::input::InputGrid;
 use crate::metrics::{Accumulator, MetricWindow, Metrics};
@@ -92,6 +92,7 @@ fn run_loop<D: Differentiator, O: Observer>(
     obs: &mut O,
 ) -> Result<(), SimError> {
     let h = grid.step();
+    d.check_step(h)?;
     let mut x = d.initial_state();
     for k in 0..grid.steps() {
         let t = grid.time(k);
@@ -104,9 +105,8 @@ fn run_loop<D: Differentiator, O: Observer>(
             tracked: d.tracked_signal(&x),
             estimate: d.derivative_estimate(&x),
         });
-        x = d.advance(grid.scheme(), t, &x, h, grid.stage_inputs(k));
-        // `!(a < L)` is also true for NaN.
-        if !(x[0].abs() < DIVERGENCE_LIMIT && x[1].abs() < DIVERGENCE_LIMIT) {
+        d.advance(grid.scheme(), t, &mut x, h, grid.stage_inputs(k));
+        if !x.within(DIVERGENCE_LIMIT) {
             return Err(SimError::Diverged {
                 what: D::NAME,
                 t: grid.time(k + 1),

@@ -19,8 +19,9 @@ use crate::scenario::Method;
 use crate::spec::MethodParams;
 use crate::System;
 
-/// One sampled step of `method` from state `x` at time `t`, with the input `r_k`
-/// held over the sample period `ts`.
+/// One sampled step of a two-number `method` from state `x` at time `t`, with the input
+/// `r_k` held over the sample period `ts`; `None` for a discrete-time filter, whose state
+/// is its delay line (it runs through [`crate::run::run`] like every method).
 pub fn sampled_step(
     method: &Method,
     scheme: Scheme,
@@ -28,18 +29,21 @@ pub fn sampled_step(
     x: &[f64; 2],
     r_k: f64,
     ts: f64,
-) -> [f64; 2] {
+) -> Option<[f64; 2]> {
     let u = StageInputs::held(r_k);
+    let mut y = *x;
     match method {
-        Method::Sond(d) => d.advance(scheme, t, x, ts, u),
-        Method::Hgtd(d) => d.advance(scheme, t, x, ts, u),
-        Method::Red(d) => d.advance(scheme, t, x, ts, u),
-        Method::Hcnd(d) => d.advance(scheme, t, x, ts, u),
-        Method::Rcnd(d) => d.advance(scheme, t, x, ts, u),
-        Method::Reucaod(d) => d.advance(scheme, t, x, ts, u),
-        Method::HanTd(d) => d.advance(scheme, t, x, ts, u),
-        Method::LinearTd(d) => d.advance(scheme, t, x, ts, u),
+        Method::Sond(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::Hgtd(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::Red(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::Hcnd(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::Rcnd(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::Reucaod(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::HanTd(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::LinearTd(d) => d.advance(scheme, t, &mut y, ts, u),
+        Method::Savgol(_) | Method::Butterworth(_) | Method::Kalman(_) => return None,
     }
+    Some(y)
 }
 
 pub use crate::num::Real;
@@ -201,6 +205,14 @@ impl Law<f64> {
                 wn2: p.wn * p.wn,
                 two_zeta_wn: 2.0 * p.zeta * p.wn,
             },
+            MethodParams::Savgol(_) | MethodParams::Butterworth(_) | MethodParams::Kalman(_) => {
+                return Err(ParamError {
+                    name: "kind",
+                    value: f64::NAN,
+                    rule: "is a discrete-time filter: its code is its taps or state-space \
+                           matrices, not a two-state law",
+                })
+            }
         })
     }
 
@@ -529,7 +541,7 @@ mod tests {
                 for k in 0..1000 {
                     let t = k as f64 * ts;
                     let r = (2.0 * std::f64::consts::PI * t).sin() + 0.01 * (700.0 * t).sin();
-                    a = sampled_step(&m, scheme, t, &a, r, ts);
+                    a = sampled_step(&m, scheme, t, &a, r, ts).unwrap();
                     b = law.step(scheme, t, &b, r, ts);
                     assert_eq!(a, b, "{} {scheme:?} k = {k}", p.kind());
                 }
@@ -551,14 +563,15 @@ mod tests {
             .build()
             .unwrap();
         let x = [0.0, 0.0];
-        let held = sampled_step(&m, Scheme::Rk4, 0.0, &x, 1.0, 0.01);
+        let held = sampled_step(&m, Scheme::Rk4, 0.0, &x, 1.0, 0.01).unwrap();
         let Method::LinearTd(d) = &m else {
             unreachable!()
         };
-        let ramp = d.advance(
+        let mut ramp = x;
+        d.advance(
             Scheme::Rk4,
             0.0,
-            &x,
+            &mut ramp,
             0.01,
             StageInputs {
                 start: 1.0,

@@ -2,8 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::differentiator::filters::LinearFilter;
 use crate::differentiator::{
-    Differentiator, HanTd, Hcnd, Hgtd, LinearTd, Provenance, Rcnd, Red, Reucaod, Saturation, Sond,
+    Butterworth, Differentiator, HanTd, Hcnd, Hgtd, Kalman, LinearTd, Provenance, Rcnd, Red,
+    Reucaod, Saturation, Savgol, Sond,
 };
 use crate::error::SimError;
 use crate::input::InputGrid;
@@ -36,6 +38,12 @@ pub enum Method {
     HanTd(HanTd),
     /// Linear second-order tracking differentiator.
     LinearTd(LinearTd),
+    /// Causal Savitzky–Golay FIR differentiator (sampled-data mode only).
+    Savgol(Savgol),
+    /// Butterworth low-pass and backward difference (sampled-data mode only).
+    Butterworth(Butterworth),
+    /// Steady-state Kalman filter, α-β or α-β-γ (sampled-data mode only).
+    Kalman(Kalman),
 }
 
 /// Call `$body` with `$d` bound to the concrete differentiator inside `$method`.
@@ -50,6 +58,9 @@ macro_rules! with_method {
             Method::Reucaod($d) => $body,
             Method::HanTd($d) => $body,
             Method::LinearTd($d) => $body,
+            Method::Savgol($d) => $body,
+            Method::Butterworth($d) => $body,
+            Method::Kalman($d) => $body,
         }
     };
 }
@@ -107,9 +118,30 @@ impl Method {
         with_method!(self, d => run::run(d, grid, obs))
     }
 
-    /// The derivative estimate held in state `x`.
-    pub fn estimate(&self, x: &[f64; 2]) -> f64 {
-        with_method!(self, d => d.derivative_estimate(x))
+    /// The derivative estimate held in state `x` of a two-number method (`None` for a
+    /// discrete-time filter, whose state is its delay line).
+    pub fn estimate(&self, x: &[f64; 2]) -> Option<f64> {
+        match self {
+            Method::Sond(d) => Some(d.derivative_estimate(x)),
+            Method::Hgtd(d) => Some(d.derivative_estimate(x)),
+            Method::Red(d) => Some(d.derivative_estimate(x)),
+            Method::Hcnd(d) => Some(d.derivative_estimate(x)),
+            Method::Rcnd(d) => Some(d.derivative_estimate(x)),
+            Method::Reucaod(d) => Some(d.derivative_estimate(x)),
+            Method::HanTd(d) => Some(d.derivative_estimate(x)),
+            Method::LinearTd(d) => Some(d.derivative_estimate(x)),
+            Method::Savgol(_) | Method::Butterworth(_) | Method::Kalman(_) => None,
+        }
+    }
+
+    /// The designed filter of a discrete-time baseline (`None` for the other methods).
+    pub fn filter(&self) -> Option<&LinearFilter> {
+        match self {
+            Method::Savgol(d) => Some(d.filter()),
+            Method::Butterworth(d) => Some(d.filter()),
+            Method::Kalman(d) => Some(d.filter()),
+            _ => None,
+        }
     }
 
     /// The linear second-order system the method reduces to near zero error, if any.
@@ -216,6 +248,15 @@ impl Scenario {
     /// Whether the scenario runs in sampled-data mode.
     pub fn is_sampled(&self) -> bool {
         matches!(self.mode, Mode::Sampled { .. })
+    }
+
+    /// The sample period in sampled-data mode (what a discrete-time filter is designed
+    /// for), `None` in continuous mode.
+    pub fn sample_period(&self) -> Option<f64> {
+        match self.mode {
+            Mode::Sampled { ts, .. } => Some(ts),
+            Mode::Continuous => None,
+        }
     }
 
     /// The noise realised from `seed` (the scenario's own seed gives `measurement`).

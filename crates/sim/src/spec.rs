@@ -158,6 +158,12 @@ pub enum MethodParams {
     HanTd(HanTdParams),
     /// Linear second-order tracking differentiator.
     LinearTd(LinearTdParams),
+    /// Causal Savitzky–Golay FIR differentiator (sampled-data mode only).
+    Savgol(crate::SavgolParams),
+    /// Butterworth low-pass and backward difference (sampled-data mode only).
+    Butterworth(crate::ButterworthParams),
+    /// Steady-state Kalman filter, α-β or α-β-γ (sampled-data mode only).
+    Kalman(crate::KalmanParams),
 }
 
 /// One broken rule, with the JSON path of the field that breaks it.
@@ -181,6 +187,14 @@ impl std::fmt::Display for Problem {
 pub struct Problems(pub Vec<Problem>);
 
 impl ScenarioSpec {
+    /// The sample period of a sampled-data scenario (`None` in continuous mode).
+    pub fn sample_period(&self) -> Option<f64> {
+        match self.mode {
+            ModeSpec::Sampled { ts, .. } => Some(ts),
+            ModeSpec::Continuous => None,
+        }
+    }
+
     /// Check every rule under the commands' limits and build the scenario, or list
     /// every problem found.
     pub fn validate(&self) -> Result<Scenario, Problems> {
@@ -238,9 +252,28 @@ impl ScenarioSpec {
             c.fail("methods", "must list at least one method");
         }
         let mut methods = Vec::new();
+        // a discrete-time filter is designed for the sample period
+        let ts = match self.mode {
+            ModeSpec::Sampled { ts, .. } if ts > 0.0 && ts.is_finite() => Some(ts),
+            _ => None,
+        };
         for (i, spec) in self.methods.iter().enumerate() {
             let prefix = format!("methods[{i}].method");
-            let method = spec.method.build();
+            if ts.is_none() && spec.method.needs_sample_period() {
+                if !matches!(self.mode, ModeSpec::Sampled { .. }) {
+                    c.fail(
+                        format!("{prefix}.kind"),
+                        format!(
+                            "\"{}\" is a discrete-time filter, designed for one sample period: \
+                             it runs only in sampled-data mode (\"mode\": {{\"kind\": \
+                             \"sampled\", \"ts\": …}})",
+                            spec.method.kind()
+                        ),
+                    );
+                }
+                continue; // a bad mode.ts is reported below
+            }
+            let method = spec.method.build_at(ts);
             if let Some(p) = &spec.paper {
                 for (name, v) in [
                     ("mse", p.mse),
@@ -271,7 +304,7 @@ impl ScenarioSpec {
                 }
                 Err(e) => {
                     // every rule broken; the constructor's own error if none is listed
-                    let all = spec.method.problems();
+                    let all = spec.method.problems_at(ts);
                     if all.is_empty() {
                         c.param(&prefix, e);
                     } else {
@@ -621,6 +654,73 @@ mod tests {
                 "step": 0.002, "horizon": 0.1, "methods": [{methods}] }}"#
         ))
         .expect("the spec parses")
+    }
+
+    /// The discrete-time baselines are designed for the sample period: they run in
+    /// sampled-data mode, and a continuous scenario is refused naming each one's kind and
+    /// the rule; their parameter rules that need Ts are listed all at once.
+    #[test]
+    fn discrete_time_filters_run_only_in_sampled_data_mode() {
+        let filters = r#"{ "method": { "kind": "savgol", "window": 0.01, "order": 3 } },
+               { "method": { "kind": "butterworth", "order": 2, "cutoff": 20 } },
+               { "method": { "kind": "kalman", "states": 3, "q_over_r": 1e6 } }"#;
+        let Err(Problems(list)) = spec_with(filters).validate() else {
+            panic!("a continuous scenario with filters validated")
+        };
+        let paths: Vec<&str> = list.iter().map(|p| p.path.as_str()).collect();
+        assert_eq!(
+            paths,
+            [
+                "methods[0].method.kind",
+                "methods[1].method.kind",
+                "methods[2].method.kind"
+            ]
+        );
+        assert!(
+            list[0]
+                .message
+                .contains("\"savgol\" is a discrete-time filter")
+                && list[0].message.contains("sampled-data mode"),
+            "{}",
+            list[0].message
+        );
+        let mut sampled = spec_with(filters);
+        sampled.step = None;
+        sampled.mode = ModeSpec::Sampled {
+            ts: 0.002,
+            phase: None,
+            random_phase_seed: None,
+        };
+        let sc = sampled.validate().expect("valid in sampled-data mode");
+        let labels: Vec<&str> = sc.methods.iter().map(|m| m.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            [
+                "Savitzky–Golay",
+                "Butterworth + difference",
+                "Kalman (steady state)"
+            ]
+        );
+        assert_eq!(sc.methods[0].method.filter().map(|f| f.size()), Some(6));
+        // window/Ts + 1 = 501 taps is fine; a cut-off above Nyquist (250 Hz) is not, and a
+        // cubic needs 4 taps: both listed
+        sampled.methods[1].method = MethodParams::Butterworth(crate::ButterworthParams {
+            order: 2.0,
+            cutoff: 300.0,
+        });
+        sampled.methods[0].method = MethodParams::Savgol(crate::SavgolParams {
+            window: 0.004,
+            order: 3.0,
+            delay: 0.0,
+        });
+        let Err(Problems(list)) = sampled.validate() else {
+            panic!("validated")
+        };
+        let paths: Vec<&str> = list.iter().map(|p| p.path.as_str()).collect();
+        assert_eq!(
+            paths,
+            ["methods[0].method.window", "methods[1].method.cutoff"]
+        );
     }
 
     #[test]

@@ -174,6 +174,7 @@ fn a_diverging_loop_is_reported_with_its_time() {
     match s.trace() {
         Err(SimError::Diverged { t, .. }) => assert!(t > 0.0 && t < 10.0, "{t}"),
         Ok((_, m)) => panic!("expected divergence, got a finished run: {m:?}"),
+        Err(e) => panic!("expected divergence, got {e}"),
     }
     assert!(matches!(s.assess(), Err(SimError::Diverged { .. })));
 }

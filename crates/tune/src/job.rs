@@ -226,7 +226,7 @@ impl Job {
             JobObjective::Differentiator(o) => {
                 let params = o.params(x);
                 params
-                    .build()
+                    .build_at(o.scenario().sample_period())
                     .map_err(|e| e.to_string())
                     .and_then(|method| {
                         let mut scenario = o.scenario().clone();

@@ -538,10 +538,11 @@ impl TuneSpec {
         }
         if let Some(t) = &template {
             let known = format!("{} (it has {})", t.kind(), t.names().join(", "));
+            let ts = valid.as_ref().and_then(sim::Scenario::sample_period);
             c.free(&self.free, (&known, limits.max_free), |name, v| {
                 let mut q = t.clone();
                 q.set(name, v)
-                    .then(|| q.build().map(|_| ()).map_err(|e| e.rule.to_string()))
+                    .then(|| q.build_at(ts).map(|_| ()).map_err(|e| e.rule.to_string()))
             });
         }
         // Nothing is built for a refused config (its sizes may be absurd).

@@ -105,17 +105,12 @@ impl Differentiator for HanTd {
     };
     const DISCRETE: bool = true;
 
+    super::two_state!();
+
     /// The discrete update with the input at `t` (the scheme does not apply).
     #[inline]
-    fn advance(
-        &self,
-        _scheme: Scheme,
-        _t: f64,
-        x: &[f64; 2],
-        h: f64,
-        u: StageInputs<f64>,
-    ) -> [f64; 2] {
-        self.update(x, u.start, h)
+    fn advance(&self, _scheme: Scheme, _t: f64, x: &mut [f64; 2], h: f64, u: StageInputs<f64>) {
+        *x = self.update(x, u.start, h);
     }
 }
 
@@ -198,8 +193,11 @@ mod tests {
         };
         let x = [0.1, -0.2];
         let want = d.update(&x, 0.3, 0.002);
-        assert_eq!(d.advance(Scheme::Rk4, 0.0, &x, 0.002, u), want);
-        assert_eq!(d.advance(Scheme::Euler, 0.0, &x, 0.002, u), want);
+        for scheme in [Scheme::Rk4, Scheme::Euler] {
+            let mut y = x;
+            d.advance(scheme, 0.0, &mut y, 0.002, u);
+            assert_eq!(y, want);
+        }
     }
 
     /// In fhan's linear zone the TD is critically damped with ωn = 1/h0 (500 rad/s), a

@@ -11,6 +11,7 @@
 //! its `advance` is its own update `x ← update(x, r_k, h)`. Either way the one loop in
 //! [`crate::run`] owns time, and the input comes from the same [`crate::InputGrid`].
 
+pub mod filters;
 pub(crate) mod han_td;
 pub(crate) mod hcnd;
 pub(crate) mod hgtd;
@@ -20,6 +21,7 @@ pub(crate) mod red;
 pub(crate) mod reucaod;
 pub(crate) mod sond;
 
+pub use filters::{Butterworth, ButterworthParams, Kalman, KalmanParams, Savgol, SavgolParams};
 pub use han_td::{HanTd, HanTdParams};
 pub use hcnd::{Hcnd, HcndParams};
 pub use hgtd::{Hgtd, HgtdParams};
@@ -43,7 +45,38 @@ pub struct Provenance {
     pub approximation: Option<&'static str>,
 }
 
-/// A differentiator: a 2-state model driven by the measured input `r(t)`.
+/// The running state of a differentiator: two numbers for the ODE methods and Han's TD
+/// (`[f64; 2]`, on the stack), a delay line for a discrete-time filter
+/// ([`filters::FilterState`]). Parameters never live here.
+pub trait State: Clone + std::fmt::Debug {
+    /// The tracked (filtered) input the state holds, before any output scale
+    /// (`[f64; 2]`: `x[0]`).
+    fn first(&self) -> f64;
+    /// The derivative estimate the state holds, before any output scale (`x[1]`).
+    fn second(&self) -> f64;
+    /// Whether every value the divergence check watches is below `limit` in magnitude
+    /// (false for NaN).
+    fn within(&self, limit: f64) -> bool;
+}
+
+impl State for [f64; 2] {
+    #[inline]
+    fn first(&self) -> f64 {
+        self[0]
+    }
+    #[inline]
+    fn second(&self) -> f64 {
+        self[1]
+    }
+    #[inline]
+    fn within(&self, limit: f64) -> bool {
+        // `!(a < L)` is also true for NaN.
+        self[0].abs() < limit && self[1].abs() < limit
+    }
+}
+
+/// A differentiator: a model driven by the measured input `r(t)`, with its running
+/// state apart from its parameters.
 pub trait Differentiator {
     /// Display name, as in the paper's tables.
     const NAME: &'static str;
@@ -55,34 +88,34 @@ pub trait Differentiator {
     /// scenario's integration scheme.
     const DISCRETE: bool = false;
 
-    /// Initial state (the paper starts every state at 0).
-    fn initial_state(&self) -> [f64; 2] {
-        [0.0; 2]
-    }
+    /// Its running state.
+    type State: State;
 
-    /// The state one step of length `h` after `x` at time `t`, given the input at
-    /// the stage times of that step. Continuous methods call
-    /// [`crate::integrate::step`] with `scheme`; a discrete algorithm applies its own
-    /// update and says so in its documentation.
-    fn advance(
-        &self,
-        scheme: Scheme,
-        t: f64,
-        x: &[f64; 2],
-        h: f64,
-        u: StageInputs<f64>,
-    ) -> [f64; 2];
+    /// Initial state (the paper starts every state at 0).
+    fn initial_state(&self) -> Self::State;
+
+    /// Advance `x` by one step of length `h` from time `t`, given the input at the stage
+    /// times of that step. Continuous methods call [`crate::integrate::step`] with
+    /// `scheme`; a discrete algorithm applies its own update and says so in its
+    /// documentation.
+    fn advance(&self, scheme: Scheme, t: f64, x: &mut Self::State, h: f64, u: StageInputs<f64>);
+
+    /// Whether the method can run at step `h`: a discrete-time filter is designed for one
+    /// sample period and refuses any other (default: any step).
+    fn check_step(&self, _h: f64) -> Result<(), crate::SimError> {
+        Ok(())
+    }
 
     /// The estimate of the input's derivative held in state `x` (default: `x[1]`).
     #[inline]
-    fn derivative_estimate(&self, x: &[f64; 2]) -> f64 {
-        x[1]
+    fn derivative_estimate(&self, x: &Self::State) -> f64 {
+        x.second()
     }
 
     /// The tracked (filtered) input held in state `x` (default: `x[0]`).
     #[inline]
-    fn tracked_signal(&self, x: &[f64; 2]) -> f64 {
-        x[0]
+    fn tracked_signal(&self, x: &Self::State) -> f64 {
+        x.first()
     }
 
     /// The linear second-order system the method reduces to near zero error, if any.
@@ -112,9 +145,24 @@ pub struct Saturation {
 /// The |z| up to which tanh z is within 1 % of z: tanh(z)/z = 0.99 at z = 0.17425.
 pub const TANH_LINEAR_1PCT: f64 = 0.174_25;
 
+/// The state of a two-number method: `[f64; 2]`, starting at 0.
+macro_rules! two_state {
+    () => {
+        type State = [f64; 2];
+
+        #[inline]
+        fn initial_state(&self) -> [f64; 2] {
+            [0.0; 2]
+        }
+    };
+}
+pub(crate) use two_state;
+
 /// The `advance` of a continuous method: one step of the scenario's scheme.
 macro_rules! continuous_advance {
     () => {
+        $crate::differentiator::two_state!();
+
         // always: so that it is compiled with the features of the loop that calls it
         // (`run::run` enables FMA where the CPU has it)
         #[inline(always)]
@@ -122,11 +170,11 @@ macro_rules! continuous_advance {
             &self,
             scheme: $crate::integrate::Scheme,
             t: f64,
-            x: &[f64; 2],
+            x: &mut [f64; 2],
             h: f64,
             u: $crate::integrate::StageInputs<f64>,
-        ) -> [f64; 2] {
-            $crate::integrate::step(scheme, self, t, x, h, u)
+        ) {
+            *x = $crate::integrate::step(scheme, self, t, x, h, u);
         }
     };
 }

@@ -224,7 +224,10 @@ impl DifferentiatorObjective {
 
     /// The method for `x`, validated and checked against `max_step_wn`.
     pub fn method(&self, x: &[f64]) -> Result<Method, String> {
-        let method = self.params(x).build().map_err(|e| e.to_string())?;
+        let method = self
+            .params(x)
+            .build_at(self.scenario.sample_period())
+            .map_err(|e| e.to_string())?;
         if let (Some(limit), Some(lin)) = (self.max_step_wn, method.linearisation()) {
             let hw = lin.wn * self.scenario.step;
             if hw > limit {
