@@ -374,3 +374,210 @@ fn the_scheme_option_overrides_the_scenario_integrator() {
     assert_eq!(json(&[])["scheme"], "rk4");
     assert_eq!(json(&["--scheme", "euler"])["scheme"], "euler");
 }
+
+// ---- discrete-time filters: their design as numbers, their update as code ----
+
+fn filter_kinds() -> Vec<MethodParams> {
+    vec![
+        MethodParams::Savgol(SavgolParams {
+            window: 0.03,
+            order: 3.0,
+            delay: 2.0,
+        }),
+        MethodParams::Butterworth(ButterworthParams {
+            order: 3.0,
+            cutoff: 20.0,
+        }),
+        MethodParams::Kalman(KalmanParams::DEFAULT),
+        MethodParams::Kalman(KalmanParams {
+            states: 2.0,
+            q_over_r: 1e4,
+        }),
+    ]
+}
+
+/// A record of filter `p`: the bundled record with its scenario in sampled-data mode at
+/// `TS` (a filter runs only there).
+fn filter_record_of(dir: &Path, p: &MethodParams, tag: usize) -> PathBuf {
+    let path = record_of(dir, p, Scheme::Rk4);
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let sc = &mut v["config"]["objective"]["scenario"];
+    sc.as_object_mut().unwrap().remove("step");
+    sc["mode"] = serde_json::json!({ "kind": "sampled", "ts": TS });
+    v["name"] = format!("t_{}{tag}", p.kind()).into();
+    // free a continuous parameter (order, states and delay are whole numbers)
+    let name = match p.kind() {
+        "savgol" => "window",
+        "butterworth" => "cutoff",
+        _ => "q_over_r",
+    };
+    let x = p.get(name).unwrap();
+    v["config"]["free"] =
+        serde_json::json!([{ "name": name, "lower": 0.99 * x, "upper": 1.01 * x }]);
+    let path = dir.join(format!("{}{tag}.json", p.kind()));
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+/// The Rust reference of a filter: its update, sample by sample.
+fn filter_reference(p: &MethodParams, r: &[f64]) -> Vec<f64> {
+    let m = p.build_at(Some(TS)).unwrap();
+    let f = m.filter().unwrap();
+    let mut x = f.initial_state();
+    r.iter()
+        .map(|&rk| {
+            f.advance(&mut x, rk);
+            sim::differentiator::State::second(&x)
+        })
+        .collect()
+}
+
+/// Every filter's C (double), Python and MATLAB export, fed the same samples, gives the
+/// Rust update's estimates bit for bit; Python's and Octave's `filter` give their loop's.
+#[test]
+fn filter_exports_match_rust_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = inputs();
+    let octave = available("octave");
+    let rfile = dir.path().join("r.txt");
+    std::fs::write(
+        &rfile,
+        r.iter().map(|x| format!("{x:e}\n")).collect::<String>(),
+    )
+    .unwrap();
+    for (i, p) in filter_kinds().iter().enumerate() {
+        let want = filter_reference(p, &r);
+        assert!(want.iter().any(|e| *e != 0.0));
+        let record = filter_record_of(dir.path(), p, i);
+        let id = format!("t_{}{i}", p.kind());
+        // C
+        let header = dir.path().join(format!("{id}.h"));
+        export(&record, "c", &header);
+        let main = dir.path().join(format!("{id}.c"));
+        std::fs::write(
+            &main,
+            format!(
+                "#include <stdio.h>\n#include <stdlib.h>\n#include \"{id}.h\"\n\
+                 int main(void) {{\n  char line[128];\n  static {id}_state s;\n  {id}_init(&s);\n\
+                 while (fgets(line, sizeof line, stdin)) {{\n    {id}_update(&s, strtod(line, NULL));\n\
+                 printf(\"%.17g\\n\", {id}_estimate(&s));\n  }}\n  return 0;\n}}\n"
+            ),
+        )
+        .unwrap();
+        let exe = dir.path().join(&id);
+        compile_c(&main, &exe, &id);
+        let got = one_column(&run_with_input(&mut Command::new(&exe), &r));
+        assert_eq!(max_abs_diff(&got, &want), 0.0, "{id}: C differs");
+        // Python
+        let module = dir.path().join(format!("{id}.py"));
+        export(&record, "python", &module);
+        let script = format!(
+            "import sys\nsys.path.insert(0, {:?})\nimport {id} as m\n\
+             assert m.METHOD == {kind:?}\nassert set(m.PARAMS) == set({names:?})\n\
+             r = [float(line) for line in sys.stdin]\ns = m.init()\nloop = []\n\
+             for u in r:\n    s = m.update(s, u)\n    loop.append(m.estimate(s))\n\
+             assert m.filter(r) == loop, 'filter differs from the per-sample loop'\n\
+             for e in loop:\n    print(repr(e))\n",
+            dir.path().to_str().unwrap(),
+            kind = p.kind(),
+            names = p.names(),
+        );
+        let got = one_column(&run_with_input(
+            Command::new("python3").args(["-c", &script]),
+            &r,
+        ));
+        assert_eq!(max_abs_diff(&got, &want), 0.0, "{id}: Python differs");
+        // MATLAB / Octave
+        let file = dir.path().join(format!("{id}.m"));
+        export(&record, "matlab", &file);
+        let text = std::fs::read_to_string(&file).unwrap();
+        check_matlab_blocks(&id, &text);
+        check_built_once(&id, &text);
+        if octave {
+            let got = octave_column(
+                dir.path(),
+                &format!(
+                    "s = {id}('init'); r = load('{}'); for k = 1:numel(r), s = {id}(s, r(k)); \
+                     printf('%.17g\\n', s.estimate); end",
+                    rfile.display()
+                ),
+            );
+            assert_eq!(max_abs_diff(&got, &want), 0.0, "{id}: Octave differs");
+            let whole = octave_column(
+                dir.path(),
+                &format!(
+                    "r = load('{}'); e = {id}('filter', r); printf('%.17g\\n', e);",
+                    rfile.display()
+                ),
+            );
+            assert_eq!(whole, got, "{id}: {id}('filter', r) differs from the loop");
+        }
+        eprintln!(
+            "{id}: C, Python{} equal Rust bit for bit",
+            if octave { ", Octave" } else { "" }
+        );
+    }
+}
+
+/// The JSON export carries the design the Rust filter runs (taps or matrices) and the
+/// parameters; `--ts` designs again at another period (the parameters are physical); a
+/// filter has no single-precision law for `eval --f32`, which says so.
+#[test]
+fn a_filter_export_carries_its_design_and_redesigns_at_another_period() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = &filter_kinds()[0];
+    let record = filter_record_of(dir.path(), p, 0);
+    let json = dir.path().join("f.json");
+    export(&record, "json", &json);
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["realisation"], "fir");
+    assert_eq!(v["latency_samples"], 2.0);
+    let m = p.build_at(Some(TS)).unwrap();
+    let sim::differentiator::filters::Realisation::Fir { estimate, .. } =
+        &m.filter().unwrap().realisation
+    else {
+        unreachable!()
+    };
+    let taps: Vec<f64> = v["design"]["h_e"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(&taps, estimate);
+    // 0.03 s at 0.5 ms: 61 taps instead of 31
+    let o = sond(&[
+        "export",
+        record.to_str().unwrap(),
+        "--format",
+        "json",
+        "--ts",
+        "0.0005",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["design"]["h_e"].as_array().unwrap().len(), 61);
+    assert_eq!(estimate.len(), 31);
+    let csv = dir.path().join("f.csv");
+    export(&record, "csv", &csv);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        text.contains("window,3e-2,s") && text.contains("delay,2e0,samples"),
+        "{text}"
+    );
+    // a period the design refuses names the field and the period
+    let o = sond(&[
+        "export",
+        record.to_str().unwrap(),
+        "--format",
+        "c",
+        "--ts",
+        "0.02",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("tuned.parameters.window") && err.contains("Ts = 0.02"),
+        "{err}"
+    );
+}

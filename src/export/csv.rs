@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::{lit, ExportSet};
+use super::lit;
 
 /// The unit of parameter `name` of method `kind` (`-` for dimensionless).
 pub fn unit(kind: &str, name: &str) -> &'static str {
@@ -20,16 +20,19 @@ pub fn unit(kind: &str, name: &str) -> &'static str {
         ("rcnd", "epsilon") | ("reucaod", "tu") | ("han_td", "h0") => "s",
         ("han_td", "r") => "signal units/s^2",
         ("linear_td", "wn") => "rad/s",
+        ("savgol", "window") => "s",
+        ("savgol", "delay") => "samples",
+        ("butterworth", "cutoff") => "Hz",
         _ => "-",
     }
 }
 
-/// The CSV text.
-pub fn render(set: &ExportSet) -> String {
+/// The CSV text of method `kind`'s parameters and the sample period `ts`.
+pub fn render(kind: &str, params: &[(&'static str, f64)], ts: f64) -> String {
     let mut o = String::from("name,value,unit\n");
-    for (n, v) in &set.params {
-        let _ = writeln!(o, "{n},{},{}", lit(*v), unit(&set.kind, n));
+    for (n, v) in params {
+        let _ = writeln!(o, "{n},{},{}", lit(*v), unit(kind, n));
     }
-    let _ = writeln!(o, "ts,{},s", lit(set.ts));
+    let _ = writeln!(o, "ts,{},s", lit(ts));
     o
 }

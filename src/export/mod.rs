@@ -16,6 +16,7 @@
 mod c;
 pub mod controller;
 mod csv;
+pub mod filter;
 mod law_code;
 mod matlab;
 mod python;
@@ -76,6 +77,8 @@ pub enum Export {
     Differentiator(ExportSet),
     /// A controller's parameters and its sampled control step.
     Controller(ControllerSet),
+    /// A discrete-time filter's design and its update.
+    Filter(filter::FilterSet),
 }
 
 impl Export {
@@ -91,9 +94,10 @@ impl Export {
             ObjectiveSpec::Controller { .. } => {
                 Export::Controller(ControllerSet::from_record(record, ts, scheme)?)
             }
-            ObjectiveSpec::Differentiator { .. } => {
-                Export::Differentiator(ExportSet::from_record(record, ts, scheme)?)
-            }
+            ObjectiveSpec::Differentiator { .. } => match filter_set(record, ts)? {
+                Some(f) => Export::Filter(f),
+                None => Export::Differentiator(ExportSet::from_record(record, ts, scheme)?),
+            },
         })
     }
 
@@ -102,8 +106,65 @@ impl Export {
         match self {
             Export::Differentiator(s) => s.render(format),
             Export::Controller(s) => s.render(format),
+            Export::Filter(s) => match format {
+                Format::Json => s.json(),
+                Format::Matlab => s.matlab(),
+                Format::Python => s.python(),
+                Format::C => s.c(),
+                Format::Csv => csv::render(&s.kind, &s.params, s.filter.ts),
+            },
         }
     }
+}
+
+/// The tuned parameters of a differentiator record as a parameter set of its method.
+fn tuned_params(record: &TunedRecord) -> Result<MethodParams> {
+    let mut obj = serde_json::Map::new();
+    obj.insert("kind".into(), record.method.clone().into());
+    for (k, v) in &record.tuned.parameters {
+        obj.insert(k.clone(), (*v).into());
+    }
+    serde_json::from_value(obj.into()).map_err(|e| {
+        anyhow!(
+            "tuned.parameters: not a {} parameter set: {e}",
+            record.method
+        )
+    })
+}
+
+/// A record of a discrete-time filter, designed at `ts` (default: the scenario's sample
+/// period; the parameters are in physical units, so another period is a new design);
+/// `None` for a record of another method.
+fn filter_set(record: &TunedRecord, ts: Option<f64>) -> Result<Option<filter::FilterSet>> {
+    let ObjectiveSpec::Differentiator { scenario, .. } = &record.config.objective else {
+        return Ok(None);
+    };
+    let params = tuned_params(record)?;
+    if !params.needs_sample_period() {
+        return Ok(None);
+    }
+    check_record(record)?;
+    let ts = ts.or(scenario.sample_period()).unwrap_or(f64::NAN);
+    if !(ts.is_finite() && ts > 0.0) {
+        bail!("--ts {ts}: the sample period must be a finite number > 0 s");
+    }
+    let method = params
+        .build_at(Some(ts))
+        .map_err(|e| anyhow!("tuned.parameters.{e} (designed at Ts = {ts} s)"))?;
+    let filter = method
+        .filter()
+        .expect("a method that needs a sample period is a filter")
+        .clone();
+    let set = filter::FilterSet {
+        name: record.name.clone(),
+        kind: params.kind().to_string(),
+        params: params.values(),
+        filter,
+        schema_version: record.schema_version,
+        tool_version: record.tool_version.clone(),
+    };
+    set.check()?;
+    Ok(Some(set))
 }
 
 /// What every exported record must satisfy: a name fit for identifiers, comments and
@@ -171,7 +232,7 @@ pub(crate) fn printable_constants<'a>(
 
 /// An identifier made of `name`: letters, digits and `_`, not starting with a digit
 /// (`prefix` put in front where it would).
-fn ident_of(name: &str, prefix: &str) -> String {
+pub(crate) fn ident_of(name: &str, prefix: &str) -> String {
     let mut s: String = name
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
@@ -198,17 +259,14 @@ impl ExportSet {
             );
         };
         check_record(record)?;
-        let mut obj = serde_json::Map::new();
-        obj.insert("kind".into(), record.method.clone().into());
-        for (k, v) in &record.tuned.parameters {
-            obj.insert(k.clone(), (*v).into());
-        }
-        let params: MethodParams = serde_json::from_value(obj.into()).map_err(|e| {
-            anyhow!(
-                "tuned.parameters: not a {} parameter set: {e}",
+        let params = tuned_params(record)?;
+        if params.needs_sample_period() {
+            bail!(
+                "method: `{}` is a discrete-time filter: its export is its design (taps or \
+                 matrices), written by `sond export`, and it has no single-precision law",
                 record.method
-            )
-        })?;
+            );
+        }
         let law = Law::new(&params).map_err(|e| anyhow!("tuned.parameters.{e}"))?;
         let step = scenario
             .validate()
@@ -255,7 +313,7 @@ impl ExportSet {
             Format::Matlab => matlab::render(self),
             Format::Python => python::render(self),
             Format::C => c::render(self),
-            Format::Csv => csv::render(self),
+            Format::Csv => csv::render(&self.kind, &self.params, self.ts),
         }
     }
 

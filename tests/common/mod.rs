@@ -166,7 +166,11 @@ pub fn check_matlab_blocks(id: &str, text: &str) {
             _ if line.starts_with('%') => {}
             _ => {
                 let code = line.split(" % ").next().unwrap_or(line);
-                assert!(code.ends_with(';'), "{id}: unterminated line `{line}`");
+                // `...` continues a statement (a long array) on the next line
+                assert!(
+                    code.ends_with(';') || code.ends_with("..."),
+                    "{id}: unterminated line `{line}`"
+                );
             }
         }
         assert!(depth >= 0, "{id}: `end` without a block");
