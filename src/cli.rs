@@ -27,6 +27,11 @@ pub enum Command {
     Tune(TuneArgs),
     /// Re-simulate tuned parameter sets beside the reference (paper's) parameters.
     Eval(EvalArgs),
+    /// Which differentiator for this noise? Tune every family (the paper's six, Han TD,
+    /// linear TD, and in sampled-data mode the Savitzky–Golay FIR, Butterworth + difference
+    /// and steady-state Kalman baselines) on one tuning config's objective and budget, and
+    /// rank them in one table; one tuned record per family and a summary JSON.
+    Design(DesignArgs),
     /// Draw the convergence curve of a tuning log (SVG and PNG).
     PlotLog(PlotLogArgs),
     /// Run each controller config (ADRC on the PMDC motor) with the step-halving check,
@@ -241,6 +246,41 @@ pub struct TuneArgs {
     /// Continue from <out>/<name>.checkpoint.json.
     #[arg(long)]
     pub resume: bool,
+}
+
+/// `sond design`.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    /// A differentiator tuning config: its scenario, objective, noise seeds (and held-out
+    /// seeds), solver and stopping rules are every family's.
+    #[arg(value_name = "CONFIG", required_unless_present = "summary")]
+    pub config: Option<PathBuf>,
+    /// Print the table of a design already run from its summary (`<name>.design.json`)
+    /// instead of running one.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["config", "plot", "families"])]
+    pub summary: Option<PathBuf>,
+    /// Print the table as Markdown (as in docs/results.md).
+    #[arg(long)]
+    pub markdown: bool,
+    /// The families to tune, comma-separated (default: all of them, in the order sond,
+    /// hgtd, red, hcnd, rcnd, reucaod, han_td, linear_td, savgol, butterworth, kalman).
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub families: Option<Vec<String>>,
+    #[command(flatten)]
+    pub overrides: TuneOverrides,
+    /// Directory for the tuned records, logs and the summary (`<name>.design.json`).
+    #[arg(long, default_value = "out/design", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Also draw every tuned family's estimate (one figure each and an overlay) and the
+    /// costs, as SVG and PNG files in this directory.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+    /// Seconds between progress lines on stderr.
+    #[arg(long, default_value_t = 10.0, value_name = "S", value_parser = positive_seconds)]
+    pub progress_every: f64,
+    /// Worker threads for the candidates (default: all cores); results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
 }
 
 /// `sond eval`.

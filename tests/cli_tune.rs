@@ -833,3 +833,120 @@ fn without_a_terminal_progress_is_a_plain_line_and_the_log_names_the_parameters(
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("of at most 5 (pso)"), "{err}");
 }
+
+/// `sond design` on a short budget: every chosen family tuned on the same config, ranked by
+/// tuned cost, one record each (which `sond validate` admits) and a summary; the ranking and
+/// every number are the same bit for bit on 1 and 2 threads; `--summary` prints the table
+/// again from the summary.
+#[test]
+fn design_ranks_every_family_the_same_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("t{threads}"));
+        let o = sond(&[
+            "design",
+            "configs/tune/design_noise_spectrum.json",
+            "--families",
+            "sond,linear_td,savgol,butterworth,kalman",
+            "--set",
+            "objective.scenario.horizon=0.5",
+            "--set",
+            "objective.noise_seeds=[1,2]",
+            "--set",
+            "objective.holdout_seeds=[5]",
+            "--set",
+            "solver.pso.particles=6",
+            "--set",
+            "solver.pso.iterations=4",
+            "--set",
+            "solver.polish.iterations=4",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let table = String::from_utf8(o.stdout).unwrap();
+        let mut s = json(&out.join("design_noise_spectrum.design.json"));
+        for f in s["families"].as_array_mut().unwrap() {
+            f["wall_time_s"] = 0.into();
+            f["record"] = f["record"]
+                .as_str()
+                .unwrap()
+                .replace(&format!("t{threads}"), "t")
+                .into();
+        }
+        (out, table, s)
+    };
+    let (out1, table1, s1) = run("1");
+    let (_, table2, s2) = run("2");
+    assert_eq!(s1, s2, "the design differs between 1 and 2 threads");
+    assert_eq!(table1, table2);
+    let fams = s1["families"].as_array().unwrap();
+    let names: Vec<&str> = fams.iter().map(|f| f["family"].as_str().unwrap()).collect();
+    assert_eq!(names.len(), 5, "{names:?}");
+    let costs: Vec<f64> = fams.iter().map(|f| f["cost"].as_f64().unwrap()).collect();
+    assert!(
+        costs.windows(2).all(|w| w[0] <= w[1]),
+        "not ranked: {costs:?}"
+    );
+    for f in fams {
+        assert!(f["held_out_cost"].as_f64().is_some(), "{f}");
+        let name = f["family"].as_str().unwrap();
+        let record = out1.join(format!("design_noise_spectrum_{name}.json"));
+        let r = json(&record);
+        assert_eq!(r["method"], name);
+        assert_eq!(r["tuned"]["cost"], f["cost"]);
+        let v = sond(&["validate", record.to_str().unwrap()]);
+        assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    }
+    assert!(
+        table1.contains("rank") && table1.contains("kalman"),
+        "{table1}"
+    );
+    let again = sond(&[
+        "design",
+        "--summary",
+        out1.join("design_noise_spectrum.design.json")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(again.status.success());
+    assert_eq!(String::from_utf8(again.stdout).unwrap(), table1);
+}
+
+/// On a continuous scenario the discrete-time filters are not tuned, each with its reason,
+/// and an unknown family is refused naming the list.
+#[test]
+fn design_says_why_a_family_cannot_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&[
+        "design",
+        "configs/tune/sond_noise_spectrum.json",
+        "--families",
+        "linear_td,kalman",
+        "--set",
+        "objective.scenario.horizon=0.2",
+        "--set",
+        "solver.pso.iterations=2",
+        "--set",
+        "solver.polish.iterations=2",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        table.contains("kalman: not tuned: kalman is a discrete-time filter: it runs only in sampled-data mode"),
+        "{table}"
+    );
+    let o = sond(&[
+        "design",
+        "configs/tune/sond_noise_spectrum.json",
+        "--families",
+        "sond,nope",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--families: `nope` is not a family"), "{err}");
+}

@@ -298,12 +298,19 @@ fn scratch() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     std::os::unix::fs::symlink(Path::new(ROOT).join("configs"), dir.path().join("configs"))
         .unwrap();
-    let tuned = dir.path().join("tuned");
-    std::fs::create_dir(&tuned).unwrap();
-    for e in std::fs::read_dir(Path::new(ROOT).join("tuned")).unwrap() {
-        let p = e.unwrap().path();
-        std::fs::copy(&p, tuned.join(p.file_name().unwrap())).unwrap();
+    fn copy_tree(from: &Path, to: &Path) {
+        std::fs::create_dir(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap() {
+            let p = e.unwrap().path();
+            let dest = to.join(p.file_name().unwrap());
+            if p.is_dir() {
+                copy_tree(&p, &dest);
+            } else {
+                std::fs::copy(&p, dest).unwrap();
+            }
+        }
     }
+    copy_tree(&Path::new(ROOT).join("tuned"), &dir.path().join("tuned"));
     dir
 }
 

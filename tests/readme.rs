@@ -65,3 +65,55 @@ fn honest_case2_tables_are_the_output_of_sond_compare() {
         "docs/results.md is stale: paste the output of the command above it"
     );
 }
+
+/// The `sond design` tables are its output from the stored summaries, and every stored cost
+/// is what `sond eval` gets by simulating that family's record again.
+#[test]
+fn design_tables_are_the_output_of_sond_design_and_their_costs_true() {
+    for (tag, name) in [
+        ("design-noise-spectrum", "design_noise_spectrum"),
+        ("design-recorded-noise", "sond_recorded_noise"),
+    ] {
+        let summary = format!("tuned/design/{name}.design.json");
+        let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+            .args(["design", "--summary", &summary, "--markdown"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            section(&results(), tag),
+            String::from_utf8(o.stdout).unwrap(),
+            "docs/results.md is stale: paste `sond design --summary {summary} --markdown`"
+        );
+        let text =
+            std::fs::read_to_string(format!("{}/{summary}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let s: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let families = s["families"].as_array().unwrap();
+        assert_eq!(families.len(), 11, "{summary}");
+        let records: Vec<&str> = families
+            .iter()
+            .map(|f| f["record"].as_str().unwrap())
+            .collect();
+        let mut args = vec!["eval", "--json"];
+        args.extend(&records);
+        let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let evals: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for (f, e) in families.iter().zip(evals.as_array().unwrap()) {
+            let (stored, again) = (
+                f["cost"].as_f64().unwrap(),
+                e["tuned"]["cost"].as_f64().unwrap(),
+            );
+            assert!(
+                (stored - again).abs() <= 1e-12 * stored,
+                "{}: stored cost {stored}, simulated again {again}",
+                f["family"]
+            );
+        }
+    }
+}

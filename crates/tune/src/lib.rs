@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bridge;
+pub mod design;
 pub mod driver;
 pub mod error;
 pub mod integrity;
