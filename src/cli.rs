@@ -32,6 +32,9 @@ pub enum Command {
     /// and steady-state Kalman baselines) on one tuning config's objective and budget, and
     /// rank them in one table; one tuned record per family and a summary JSON.
     Design(DesignArgs),
+    /// The lag/noise trade-off: each family tuned on lag + λ·noise for a sweep of λ, the
+    /// fronts on one plot, the config's reference set (Table I's) placed against them.
+    Front(FrontArgs),
     /// Draw the convergence curve of a tuning log (SVG and PNG).
     PlotLog(PlotLogArgs),
     /// Run each controller config (ADRC on the PMDC motor) with the step-halving check,
@@ -278,6 +281,36 @@ pub struct DesignArgs {
     /// Seconds between progress lines on stderr.
     #[arg(long, default_value_t = 10.0, value_name = "S", value_parser = positive_seconds)]
     pub progress_every: f64,
+    /// Worker threads for the candidates (default: all cores); results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+}
+
+/// `sond front`.
+#[derive(Debug, Args)]
+pub struct FrontArgs {
+    /// A differentiator tuning config: its scenario, noise seeds, solver and stopping rules
+    /// are every point's (its weights are replaced by lag and noise).
+    #[arg(value_name = "CONFIG")]
+    pub config: PathBuf,
+    /// The families, comma-separated (default: sond, linear_td, savgol, butterworth, kalman;
+    /// the filters only in sampled-data mode).
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub families: Option<Vec<String>>,
+    /// Weights per family (λ log-spaced from --lambda-min to --lambda-max), 2 to 25.
+    #[arg(long, default_value_t = 7)]
+    pub points: usize,
+    /// Smallest λ (the fastest set of each front).
+    #[arg(long, default_value_t = 0.01)]
+    pub lambda_min: f64,
+    /// Largest λ (the smoothest set).
+    #[arg(long, default_value_t = 100.0)]
+    pub lambda_max: f64,
+    #[command(flatten)]
+    pub overrides: TuneOverrides,
+    /// Directory for the tuned records, the front (`<name>.front.json`) and its plot.
+    #[arg(long, default_value = "out/front", value_name = "DIR")]
+    pub out: PathBuf,
     /// Worker threads for the candidates (default: all cores); results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,

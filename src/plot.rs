@@ -274,7 +274,48 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(95);
-    if p.log_x {
+    if p.log_x && p.log_y {
+        // both axes on the positive data's own spans, a tenth of a decade beyond each end
+        let span = |v: &mut dyn Iterator<Item = f64>| {
+            let (lo, hi) = v
+                .filter(|y| y.is_finite() && *y > 0.0)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
+                    (l.min(y), h.max(y))
+                });
+            if lo < hi {
+                (lo / 1.26, hi * 1.26)
+            } else if lo.is_finite() {
+                (lo / 2.0, lo * 2.0)
+            } else {
+                (1e-12, 1.0)
+            }
+        };
+        let (x0, x1) = span(&mut pts().map(|q| q.0));
+        let (y0, y1) = p.y_range.unwrap_or_else(|| span(&mut pts().map(|q| q.1)));
+        let mut chart = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v: &f64| format!("{v:.1e}"))
+            .y_label_formatter(&|v: &f64| format!("{v:.1e}"))
+            .x_desc(&p.x_label)
+            .y_desc(&p.y_label)
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        for (i, s) in p.series.iter().enumerate() {
+            let style = series_style(p, i);
+            let data: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|q| q.0 > 0.0 && q.1 > 0.0 && q.0.is_finite() && q.1.is_finite())
+                .collect();
+            if s.dashed {
+                chart.draw_series(DashedLineSeries::new(data, 6, 4, style))?;
+            } else {
+                chart.draw_series(LineSeries::new(data, style))?;
+            }
+        }
+    } else if p.log_x {
         let (x0, x1) = (x0.max(1e-12), x1.max(x0 * 10.0));
         let mut chart = builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?;
         chart

@@ -950,3 +950,91 @@ fn design_says_why_a_family_cannot_run() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--families: `nope` is not a family"), "{err}");
 }
+
+/// `sond design` refuses what it cannot mean: a family named twice, a config whose own
+/// method index is wrong (an error, not every family skipped).
+#[test]
+fn design_refuses_a_repeated_family_and_a_bad_config() {
+    let o = sond(&[
+        "design",
+        "configs/tune/design_noise_spectrum.json",
+        "--families",
+        "kalman,kalman",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("`kalman` is named twice"), "{err}");
+    let o = sond(&[
+        "design",
+        "configs/tune/design_noise_spectrum.json",
+        "--set",
+        "objective.method=3",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("objective.method"), "{err}");
+}
+
+/// `sond front`: per family, one tune per λ on lag + λ·noise; the front's lag grows and its
+/// noise error falls as λ grows (for the one-parameter Kalman filter, whose tune finds its
+/// optimum), the config's reference (Table I's SOND) is placed with a verdict, and the front
+/// is written as JSON and a plot.
+#[test]
+fn front_trades_lag_for_noise_and_places_the_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sond(&[
+        "front",
+        "configs/tune/design_noise_spectrum.json",
+        "--families",
+        "sond,kalman",
+        "--points",
+        "3",
+        "--set",
+        "objective.scenario.horizon=0.5",
+        "--set",
+        "objective.noise_seeds=[1,2]",
+        "--set",
+        "objective.holdout_seeds=[]",
+        "--set",
+        "solver.pso.particles=8",
+        "--set",
+        "solver.pso.iterations=10",
+        "--set",
+        "solver.polish.iterations=30",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let f = json(&dir.path().join("design_noise_spectrum.front.json"));
+    let reference = f["reference"].as_array().expect("the reference is placed");
+    assert!(reference[0].as_f64().unwrap() > 0.0 && reference[1].as_f64().unwrap() > 0.0);
+    let fams = f["families"].as_array().unwrap();
+    assert_eq!(fams.len(), 2);
+    for fam in fams {
+        assert_eq!(fam["points"].as_array().unwrap().len(), 3, "{fam}");
+        assert!(fam["verdict"].as_str().is_some(), "{fam}");
+    }
+    let kalman = &fams[1]["points"];
+    let at = |i: usize, k: &str| kalman[i][k].as_f64().unwrap();
+    for i in 0..2 {
+        assert!(at(i, "lambda") < at(i + 1, "lambda"));
+        assert!(
+            at(i, "lag") <= at(i + 1, "lag"),
+            "lag falls as λ grows: {kalman}"
+        );
+        assert!(
+            at(i, "noise") >= at(i + 1, "noise"),
+            "noise grows as λ grows: {kalman}"
+        );
+    }
+    assert!(
+        text.contains("reference (the config's own parameters)"),
+        "{text}"
+    );
+    assert!(dir.path().join("design_noise_spectrum_front.png").exists());
+    // every point is a tuned record the other commands read
+    let r = kalman[0]["record"].as_str().unwrap();
+    let v = sond(&["validate", r]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+}

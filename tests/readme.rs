@@ -117,3 +117,43 @@ fn design_tables_are_the_output_of_sond_design_and_their_costs_true() {
         }
     }
 }
+
+/// Every point of the bundled front is its record's lag and noise error, simulated again by
+/// `sond eval`.
+#[test]
+fn the_bundled_front_is_its_records_simulated_again() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text =
+        std::fs::read_to_string(format!("{root}/tuned/front/sond_recorded_noise.front.json"))
+            .unwrap();
+    let f: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let points: Vec<&serde_json::Value> = f["families"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|fam| fam["points"].as_array().unwrap())
+        .collect();
+    assert_eq!(points.len(), 35);
+    let mut args = vec!["eval", "--json"];
+    args.extend(points.iter().map(|p| p["record"].as_str().unwrap()));
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(&args)
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let evals: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for (p, e) in points.iter().zip(evals.as_array().unwrap()) {
+        for k in ["lag", "noise"] {
+            let (stored, again) = (
+                p[k].as_f64().unwrap(),
+                e["tuned"]["breakdown"][k].as_f64().unwrap(),
+            );
+            assert!(
+                (stored - again).abs() <= 1e-12 * stored,
+                "{}: {k} stored {stored}, simulated again {again}",
+                p["record"]
+            );
+        }
+    }
+}

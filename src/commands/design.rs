@@ -23,6 +23,9 @@ use crate::fsutil::{ensure_dir, read_input, write_atomic};
 use crate::plot::{self, Figure, Panel, Series};
 use crate::runner::{run_job, JobFiles};
 
+/// Version of the `<name>.design.json` summary.
+const SUMMARY_VERSION: u32 = 1;
+
 /// One family's line of the summary.
 #[derive(Debug, Serialize, Deserialize)]
 struct Row {
@@ -63,6 +66,14 @@ pub fn run(args: &DesignArgs) -> Result<ExitCode> {
         let text = read_input(path)?;
         let summary: Summary = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a design summary", path.display()))?;
+        if summary.schema_version != SUMMARY_VERSION {
+            bail!(
+                "{}: schema_version: {} is not supported: this build reads design summaries of \
+                 version {SUMMARY_VERSION}",
+                path.display(),
+                summary.schema_version
+            );
+        }
         println!(
             "{}",
             render(
@@ -85,29 +96,25 @@ pub fn run(args: &DesignArgs) -> Result<ExitCode> {
     if !matches!(spec.objective, ObjectiveSpec::Differentiator { .. }) {
         bail!("{name}: objective.kind: `sond design` compares differentiators; this is a controller tune");
     }
-    let families: Vec<String> = match &args.families {
-        Some(list) => list.clone(),
-        None => FAMILIES.iter().map(|s| s.to_string()).collect(),
-    };
-    if let Some(bad) = families.iter().find(|f| !FAMILIES.contains(&f.as_str())) {
-        bail!(
-            "--families: `{bad}` is not a family (the families: {})",
-            FAMILIES.join(", ")
-        );
-    }
-    // every family's config is built and validated before anything runs
+    let families = chosen(args.families.as_deref())?;
+    // the config itself must be valid (a bad method index, a bad scenario: an error)
+    spec.validate().map_err(|p| invalid(&name, &p))?;
+    // every family's config is built and validated before anything runs; a family that
+    // cannot run on this scenario is skipped with its reason
     let mut jobs = Vec::new();
     let mut rows = Vec::new();
     for f in &families {
-        match family_spec(&spec, f) {
-            Ok(s) => {
-                let job = s
-                    .validate()
-                    .map_err(|p| invalid(&format!("{name} ({f})"), &p))?;
-                jobs.push((f.clone(), job));
-            }
+        match family_spec(&spec, f).and_then(|s| s.validate().map_err(|p| p.to_string())) {
+            Ok(job) => jobs.push((f.clone(), job)),
             Err(why) => rows.push(skipped(f, why)),
         }
+    }
+    if jobs.is_empty() {
+        let why: Vec<String> = rows.iter().filter_map(|r| r.skipped.clone()).collect();
+        bail!(
+            "{name}: no family can run on this config: {}",
+            why.join("; ")
+        );
     }
     ensure_dir(&args.out)?;
     let threads = args.threads.map_or_else(
@@ -186,7 +193,7 @@ pub fn run(args: &DesignArgs) -> Result<ExitCode> {
         render(&name, &objective_indices, &rows, args.markdown)
     );
     let summary = Summary {
-        schema_version: 1,
+        schema_version: SUMMARY_VERSION,
         name: spec.name.clone(),
         config: name.clone(),
         objective_indices,
@@ -210,6 +217,31 @@ pub fn run(args: &DesignArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The families asked for (default: all), each once, each a family.
+pub(crate) fn chosen(list: Option<&[String]>) -> Result<Vec<String>> {
+    let families: Vec<String> = match list {
+        Some(list) => list.to_vec(),
+        None => FAMILIES.iter().map(|s| s.to_string()).collect(),
+    };
+    if let Some(bad) = families.iter().find(|f| !FAMILIES.contains(&f.as_str())) {
+        bail!(
+            "--families: `{bad}` is not a family (the families: {})",
+            FAMILIES.join(", ")
+        );
+    }
+    if let Some(f) = families
+        .iter()
+        .enumerate()
+        .find_map(|(i, f)| families[..i].contains(f).then_some(f))
+    {
+        bail!("--families: `{f}` is named twice");
+    }
+    if families.is_empty() {
+        bail!("--families: name at least one family");
+    }
+    Ok(families)
 }
 
 fn skipped(family: &str, why: String) -> Row {

@@ -8,6 +8,7 @@ mod export;
 mod f32_parity;
 mod figures;
 mod freq;
+mod front;
 mod job_worker;
 mod markdown;
 mod noise;
@@ -31,6 +32,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Tune(args) => tune::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Design(args) => design::run(&args),
+        Command::Front(args) => front::run(&args),
         Command::PlotLog(args) => plot_log::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Validate(args) => validate::run(&args),

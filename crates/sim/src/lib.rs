@@ -42,6 +42,7 @@ pub mod signal;
 pub mod spec;
 pub mod stepping;
 mod system;
+pub mod tradeoff;
 
 pub use differentiator::{
     Butterworth, ButterworthParams, Differentiator, HanTd, HanTdParams, Hcnd, HcndParams, Hgtd,

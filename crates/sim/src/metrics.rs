@@ -15,6 +15,14 @@ pub struct MetricWindow {
     pub arrival_band: f64,
 }
 
+impl MetricWindow {
+    /// Whether sample time `t` lies inside the window (`start ≤ t < end`, to `eps`).
+    #[inline]
+    pub fn contains(&self, t: f64, eps: f64) -> bool {
+        t >= self.start - eps && t < self.end - eps
+    }
+}
+
 /// The indices of one run, on the samples `t_k = k·h` inside the window, by the
 /// rectangle rule:
 /// `MSE = mean(e²)`, `IAE = Σ|e|·h`, `ITAE = Σ t|e|·h`, `ITSE = Σ t·e²·h`;
@@ -154,7 +162,7 @@ impl Accumulator {
     /// Whether sample time `t` lies in the window.
     #[inline]
     fn inside(&self, t: f64) -> bool {
-        t >= self.window.start - self.eps && t < self.window.end - self.eps
+        self.window.contains(t, self.eps)
     }
 
     /// The error indices' sums, for a sample inside the window.

@@ -100,6 +100,23 @@ const NEEDS_SAMPLED: ParamError = ParamError {
 };
 
 impl MethodParams {
+    /// How many models' work one run of this method counts as, for the resource limits:
+    /// 1, but an FIR counts as taps/16 (two multiply-adds per tap and sample, against the
+    /// few dozen operations of an ODE method's step), at sample period `ts`.
+    pub fn work_weight(&self, ts: Option<f64>) -> f64 {
+        match (self, ts) {
+            (MethodParams::Savgol(p), Some(ts)) if ts > 0.0 => {
+                let taps = p.taps(ts);
+                if taps.is_finite() {
+                    (taps / 16.0).max(1.0)
+                } else {
+                    f64::INFINITY
+                }
+            }
+            _ => 1.0,
+        }
+    }
+
     /// Validate and build a method that does not need a sample period (see
     /// [`MethodParams::build_at`]).
     pub fn build(&self) -> Result<Method, ParamError> {

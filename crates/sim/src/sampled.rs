@@ -152,6 +152,14 @@ pub enum Law<T> {
 impl Law<f64> {
     /// Validate the parameters (the model's rules) and derive the constants.
     pub fn new(params: &MethodParams) -> Result<Self, ParamError> {
+        if params.needs_sample_period() {
+            return Err(ParamError {
+                name: "kind",
+                value: f64::NAN,
+                rule: "is a discrete-time filter: its code is its taps or state-space \
+                       matrices, not a two-state law",
+            });
+        }
         params.build()?;
         Ok(match *params {
             MethodParams::Sond(p) => {
@@ -206,12 +214,7 @@ impl Law<f64> {
                 two_zeta_wn: 2.0 * p.zeta * p.wn,
             },
             MethodParams::Savgol(_) | MethodParams::Butterworth(_) | MethodParams::Kalman(_) => {
-                return Err(ParamError {
-                    name: "kind",
-                    value: f64::NAN,
-                    rule: "is a discrete-time filter: its code is its taps or state-space \
-                           matrices, not a two-state law",
-                })
+                unreachable!("refused above: a filter has no two-state law")
             }
         })
     }

@@ -278,6 +278,12 @@ impl Scenario {
         self.grid_on(halvings, &self.measurement)
     }
 
+    /// The clean input at the base step: the signal without noise or quantiser, sampled as
+    /// [`Scenario::grid`] samples it (for the lag/noise split, [`crate::tradeoff`]).
+    pub fn clean_grid(&self) -> InputGrid {
+        self.grid_on(0, &Measurement::clean())
+    }
+
     /// The input sampled for the base step halved `halvings` times, with the noise
     /// drawn from `seed` instead (to average a figure over seeds).
     pub fn grid_with_seed(&self, halvings: u32, seed: u64) -> InputGrid {

@@ -209,7 +209,12 @@ impl ScenarioSpec {
         } else {
             self.integrator.grid_points_per_step() as f64
         };
-        let runs = self.methods.len() as f64;
+        // an FIR's work grows with its taps
+        let runs = self
+            .methods
+            .iter()
+            .map(|m| m.method.work_weight(self.sample_period()))
+            .sum::<f64>();
         RunSize {
             steps,
             halvings: if sampled {
@@ -721,6 +726,19 @@ mod tests {
             paths,
             ["methods[0].method.window", "methods[1].method.cutoff"]
         );
+        // an FIR's work counts by its taps: 0.5 s at 0.1 ms is 5001 taps, 312.6 models' work
+        sampled.mode = ModeSpec::Sampled {
+            ts: 1e-4,
+            phase: None,
+            random_phase_seed: None,
+        };
+        sampled.methods[0].method = MethodParams::Savgol(crate::SavgolParams {
+            window: 0.5,
+            order: 3.0,
+            delay: 0.0,
+        });
+        let runs = sampled.run_size(1000.0, 1e-4, true).runs;
+        assert_eq!(runs, 5001.0 / 16.0 + 2.0);
     }
 
     #[test]

@@ -11,7 +11,8 @@
 //!   ratios, methods.md §2);
 //! - Savitzky–Golay: the window from the fewest samples a cubic allows to a quarter of the
 //!   horizon, at most 2048 samples (a run costs taps multiply-adds a sample: a longer
-//!   window is a config's explicit bound); Butterworth: the cut-off from 0.1 Hz to 0.45/Ts; Kalman: q/r
+//!   window is a config's explicit bound); Butterworth: the cut-off from 0.1 Hz (at least
+//!   1e-5 of the sample rate) to 0.45/Ts; Kalman: q/r
 //!   from 1e-3 to 1e18. Orders are fixed (cubic fit, second-order low-pass, constant
 //!   acceleration): the tuner searches continuous parameters only.
 
@@ -118,22 +119,33 @@ pub fn family(
         ),
         "savgol" => {
             let ts = sampled("savgol")?;
+            let (order, lower) = (3.0, 3.0 * ts);
+            let upper = (scenario.horizon / 4.0).min(2048.0 * ts).max(2.0 * lower);
+            // 65 ms (651 taps at 10 kHz), inside the bounds
             let p = SavgolParams {
-                window: 0.065_f64.min(scenario.horizon / 4.0),
-                order: 3.0,
+                window: 0.065_f64.clamp(lower, upper),
+                order,
                 delay: 0.0,
             };
-            let upper = (scenario.horizon / 4.0).min(2048.0 * ts);
-            (
-                MethodParams::Savgol(p),
-                vec![log("window", p.order * ts, upper.max(2.0 * p.order * ts))],
-            )
+            (MethodParams::Savgol(p), vec![log("window", lower, upper)])
         }
         "butterworth" => {
             let ts = sampled("butterworth")?;
+            // from 0.1 Hz (or the least cut-off the design keeps accurate) to 0.45/Ts
+            let lower = 0.1_f64.max(1.01 * sim::differentiator::filters::MIN_CUTOFF_TS / ts);
+            let upper = 0.45 / ts;
+            if lower >= upper {
+                return Err(format!(
+                    "butterworth: at Ts = {ts} s no cut-off from 0.1 Hz lies below 0.45/Ts"
+                ));
+            }
+            let p = ButterworthParams {
+                cutoff: 20.0_f64.clamp(lower, upper),
+                ..ButterworthParams::DEFAULT
+            };
             (
-                MethodParams::Butterworth(ButterworthParams::DEFAULT),
-                vec![log("cutoff", 0.1, 0.45 / ts)],
+                MethodParams::Butterworth(p),
+                vec![log("cutoff", lower, upper)],
             )
         }
         "kalman" => {

@@ -407,7 +407,7 @@ impl TuneSpec {
         }
         c.weights("objective.weights", &weights.pairs());
         if !scenario.signal.has_derivative() {
-            for (name, w) in &weights.pairs()[..5] {
+            for (name, w) in &weights.pairs()[..Weights::TRUTH] {
                 if *w != 0.0 {
                     c.fail(
                         format!("objective.weights.{name}"),
@@ -496,7 +496,10 @@ impl TuneSpec {
             // One method on each seed's input, sampled once; the assessment at the end
             // refines the tuned and the reference set, and runs both on the held-out seeds.
             let size = RunSize {
-                runs: 1.0,
+                runs: scenario
+                    .methods
+                    .get(method)
+                    .map_or(1.0, |m| m.method.work_weight(scenario.sample_period())),
                 ..scenario.run_size(s.steps as f64, s.step, s.is_sampled())
             };
             let trained = seeds.len().max(1) as f64;
@@ -538,7 +541,11 @@ impl TuneSpec {
         }
         if let Some(t) = &template {
             let known = format!("{} (it has {})", t.kind(), t.names().join(", "));
-            let ts = valid.as_ref().and_then(sim::Scenario::sample_period);
+            // from the spec itself: a problem elsewhere in the scenario must not make the
+            // bounds of a filter's parameters look wrong
+            let ts = scenario
+                .sample_period()
+                .filter(|ts| ts.is_finite() && *ts > 0.0);
             c.free(&self.free, (&known, limits.max_free), |name, v| {
                 let mut q = t.clone();
                 q.set(name, v)

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use sim::batch::sond_batch;
 use sim::spec::MethodParams;
 use sim::stepping::Mode;
+use sim::tradeoff::{lag_and_noise, LagNoise};
 use sim::{InputGrid, Method, Metrics, Scenario, Scheme, Sond};
 
 use super::controller::Aggregate;
@@ -26,6 +27,12 @@ pub struct Weights {
     pub itse: f64,
     /// Weight of the peak |e| after the settle time (default 0).
     pub peak: f64,
+    /// Weight of the lag error: the MSE on the clean input, without the noise (default 0;
+    /// see `sim::tradeoff`).
+    pub lag: f64,
+    /// Weight of the noise error: the mean square of what the noise adds to the estimate
+    /// (default 0; see `sim::tradeoff`).
+    pub noise: f64,
     /// Weight of the ground-truth-free fidelity, the RMS of the measured input minus the
     /// integrated estimate and its best offset (default 0; needs no true derivative).
     pub fidelity: f64,
@@ -42,6 +49,8 @@ impl Default for Weights {
             itae: 0.0,
             itse: 0.0,
             peak: 0.0,
+            lag: 0.0,
+            noise: 0.0,
             fidelity: 0.0,
             tv: 0.0,
         }
@@ -49,22 +58,33 @@ impl Default for Weights {
 }
 
 impl Weights {
-    /// (name, weight) pairs, in order.
-    pub fn pairs(&self) -> [(&'static str, f64); 7] {
+    /// (name, weight) pairs, in order: the [`Weights::TRUTH`] indices that need the true
+    /// derivative first, then the ground-truth-free ones.
+    pub fn pairs(&self) -> [(&'static str, f64); 9] {
         [
             ("mse", self.mse),
             ("iae", self.iae),
             ("itae", self.itae),
             ("itse", self.itse),
             ("peak", self.peak),
+            ("lag", self.lag),
+            ("noise", self.noise),
             ("fidelity", self.fidelity),
             ("tv", self.tv),
         ]
     }
 
+    /// How many of [`Weights::pairs`] (the first) need the true derivative.
+    pub const TRUTH: usize = 7;
+
     /// Whether the cost uses an index that needs the true derivative.
     pub fn needs_truth(&self) -> bool {
-        self.pairs()[..5].iter().any(|(_, w)| *w != 0.0)
+        self.pairs()[..Self::TRUTH].iter().any(|(_, w)| *w != 0.0)
+    }
+
+    /// Whether the cost uses the lag/noise split (two runs per seed: clean and noisy).
+    pub fn uses_split(&self) -> bool {
+        self.lag != 0.0 || self.noise != 0.0
     }
 
     /// Whether the cost uses no index that needs the true derivative (reports label such a
@@ -77,9 +97,9 @@ impl Weights {
     ///
     /// An index with weight 0 is left out (not added as 0·x): a scenario without a true
     /// derivative has NaN error indices, and a ground-truth-free cost must not see them.
-    pub fn cost(&self, m: &Metrics) -> f64 {
+    pub fn cost(&self, m: &Metrics, split: Option<LagNoise>) -> f64 {
         let mut sum = 0.0;
-        for ((_, w), (_, v)) in self.pairs().iter().zip(Self::terms(m)) {
+        for ((_, w), (_, v)) in self.pairs().iter().zip(Self::terms(m, split)) {
             if *w != 0.0 {
                 sum += w * v;
             }
@@ -87,14 +107,21 @@ impl Weights {
         sum
     }
 
-    /// The index values that the weights multiply, by name.
-    pub fn terms(m: &Metrics) -> [(&'static str, f64); 7] {
+    /// The index values that the weights multiply, by name (the split's NaN when it was
+    /// not computed).
+    pub fn terms(m: &Metrics, split: Option<LagNoise>) -> [(&'static str, f64); 9] {
+        let split = split.unwrap_or(LagNoise {
+            lag: f64::NAN,
+            noise: f64::NAN,
+        });
         [
             ("mse", m.mse),
             ("iae", m.iae),
             ("itae", m.itae),
             ("itse", m.itse),
             ("peak", m.peak_after_settle),
+            ("lag", split.lag),
+            ("noise", split.noise),
             ("fidelity", m.fidelity),
             ("tv", m.total_variation),
         ]
@@ -111,6 +138,8 @@ pub struct DifferentiatorObjective {
     /// The input of each noise seed, sampled once, at the first evaluation (so that
     /// validating a config samples nothing), and shared by every evaluation after it.
     grids: OnceLock<Vec<InputGrid>>,
+    /// The clean input (no noise), for the lag/noise split, sampled at its first use.
+    clean: OnceLock<InputGrid>,
     aggregate: Aggregate,
     weights: Weights,
     max_step_wn: Option<f64>,
@@ -140,6 +169,7 @@ impl DifferentiatorObjective {
             names,
             seeds: seeds.to_vec(),
             grids: OnceLock::new(),
+            clean: OnceLock::new(),
             aggregate,
             weights,
             max_step_wn,
@@ -239,14 +269,21 @@ impl DifferentiatorObjective {
         Ok(method)
     }
 
-    /// The indices on every seed's input.
-    fn metrics(&self, x: &[f64]) -> Result<Vec<Metrics>, String> {
+    /// The indices on every seed's input (and the lag/noise split when the weights use it).
+    fn metrics(&self, x: &[f64]) -> Result<Vec<(Metrics, Option<LagNoise>)>, String> {
         let m = self.method(x)?;
+        let window = self.scenario.window;
         self.grids()
             .iter()
             .map(|g| {
-                m.evaluate(g, self.scenario.window)
-                    .map_err(|e| e.to_string())
+                let metrics = m.evaluate(g, window).map_err(|e| e.to_string())?;
+                let split = if self.weights.uses_split() {
+                    let clean = self.clean.get_or_init(|| self.scenario.clean_grid());
+                    Some(lag_and_noise(&m, clean, g, window).map_err(|e| e.to_string())?)
+                } else {
+                    None
+                };
+                Ok((metrics, split))
             })
             .collect()
     }
@@ -274,7 +311,7 @@ impl DifferentiatorObjective {
 impl Objective for DifferentiatorObjective {
     fn cost(&self, x: &[f64]) -> f64 {
         self.metrics(x).map_or(f64::NAN, |ms| {
-            self.combine(ms.iter().map(|m| self.weights.cost(m)))
+            self.combine(ms.iter().map(|(m, split)| self.weights.cost(m, *split)))
         })
     }
 
@@ -282,6 +319,7 @@ impl Objective for DifferentiatorObjective {
     /// bit-identical to the scalar one); everything else one by one.
     fn cost_many(&self, xs: &[&[f64]]) -> Vec<f64> {
         let batchable = matches!(self.template, MethodParams::Sond(_))
+            && !self.weights.uses_split()
             && matches!(self.scenario.mode, Mode::Continuous)
             && self.scenario.scheme == Scheme::Rk4;
         if !batchable {
@@ -302,7 +340,7 @@ impl Objective for DifferentiatorObjective {
             .map(|g| {
                 sond_batch(&valid, g, self.scenario.window)
                     .into_iter()
-                    .map(|r| r.map_or(f64::NAN, |m| self.weights.cost(&m)))
+                    .map(|r| r.map_or(f64::NAN, |m| self.weights.cost(&m, None)))
                     .collect()
             })
             .collect();
@@ -330,10 +368,16 @@ impl Objective for DifferentiatorObjective {
     fn evaluate(&self, x: &[f64]) -> Evaluation {
         match self.metrics(x) {
             Ok(ms) => {
-                let costs: Vec<f64> = ms.iter().map(|m| self.weights.cost(m)).collect();
-                let terms: Vec<[(&str, f64); 7]> = ms.iter().map(Weights::terms).collect();
+                let costs: Vec<f64> = ms
+                    .iter()
+                    .map(|(m, split)| self.weights.cost(m, *split))
+                    .collect();
+                let terms: Vec<[(&str, f64); 9]> = ms
+                    .iter()
+                    .map(|(m, split)| Weights::terms(m, *split))
+                    .collect();
                 let breakdown: Vec<(String, f64)> = match self.aggregate {
-                    Aggregate::Mean => (0..7)
+                    Aggregate::Mean => (0..9)
                         .map(|j| {
                             let mean =
                                 terms.iter().map(|t| t[j].1).sum::<f64>() / terms.len() as f64;
@@ -352,7 +396,13 @@ impl Objective for DifferentiatorObjective {
                 let breakdown = breakdown
                     .into_iter()
                     .enumerate()
-                    .filter(|(j, (_, v))| if *j < 5 { !v.is_nan() } else { free })
+                    .filter(|(j, (_, v))| {
+                        if *j < Weights::TRUTH {
+                            !v.is_nan()
+                        } else {
+                            free
+                        }
+                    })
                     .map(|(_, p)| p)
                     .collect();
                 Evaluation {

@@ -11,7 +11,7 @@ use crate::error::{broken, check, first, ParamError};
 /// | field | unit | default | valid range |
 /// |---|---|---|---|
 /// | `order` | – | 2 | whole number 1–4 |
-/// | `cutoff` | Hz | 20 | 0 < cutoff < 0.49/Ts (below Nyquist) |
+/// | `cutoff` | Hz | 20 | 1e-5/Ts ≤ cutoff < 0.49/Ts (below Nyquist) |
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ButterworthParams {
@@ -67,8 +67,10 @@ impl Butterworth {
             check(
                 "cutoff",
                 p.cutoff,
-                p.cutoff > 0.0 && p.cutoff < 0.49 / ts,
-                "must satisfy 0 < cutoff < 0.49/Ts Hz (below the Nyquist frequency)",
+                p.cutoff >= MIN_CUTOFF_TS / ts && p.cutoff < 0.49 / ts,
+                "must satisfy 1e-5/Ts ≤ cutoff < 0.49/Ts Hz (below the Nyquist frequency; \
+                 below 1e-5 of the sample rate, rounding the sections' coefficients costs more \
+                 than 3e-7 of the DC gain)",
             ),
         ])
     }
@@ -76,14 +78,20 @@ impl Butterworth {
     /// Validate and design for sample period `ts`.
     pub fn new(p: ButterworthParams, ts: f64) -> Result<Self, ParamError> {
         first(Self::problems(&p, ts))?;
-        Ok(Self {
-            params: p,
-            filter: LinearFilter {
-                realisation: Realisation::StateSpace(design(p.order as usize, p.cutoff, ts)),
-                ts,
-                latency_samples: 0.0,
-            },
-        })
+        let filter = LinearFilter {
+            realisation: Realisation::StateSpace(design(p.order as usize, p.cutoff, ts)),
+            ts,
+            latency_samples: 0.0,
+        };
+        if !filter.is_stable() {
+            return Err(ParamError {
+                name: "cutoff",
+                value: p.cutoff,
+                rule: "gives a design whose rounded coefficients put a pole on or outside the \
+                       unit circle",
+            });
+        }
+        Ok(Self { params: p, filter })
     }
 
     /// The parameters it was built from.
@@ -91,6 +99,11 @@ impl Butterworth {
         self.params
     }
 }
+
+/// The least cut-off, as a fraction of the sample rate: K = tan(π·fc·Ts) ≥ 3.1e-5, so that
+/// the ε/K² a direct-form section's DC gain keeps of rounding stays below 3e-7 (at 1e-4 of the
+/// rate it would be 4.6 %: the design falls apart).
+pub const MIN_CUTOFF_TS: f64 = 1e-5;
 
 /// One section `(b0 + b1 z⁻¹ + b2 z⁻²)/(1 + a1 z⁻¹ + a2 z⁻²)` (b2 = a2 = 0 for first order).
 struct Section {
@@ -268,6 +281,7 @@ mod tests {
             ("order", ButterworthParams { order: 5.0, ..p }),
             ("order", ButterworthParams { order: 1.5, ..p }),
             ("cutoff", ButterworthParams { cutoff: 0.0, ..p }),
+            ("cutoff", ButterworthParams { cutoff: 0.05, ..p }), // below 1e-5 of 10 kHz
             (
                 "cutoff",
                 ButterworthParams {

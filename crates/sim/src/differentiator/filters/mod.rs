@@ -22,7 +22,7 @@ mod butterworth;
 mod kalman;
 mod savgol;
 
-pub use butterworth::{Butterworth, ButterworthParams};
+pub use butterworth::{Butterworth, ButterworthParams, MIN_CUTOFF_TS};
 pub use kalman::{Kalman, KalmanParams};
 pub use savgol::{Savgol, SavgolParams};
 
