@@ -35,6 +35,10 @@ pub enum Command {
     /// The lag/noise trade-off: each family tuned on lag + λ·noise for a sweep of λ, the
     /// fronts on one plot, the config's reference set (Table I's) placed against them.
     Front(FrontArgs),
+    /// At a parameter point (default: the reference, the paper's), each index's normalised
+    /// gradient and Hessian by finite differences, its eigen-directions (identifiable
+    /// combinations and ridges), and whether the point is stationary for it.
+    Sensitivity(SensitivityArgs),
     /// Draw the convergence curve of a tuning log (SVG and PNG).
     PlotLog(PlotLogArgs),
     /// Run each controller config (ADRC on the PMDC motor) with the step-halving check,
@@ -282,6 +286,38 @@ pub struct DesignArgs {
     #[arg(long, default_value_t = 10.0, value_name = "S", value_parser = positive_seconds)]
     pub progress_every: f64,
     /// Worker threads for the candidates (default: all cores); results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+}
+
+/// Where `sond sensitivity` looks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SensitivityPoint {
+    /// The config's reference set (the scenario method's parameters, e.g. Table I's).
+    Reference,
+    /// A tuned record's tuned set.
+    Tuned,
+}
+
+/// `sond sensitivity`.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// A tuning config or a tuned record (its config).
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// The point: the reference set, or a record's tuned set.
+    #[arg(long, value_enum, default_value = "reference")]
+    pub at: SensitivityPoint,
+    /// The parameters to vary, comma-separated (default: the config's free ones; a
+    /// differentiator's may name any of its method's, e.g. `a,b,c,rho`).
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub free: Option<Vec<String>>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub overrides: TuneOverrides,
+    /// Worker threads for the evaluations (default: all cores); results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
 }

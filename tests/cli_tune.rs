@@ -1038,3 +1038,93 @@ fn front_trades_lag_for_noise_and_places_the_reference() {
     let v = sond(&["validate", r]);
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
 }
+
+/// `sond sensitivity` at Table I's SOND (the paper's case 1, its step): the SOND runs in its
+/// linear region there, so its estimate depends on b and c only through b/c (g_b = −g_c) and
+/// not on a: both ln a and ln b + ln c are ridges of every index, as the linearisation says;
+/// and the point is not stationary for the ITAE (the bundled tune moves it).
+#[test]
+fn sensitivity_finds_the_sonds_ridges_at_table_one() {
+    let o = sond(&[
+        "sensitivity",
+        "configs/tune/sond_paper_case1.json",
+        "--free",
+        "a,b,c,rho",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["parameters"], serde_json::json!(["a", "b", "c", "rho"]));
+    let indices = v["indices"].as_array().unwrap();
+    let itae = indices.iter().find(|i| i["index"] == "itae").unwrap();
+    assert_eq!(itae["stationary"], false);
+    for s in indices {
+        let g: Vec<f64> = s["gradient"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(
+            (g[1] + g[2]).abs() <= 1e-3 * g[1].abs().max(1e-6),
+            "{}: {g:?}",
+            s["index"]
+        );
+        // the two weakest directions (largest |λ| first) lie three decades and more below the
+        // strongest, in the span of ln a and ln b + ln c (v_b ≈ v_c, no ρ); the MSE's second
+        // and third eigenvalues are as small and nearly equal, so its weak directions mix
+        // with a third one and only the b/c relation is checked for it
+        if s["index"] == "mse" {
+            continue;
+        }
+        let dirs = s["directions"].as_array().unwrap();
+        let top = dirs[0]["eigenvalue"].as_f64().unwrap().abs();
+        for d in &dirs[2..] {
+            let r: Vec<f64> = d["vector"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            assert!(
+                d["eigenvalue"].as_f64().unwrap().abs() <= 1e-3 * top,
+                "{}: {d}",
+                s["index"]
+            );
+            assert!(
+                (r[1] - r[2]).abs() < 0.05 && r[3].abs() < 0.05,
+                "{}: {r:?}",
+                s["index"]
+            );
+        }
+        // and for the ITAE (the tuned objective) both are marked as ridges
+        if s["index"] == "itae" {
+            assert!(dirs[2..].iter().all(|d| d["ridge"] == true), "{dirs:?}");
+        }
+    }
+    let o = sond(&[
+        "sensitivity",
+        "configs/tune/sond_paper_case1.json",
+        "--free",
+        "nope",
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`nope` is not a parameter of sond"));
+    let o = sond(&[
+        "sensitivity",
+        "configs/tune/sond_paper_case1.json",
+        "--at",
+        "tuned",
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a tuned record"));
+    // a tuned record, at its tuned set
+    let o = sond(&[
+        "sensitivity",
+        "tuned/sond_converged_case1.json",
+        "--at",
+        "tuned",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("at its tuned set"));
+}

@@ -14,6 +14,7 @@ mod markdown;
 mod noise;
 mod plot_log;
 mod schema;
+mod sensitivity;
 mod simulate;
 mod table;
 mod tune;
@@ -33,6 +34,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval(args) => eval::run(&args),
         Command::Design(args) => design::run(&args),
         Command::Front(args) => front::run(&args),
+        Command::Sensitivity(args) => sensitivity::run(&args),
         Command::PlotLog(args) => plot_log::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Validate(args) => validate::run(&args),

@@ -15,6 +15,7 @@ pub mod job;
 pub mod objective;
 pub mod objectives;
 pub mod point;
+pub mod sensitivity;
 pub mod settings;
 pub mod space;
 pub mod spec;
