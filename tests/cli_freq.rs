@@ -124,3 +124,69 @@ fn freq_on_a_sampled_scenario_gives_the_sampled_updates_response() {
     assert_eq!(tf["discrete"]["ts"], 0.002);
     assert_eq!(tf["discrete"]["den"][0], 1.0);
 }
+
+/// A discrete-time filter in `sond freq`: its closed-form response from its design, equal to
+/// the sine streams through the run at each frequency both use, its design and transfer
+/// function reported, and no continuous sine streams (it has no continuous form).
+#[test]
+fn freq_gives_a_filters_closed_form_response_and_transfer_function() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args([
+            "freq",
+            "configs/signals/encoder_speed_profile.json",
+            "--set",
+            r#"methods=[{"method": {"kind": "kalman", "states": 3, "q_over_r": 1e6}}, {"method": {"kind": "savgol", "window": 0.02, "order": 2}}]"#,
+            "--points",
+            "6",
+            "--out",
+        ])
+        .arg(dir.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        out.contains("discrete-time filter designed for Ts = 0.0001 s"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("freq.json")).unwrap())
+            .unwrap();
+    for m in v["methods"].as_array().unwrap() {
+        assert!(
+            m["empirical"].as_array().unwrap().is_empty(),
+            "{}",
+            m["label"]
+        );
+        let f = &m["filter"];
+        let tf = &f["transfer_function"];
+        assert_eq!(tf["den"][0], 1.0);
+        let (d, s) = (&m["discrete"], &m["sampled"][0]);
+        let col = |x: &serde_json::Value, k: &str| -> Vec<f64> {
+            x[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect()
+        };
+        let (fd, gd) = (col(d, "frequency_hz"), col(d, "gain_db"));
+        let (fs, gs) = (col(s, "frequency_hz"), col(s, "gain_db"));
+        let mut shared = 0;
+        for (i, f) in fs.iter().enumerate() {
+            if let Some(j) = fd.iter().position(|g| (g - f).abs() < 1e-12 * f) {
+                assert!((gd[j] - gs[i]).abs() < 1e-6, "{} at {f} Hz", m["label"]);
+                shared += 1;
+            }
+        }
+        assert!(shared >= 1, "{}: no shared frequency", m["label"]);
+    }
+    let sg = &v["methods"][1]["filter"];
+    assert_eq!(sg["realisation"], "fir");
+    assert_eq!(sg["size"], 201);
+    assert_eq!(
+        sg["transfer_function"]["num"].as_array().unwrap().len(),
+        201
+    );
+}

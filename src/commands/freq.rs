@@ -95,6 +95,11 @@ struct FilterReport {
     /// The latency its design states, in samples (beyond the one-sample hold of every
     /// method's estimate).
     latency_samples: f64,
+    /// `num(z)/den(z)` of the estimate seen at the sample times over the input (the hold
+    /// included), highest power first.
+    transfer_function: Tf,
+    /// How to load it.
+    load: &'static str,
 }
 
 impl FilterReport {
@@ -108,6 +113,13 @@ impl FilterReport {
             size: f.size(),
             ts: f.ts,
             latency_samples: f.latency_samples,
+            transfer_function: {
+                let (num, den) = f.transfer_function();
+                Tf { num, den }
+            },
+            load: "python-control: control.tf(num, den, ts); MATLAB: tf(num, den, ts). The \
+                   polynomial form loses accuracy for poles crowding z = 1 (a low cut-off): \
+                   the frd data beside it are evaluated from the realisation",
         }
     }
 

@@ -211,6 +211,49 @@ impl LinearFilter {
         (d.re, d.im)
     }
 
+    /// The transfer function from the input to the estimate seen at the sample times,
+    /// `z⁻¹·H(z)` (the one-sample hold, as [`LinearFilter::response`]), as `(num, den)` in z,
+    /// highest power first, for python-control's or MATLAB's `tf(num, den, ts)`. An FIR's is
+    /// its taps over `z^N`; a state-space design's comes from the Faddeev–LeVerrier recursion
+    /// (det(zI − A) and adj(zI − A)). The polynomial form is for loading into those tools: a
+    /// design with poles crowding z = 1 is evaluated more accurately from its realisation
+    /// (as `response` does) than from these coefficients.
+    pub fn transfer_function(&self) -> (Vec<f64>, Vec<f64>) {
+        match &self.realisation {
+            Realisation::Fir { estimate, .. } => {
+                let mut den = vec![0.0; estimate.len() + 1];
+                den[0] = 1.0;
+                (estimate.clone(), den)
+            }
+            Realisation::StateSpace(s) => {
+                let n = s.order();
+                let a = DMatrix::from_row_slice(n, n, &s.a);
+                let b = DVector::from_column_slice(&s.b);
+                let c = DVector::from_column_slice(&s.ce);
+                // coefficients of det(zI − A), highest power first: p[0] = 1
+                let mut p = vec![1.0];
+                // C·M_k·B for adj(zI − A) = Σ_{k=1..n} M_k z^{n−k}
+                let mut cmb = Vec::with_capacity(n);
+                let mut m = DMatrix::<f64>::zeros(n, n);
+                let eye = DMatrix::<f64>::identity(n, n);
+                for k in 1..=n {
+                    m = &a * &m + &eye * p[k - 1];
+                    cmb.push(c.dot(&(&m * &b)));
+                    p.push(-(&a * &m).trace() / k as f64);
+                }
+                // num = Σ_k cmb_k z^{n−k} + D·det: degree n, highest power first
+                let mut num: Vec<f64> = p.iter().map(|v| v * s.de).collect();
+                for (k, v) in cmb.iter().enumerate() {
+                    num[k + 1] += v;
+                }
+                // the hold: one more power of z in the denominator
+                let mut den = p;
+                den.push(0.0);
+                (num, den)
+            }
+        }
+    }
+
     /// Whether the design is stable (an FIR always is).
     pub fn is_stable(&self) -> bool {
         match &self.realisation {
@@ -339,6 +382,56 @@ pub(crate) mod tests {
             }
         );
         assert!(e.to_string().contains("sampled-data mode at its own Ts"));
+    }
+
+    /// The transfer function's polynomials give the closed-form response: num/den at
+    /// z = e^{jω} equals z⁻¹·H(z) from the realisation, for each kind of design.
+    #[test]
+    fn the_transfer_function_is_the_response() {
+        let ts = 1e-3;
+        let designs = [
+            crate::Savgol::new(
+                crate::SavgolParams {
+                    window: 0.02,
+                    order: 3.0,
+                    delay: 1.0,
+                },
+                ts,
+            )
+            .unwrap()
+            .filter()
+            .clone(),
+            crate::Butterworth::new(
+                crate::ButterworthParams {
+                    order: 3.0,
+                    cutoff: 40.0,
+                },
+                ts,
+            )
+            .unwrap()
+            .filter()
+            .clone(),
+            crate::Kalman::new(crate::KalmanParams::DEFAULT, ts)
+                .unwrap()
+                .filter()
+                .clone(),
+        ];
+        for f in &designs {
+            let (num, den) = f.transfer_function();
+            assert_eq!(den[0], 1.0);
+            let poly = |c: &[f64], z: Complex<f64>| {
+                c.iter().fold(Complex::new(0.0, 0.0), |acc, v| acc * z + *v)
+            };
+            for frac in [0.01, 0.1, 0.3, 0.45] {
+                let z = Complex::from_polar(1.0, std::f64::consts::TAU * frac);
+                let tf = poly(&num, z) / poly(&den, z);
+                let want = f.filter_response(z, false) / z;
+                assert!(
+                    (tf - want).norm() <= 1e-8 * want.norm().max(1.0),
+                    "{frac}: {tf} vs {want}"
+                );
+            }
+        }
     }
 
     /// Run `d` on the samples `r`, returning (tracked, estimate) after each.
