@@ -16,6 +16,9 @@ use crate::cli::{SensitivityArgs, SensitivityPoint};
 use crate::config::{invalid, parse_json_as, tune_spec};
 use crate::fsutil::read_input;
 
+/// The most parameters a sensitivity varies: 12 give 289 evaluations per step, at most 1,156.
+const MAX_PARAMETERS: usize = 12;
+
 /// Run `sond sensitivity`.
 pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
     let name = args.file.display().to_string();
@@ -79,6 +82,14 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
     }
     let job = spec.validate().map_err(|p| invalid(&name, &p))?;
     let names: Vec<String> = job.space.free().iter().map(|p| p.name.clone()).collect();
+    // the stencil grows as 2n² evaluations per step, up to four steps
+    if names.len() > MAX_PARAMETERS {
+        bail!(
+            "{name}: {} parameters: the sensitivity takes at most {MAX_PARAMETERS} (each step \
+             evaluates 1 + 2n + 2n(n − 1) points); name fewer with --free",
+            names.len()
+        );
+    }
     let x: Vec<f64> = if at_tuned {
         let t = tuned.as_ref().expect("checked above");
         names
