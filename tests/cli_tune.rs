@@ -977,8 +977,8 @@ fn design_refuses_a_repeated_family_and_a_bad_config() {
 
 /// `sond front`: per family, one tune per λ on lag + λ·noise; the front's lag grows and its
 /// noise error falls as λ grows (for the one-parameter Kalman filter, whose tune finds its
-/// optimum), the config's reference (Table I's SOND) is placed with a verdict, and the front
-/// is written as JSON and a plot.
+/// optimum), the config's reference (Table I's SOND, though its family is not among those
+/// run) is placed with a verdict, and the front is written as JSON and a plot.
 #[test]
 fn front_trades_lag_for_noise_and_places_the_reference() {
     let dir = tempfile::tempdir().unwrap();
@@ -986,7 +986,7 @@ fn front_trades_lag_for_noise_and_places_the_reference() {
         "front",
         "configs/tune/design_noise_spectrum.json",
         "--families",
-        "sond,kalman",
+        "linear_td,kalman",
         "--points",
         "3",
         "--set",
@@ -1118,13 +1118,41 @@ fn sensitivity_finds_the_sonds_ridges_at_table_one() {
     ]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a tuned record"));
-    // a tuned record, at its tuned set
+    // a tuned record, at its tuned set: the cost there is the record's, also when --free
+    // names only some of the parameters (the others stay at their tuned values)
+    for free in [None, Some("rho")] {
+        let mut args = vec![
+            "sensitivity",
+            "tuned/sond_paper_case1.json",
+            "--at",
+            "tuned",
+            "--json",
+        ];
+        if let Some(f) = free {
+            args.extend(["--free", f]);
+        }
+        let o = sond(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let record = json(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tuned/sond_paper_case1.json"
+        )));
+        let (got, want) = (
+            v["indices"][0]["value"].as_f64().unwrap(),
+            record["tuned"]["cost"].as_f64().unwrap(),
+        );
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "--free {free:?}: {got} vs {want}"
+        );
+    }
     let o = sond(&[
         "sensitivity",
-        "tuned/sond_converged_case1.json",
-        "--at",
-        "tuned",
+        "tuned/sond_paper_case1.json",
+        "--set",
+        "seed=1",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("at its tuned set"));
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--set"));
 }

@@ -36,6 +36,8 @@ struct Point {
     record: PathBuf,
     /// The tuned set's verdicts (a parameter on its bound, in effect linear).
     verdicts: Vec<String>,
+    /// The tune was interrupted: the point is its best so far, not its optimum.
+    interrupted: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -55,6 +57,8 @@ struct Front {
     config: String,
     /// The config's own method at its reference parameters.
     reference: Option<(f64, f64)>,
+    /// The run was interrupted: the last point is partial and later families did not run.
+    interrupted: bool,
     families: Vec<FamilyFront>,
 }
 
@@ -145,7 +149,36 @@ pub fn run(args: &FrontArgs) -> Result<ExitCode> {
         .map(|(_, j)| j.as_ref().map_or(0, Vec::len))
         .sum();
     eprintln!("front on {name}: {total} tunes ({n} weights per family) on {threads} thread(s)");
-    let mut reference = None;
+    // the config's own method at its reference parameters, on the same two errors
+    let reference = {
+        let mut s = spec.clone();
+        if let ObjectiveSpec::Differentiator {
+            weights,
+            gamma_rule,
+            ..
+        } = &mut s.objective
+        {
+            *weights = Weights {
+                lag: 0.5,
+                noise: 0.5,
+                ..Weights::default()
+            };
+            *gamma_rule = None;
+        }
+        let job = s.validate().map_err(|p| invalid(&name, &p))?;
+        let e = tune::Objective::evaluate(&job.objective, &job.reference);
+        let get = |k: &str| e.breakdown.iter().find(|(n, _)| n == k).map(|(_, v)| *v);
+        match (get("lag"), get("noise")) {
+            (Some(l), Some(n)) if e.failure.is_none() => Some((l, n)),
+            _ => {
+                eprintln!(
+                    "the reference set cannot be placed: {}",
+                    e.failure.unwrap_or_else(|| "no lag/noise figures".into())
+                );
+                None
+            }
+        }
+    };
     let mut fronts = Vec::new();
     let mut done = 0;
     let mut interrupted = false;
@@ -182,9 +215,6 @@ pub fn run(args: &FrontArgs) -> Result<ExitCode> {
             done += 1;
             let split =
                 |a: &tune::Assessment| Some((*a.breakdown.get("lag")?, *a.breakdown.get("noise")?));
-            if reference.is_none() && family == base_kind(&spec) {
-                reference = split(&r.reference);
-            }
             if let Some((lag, noise)) = split(&r.tuned) {
                 eprintln!(
                     "[{done}/{total}] {family} λ = {lambda:.3e}: lag {lag:.4e}, noise {noise:.4e}"
@@ -196,6 +226,7 @@ pub fn run(args: &FrontArgs) -> Result<ExitCode> {
                     parameters: free_parameters(&r),
                     record: files.record.clone(),
                     verdicts: r.verdicts.iter().map(|v| v.to_string()).collect(),
+                    interrupted: r.interrupted,
                 });
             }
             if r.interrupted {
@@ -226,6 +257,7 @@ pub fn run(args: &FrontArgs) -> Result<ExitCode> {
         name: spec.name.clone(),
         config: name.clone(),
         reference,
+        interrupted,
         families: fronts,
     };
     println!("{}", report(&front));
@@ -240,19 +272,6 @@ pub fn run(args: &FrontArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
-}
-
-/// The kind of the config's own method (whose reference set is the point placed).
-fn base_kind(spec: &TuneSpec) -> String {
-    match &spec.objective {
-        ObjectiveSpec::Differentiator {
-            scenario, method, ..
-        } => scenario
-            .methods
-            .get(*method)
-            .map_or(String::new(), |m| m.method.kind().to_string()),
-        _ => String::new(),
-    }
 }
 
 fn free_parameters(r: &TunedRecord) -> std::collections::BTreeMap<String, f64> {
@@ -319,6 +338,13 @@ fn report(f: &Front) -> String {
             "reference (the config's own parameters): lag {l:.4e}, noise {n:.4e}"
         );
     }
+    if f.interrupted {
+        let _ = writeln!(
+            o,
+            "INTERRUPTED: the last point is the best so far of its tune, and the families after \
+             it did not run"
+        );
+    }
     for fam in &f.families {
         if let Some(why) = &fam.skipped {
             let _ = writeln!(o, "{}: not tuned: {why}", fam.family);
@@ -346,6 +372,12 @@ fn report(f: &Front) -> String {
                 params.join(" "),
                 if bound { "  (on a bound)" } else { "" }
             );
+            if p.interrupted {
+                let _ = writeln!(
+                    o,
+                    "  (the point above is an interrupted tune's best so far)"
+                );
+            }
         }
         if fam
             .points

@@ -28,6 +28,12 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
     // a tuned record carries its config; a tuning config is one
     let (mut spec, tuned): (TuneSpec, Option<std::collections::BTreeMap<String, f64>>) =
         if doc.get("tuned").is_some() && doc.get("config").is_some() {
+            if !args.overrides.overrides.is_empty() {
+                bail!(
+                    "--set: {name} is a tuned record, whose config is what it was tuned on; \
+                     change its config (`config` in the record) or run on a tuning config"
+                );
+            }
             let r = super::eval::load_record(&args.file)?;
             (r.config, Some(r.tuned.parameters))
         } else {
@@ -38,6 +44,22 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
     let at_tuned = matches!(args.at, SensitivityPoint::Tuned);
     if at_tuned && tuned.is_none() {
         bail!("--at tuned: {name} is a tuning config, not a tuned record");
+    }
+    // at a record's tuned set, every parameter of the method is the tuned one (the fixed
+    // ones too), so that a parameter --free names varies around the tuned point itself
+    if let (
+        true,
+        Some(t),
+        ObjectiveSpec::Differentiator {
+            scenario, method, ..
+        },
+    ) = (at_tuned, &tuned, &mut spec.objective)
+    {
+        if let Some(m) = scenario.methods.get_mut(*method) {
+            for (k, v) in t {
+                m.method.set(k, *v);
+            }
+        }
     }
     if let Some(names) = &args.free {
         let ObjectiveSpec::Differentiator {
@@ -64,8 +86,25 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
                     params.names().join(", ")
                 )
             })?;
-            // a band around the point that the relative steps stay inside
-            let (lo, hi) = (v * (-0.02f64).exp(), v * 0.02f64.exp());
+            // a band around the point just wider than the largest relative step (e^{±1e-2}),
+            // which must keep the parameter valid
+            if v == 0.0 || !v.is_finite() {
+                bail!("--free: `{n}` = {v}: a relative step needs a finite value ≠ 0");
+            }
+            let (lo, hi) = (v * (-0.0101f64).exp(), v * 0.0101f64.exp());
+            let ts = scenario.sample_period();
+            for end in [lo, hi] {
+                let mut q = params.clone();
+                q.set(n, end);
+                if let Err(e) = q.build_at(ts) {
+                    bail!(
+                        "--free: `{n}` = {v}: a relative step of 1 % takes it to {end}, where \
+                         {} ({}); it cannot be varied here",
+                        e.rule,
+                        e.name
+                    );
+                }
+            }
             free.push(FreeParam {
                 name: n.clone(),
                 lower: lo.min(hi),
@@ -216,6 +255,13 @@ fn report(
                 )
             }
         );
+        if !s.step_converged {
+            let _ = writeln!(
+                o,
+                "  (the eigen-directions below are of a step that did not settle: not reliable, \
+                 and none is called a ridge)"
+            );
+        }
         for d in &s.directions {
             let _ = writeln!(
                 o,

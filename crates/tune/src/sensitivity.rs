@@ -208,11 +208,13 @@ pub fn sensitivity<O: Objective + ?Sized>(
                 stationary: g[k].iter().all(|v| v.abs() <= STATIONARY),
                 gradient: g[k].clone(),
                 hessian: h[k].clone(),
+                // a step that did not settle gives curvatures of the index's kinks, not of a
+                // smooth surface: no direction is called a ridge then
                 directions: dirs
                     .into_iter()
                     .map(|(e, v)| Direction {
                         eigenvalue: e,
-                        ridge: e.abs() <= RIDGE * top,
+                        ridge: converged[k] && e.abs() <= RIDGE * top,
                         vector: v,
                     })
                     .collect(),
