@@ -14,7 +14,7 @@
 
 use crate::error::SimError;
 use crate::input::InputGrid;
-use crate::metrics::MetricWindow;
+use crate::metrics::{Accumulator, MetricWindow, Metrics};
 use crate::run::{Observer, Sample};
 use crate::scenario::Method;
 
@@ -27,14 +27,20 @@ pub struct LagNoise {
     pub noise: f64,
 }
 
-/// The split of `m` on `noisy` against `clean` (the same times, the clean input), over the
-/// window: two runs, the clean estimates kept once.
-pub fn lag_and_noise(
+/// A method's run on the clean input: its estimate at every sample and its lag error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CleanRun {
+    estimates: Vec<f64>,
+    /// The lag error (mean square error over the window on the clean input).
+    pub lag: f64,
+}
+
+/// The clean run of `m` (once per parameter set: it does not depend on the noise seed).
+pub fn clean_run(
     m: &Method,
     clean: &InputGrid,
-    noisy: &InputGrid,
     window: MetricWindow,
-) -> Result<LagNoise, SimError> {
+) -> Result<CleanRun, SimError> {
     let eps = 1e-9 * clean.step();
     struct Clean {
         estimates: Vec<f64>,
@@ -60,7 +66,23 @@ pub fn lag_and_noise(
         n: 0,
     };
     m.run(clean, &mut c)?;
+    Ok(CleanRun {
+        lag: c.sum / c.n.max(1) as f64,
+        estimates: c.estimates,
+    })
+}
+
+/// One run of `m` on `noisy` (the same times as `clean`'s): its indices, exactly as
+/// [`Method::evaluate`] gives them (the same accumulator sees the same samples), and the split
+/// against the clean run.
+pub fn noisy_run(
+    m: &Method,
+    noisy: &InputGrid,
+    window: MetricWindow,
+    clean: &CleanRun,
+) -> Result<(Metrics, LagNoise), SimError> {
     struct Noisy<'a> {
+        acc: Accumulator,
         clean: &'a [f64],
         window: MetricWindow,
         eps: f64,
@@ -69,25 +91,46 @@ pub fn lag_and_noise(
     }
     impl Observer for Noisy<'_> {
         fn observe(&mut self, s: &Sample) {
+            self.acc.observe(s);
             if self.window.contains(s.t, self.eps) {
-                let d = s.estimate - self.clean[s.k];
+                // grids of one scenario have the same samples; NaN (a failed cost) if not
+                let d = s.estimate - self.clean.get(s.k).copied().unwrap_or(f64::NAN);
                 self.sum += d * d;
                 self.n += 1;
             }
         }
     }
+    debug_assert_eq!(
+        clean.estimates.len(),
+        noisy.steps(),
+        "grids of one scenario"
+    );
     let mut n = Noisy {
-        clean: &c.estimates,
+        acc: Accumulator::new(window, noisy.step()),
+        clean: &clean.estimates,
         window,
-        eps,
+        eps: 1e-9 * noisy.step(),
         sum: 0.0,
         n: 0,
     };
     m.run(noisy, &mut n)?;
-    Ok(LagNoise {
-        lag: c.sum / c.n.max(1) as f64,
+    let split = LagNoise {
+        lag: clean.lag,
         noise: n.sum / n.n.max(1) as f64,
-    })
+    };
+    Ok((n.acc.finish(), split))
+}
+
+/// The split of `m` on `noisy` against `clean` (the same times, the clean input), over the
+/// window: the clean run, then the noisy one.
+pub fn lag_and_noise(
+    m: &Method,
+    clean: &InputGrid,
+    noisy: &InputGrid,
+    window: MetricWindow,
+) -> Result<LagNoise, SimError> {
+    let c = clean_run(m, clean, window)?;
+    Ok(noisy_run(m, noisy, window, &c)?.1)
 }
 
 #[cfg(test)]
@@ -132,6 +175,11 @@ mod tests {
             );
             let lag = m.evaluate(&clean, s.window).unwrap().mse;
             assert_eq!(split.lag, lag);
+            // the one noisy run gives the indices evaluate gives, bit for bit
+            let c = clean_run(m, &clean, s.window).unwrap();
+            let (metrics, again) = noisy_run(m, &noisy, s.window, &c).unwrap();
+            assert_eq!(metrics, m.evaluate(&noisy, s.window).unwrap());
+            assert_eq!(again, split);
             let total = m.evaluate(&noisy, s.window).unwrap().mse;
             assert!(
                 (total - split.lag - split.noise).abs() < 0.2 * total,

@@ -496,12 +496,12 @@ impl TuneSpec {
             // One method on each seed's input, sampled once; the assessment at the end
             // refines the tuned and the reference set, and runs both on the held-out seeds.
             let size = RunSize {
-                // the lag/noise split adds a clean and a noisy run per seed
+                // the lag/noise split adds a clean run per parameter set (counted per seed)
                 runs: scenario
                     .methods
                     .get(method)
                     .map_or(1.0, |m| m.method.work_weight(scenario.sample_period()))
-                    * if weights.uses_split() { 3.0 } else { 1.0 },
+                    * if weights.uses_split() { 2.0 } else { 1.0 },
                 ..scenario.run_size(s.steps as f64, s.step, s.is_sampled())
             };
             let trained = seeds.len().max(1) as f64;

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use sim::batch::sond_batch;
 use sim::spec::MethodParams;
 use sim::stepping::Mode;
-use sim::tradeoff::{lag_and_noise, LagNoise};
+use sim::tradeoff::{clean_run, noisy_run, LagNoise};
 use sim::{InputGrid, Method, Metrics, Scenario, Scheme, Sond};
 
 use super::controller::Aggregate;
@@ -273,17 +273,24 @@ impl DifferentiatorObjective {
     fn metrics(&self, x: &[f64]) -> Result<Vec<(Metrics, Option<LagNoise>)>, String> {
         let m = self.method(x)?;
         let window = self.scenario.window;
+        // the lag/noise split: the clean run once (it does not depend on the seed), then one
+        // run per seed that gives the indices and the noise part together
+        let clean = if self.weights.uses_split() {
+            let grid = self.clean.get_or_init(|| self.scenario.clean_grid());
+            Some(clean_run(&m, grid, window).map_err(|e| e.to_string())?)
+        } else {
+            None
+        };
         self.grids()
             .iter()
-            .map(|g| {
-                let metrics = m.evaluate(g, window).map_err(|e| e.to_string())?;
-                let split = if self.weights.uses_split() {
-                    let clean = self.clean.get_or_init(|| self.scenario.clean_grid());
-                    Some(lag_and_noise(&m, clean, g, window).map_err(|e| e.to_string())?)
-                } else {
-                    None
-                };
-                Ok((metrics, split))
+            .map(|g| match &clean {
+                Some(c) => noisy_run(&m, g, window, c)
+                    .map(|(metrics, split)| (metrics, Some(split)))
+                    .map_err(|e| e.to_string()),
+                None => m
+                    .evaluate(g, window)
+                    .map(|metrics| (metrics, None))
+                    .map_err(|e| e.to_string()),
             })
             .collect()
     }
