@@ -69,6 +69,23 @@ fn write_each(path: &Path, texts: mpsc::Receiver<String>) -> Result<()> {
     Ok(())
 }
 
+/// The worker threads a command runs on: `--threads`, or every core.
+pub fn threads(arg: Option<u16>) -> usize {
+    arg.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        usize::from,
+    )
+}
+
+/// A flag that Ctrl-C sets (a second handler cannot be installed in one process; each
+/// command runs its jobs under one).
+pub fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
+    stop
+}
+
 /// Total iteration budget over the solver's stages (stalls end sooner).
 pub fn budget(s: &SolverSettings) -> u64 {
     match s {

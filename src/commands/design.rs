@@ -6,8 +6,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
@@ -17,11 +16,11 @@ use tune::spec::ObjectiveSpec;
 use tune::{Flow, LogRecord, TuneSpec, TunedRecord};
 
 use crate::cli::DesignArgs;
-use crate::config::{invalid, parse_json_as, tune_spec};
+use crate::config::invalid;
 use crate::exit::INTERRUPTED;
 use crate::fsutil::{ensure_dir, read_input, write_atomic};
 use crate::plot::{self, Figure, Panel, Series};
-use crate::runner::{run_job, JobFiles};
+use crate::runner::{run_job, stop_on_ctrl_c, threads};
 
 /// Version of the `<name>.design.json` summary.
 const SUMMARY_VERSION: u32 = 1;
@@ -89,10 +88,7 @@ pub fn run(args: &DesignArgs) -> Result<ExitCode> {
         .config
         .as_ref()
         .expect("clap requires CONFIG without --summary");
-    let name = config.display().to_string();
-    let text = read_input(config)?;
-    let mut spec: TuneSpec = parse_json_as(&name, &text, &args.overrides.overrides, tune_spec)?;
-    crate::records::attach_tune(&mut spec, &crate::records::base_of(config), &name)?;
+    let (name, spec) = super::tune::load_spec(config, &args.overrides.overrides)?;
     if !matches!(spec.objective, ObjectiveSpec::Differentiator { .. }) {
         bail!("{name}: objective.kind: `sond design` compares differentiators; this is a controller tune");
     }
@@ -117,15 +113,8 @@ pub fn run(args: &DesignArgs) -> Result<ExitCode> {
         );
     }
     ensure_dir(&args.out)?;
-    let threads = args.threads.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        usize::from,
-    );
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    let threads = threads(args.threads);
+    let stop = stop_on_ctrl_c();
     eprintln!(
         "designing on {name}: {} families on {threads} thread(s), the same objective and budget each",
         jobs.len()
@@ -133,12 +122,7 @@ pub fn run(args: &DesignArgs) -> Result<ExitCode> {
     let mut records = Vec::new();
     let mut interrupted = false;
     for (i, (family, job)) in jobs.iter().enumerate() {
-        let files = JobFiles {
-            records_from: Some(crate::records::base_of(config)),
-            record: args.out.join(format!("{}.json", job.spec.name)),
-            log: args.out.join(format!("{}.log.ndjson", job.spec.name)),
-            checkpoint: args.out.join(format!("{}.checkpoint.json", job.spec.name)),
-        };
+        let files = super::tune::files(&args.out, &job.spec.name, Some(config));
         let started = Instant::now();
         let mut last = Instant::now();
         let mut watch = |rec: &LogRecord| {

@@ -6,22 +6,21 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use tune::design::family_spec;
 use tune::objectives::differentiator::Weights;
 use tune::spec::ObjectiveSpec;
-use tune::{Flow, LogRecord, TuneSpec, TunedRecord};
+use tune::{Flow, LogRecord, TunedRecord};
 
 use crate::cli::FrontArgs;
-use crate::config::{invalid, parse_json_as, tune_spec};
+use crate::config::invalid;
 use crate::exit::INTERRUPTED;
-use crate::fsutil::{ensure_dir, read_input, write_atomic};
+use crate::fsutil::{ensure_dir, write_atomic};
 use crate::plot::{self, Figure, Panel, Series};
-use crate::runner::{run_job, JobFiles};
+use crate::runner::{run_job, stop_on_ctrl_c, threads};
 
 /// The families `sond front` draws by default: the linear and nonlinear second-order
 /// filters and the three discrete-time baselines.
@@ -67,10 +66,7 @@ type Planned = Result<Vec<(f64, tune::Job)>, String>;
 
 /// Run `sond front`.
 pub fn run(args: &FrontArgs) -> Result<ExitCode> {
-    let name = args.config.display().to_string();
-    let text = read_input(&args.config)?;
-    let mut spec: TuneSpec = parse_json_as(&name, &text, &args.overrides.overrides, tune_spec)?;
-    crate::records::attach_tune(&mut spec, &crate::records::base_of(&args.config), &name)?;
+    let (name, spec) = super::tune::load_spec(&args.config, &args.overrides.overrides)?;
     if !matches!(spec.objective, ObjectiveSpec::Differentiator { .. }) {
         bail!("{name}: objective.kind: `sond front` is for differentiators; this is a controller tune");
     }
@@ -135,15 +131,8 @@ pub fn run(args: &FrontArgs) -> Result<ExitCode> {
         plan.push((f.clone(), jobs));
     }
     ensure_dir(&args.out)?;
-    let threads = args.threads.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        usize::from,
-    );
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    let threads = threads(args.threads);
+    let stop = stop_on_ctrl_c();
     let total: usize = plan
         .iter()
         .map(|(_, j)| j.as_ref().map_or(0, Vec::len))
@@ -197,12 +186,7 @@ pub fn run(args: &FrontArgs) -> Result<ExitCode> {
         };
         let mut points = Vec::new();
         for (lambda, job) in &jobs {
-            let files = JobFiles {
-                records_from: Some(crate::records::base_of(&args.config)),
-                record: args.out.join(format!("{}.json", job.spec.name)),
-                log: args.out.join(format!("{}.log.ndjson", job.spec.name)),
-                checkpoint: args.out.join(format!("{}.checkpoint.json", job.spec.name)),
-            };
+            let files = super::tune::files(&args.out, &job.spec.name, Some(&args.config));
             let mut watch = |_: &LogRecord| {
                 if stop.load(Ordering::SeqCst) {
                     Flow::Interrupt

@@ -13,7 +13,7 @@ use tune::spec::ObjectiveSpec;
 use tune::{FreeParam, TuneSpec};
 
 use crate::cli::{SensitivityArgs, SensitivityPoint};
-use crate::config::{invalid, parse_json_as, tune_spec};
+use crate::config::invalid;
 use crate::fsutil::read_input;
 
 /// The most parameters a sensitivity varies: 12 give 289 evaluations per step, at most 1,156.
@@ -37,9 +37,10 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
             let r = super::eval::load_record(&args.file)?;
             (r.config, Some(r.tuned.parameters))
         } else {
-            let mut s = parse_json_as(&name, &text, &args.overrides.overrides, tune_spec)?;
-            crate::records::attach_tune(&mut s, &crate::records::base_of(&args.file), &name)?;
-            (s, None)
+            (
+                super::tune::load_spec(&args.file, &args.overrides.overrides)?.1,
+                None,
+            )
         };
     let at_tuned = matches!(args.at, SensitivityPoint::Tuned);
     if at_tuned && tuned.is_none() {
@@ -142,10 +143,7 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
     } else {
         job.reference.clone()
     };
-    let threads = args.threads.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        usize::from,
-    );
+    let threads = crate::runner::threads(args.threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -6,8 +6,7 @@
 use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -18,7 +17,7 @@ use crate::cli::TuneArgs;
 use crate::config::{invalid, parse_json_as, tune_spec, Override};
 use crate::exit::INTERRUPTED;
 use crate::fsutil::{ensure_dir, read_input};
-use crate::runner::{budget, read_checkpoint, run_job, JobFiles};
+use crate::runner::{budget, read_checkpoint, run_job, stop_on_ctrl_c, threads, JobFiles};
 
 /// The tuning config `sond tune` runs when it is given none.
 pub const DEFAULT_CONFIG: (&str, &str) = (
@@ -29,13 +28,7 @@ pub const DEFAULT_CONFIG: (&str, &str) = (
 /// Load and validate a tuning config (or the built-in default).
 pub fn load_job(file: Option<&Path>, overrides: &[Override]) -> Result<(String, Job)> {
     let (name, spec): (String, TuneSpec) = match file {
-        Some(f) => {
-            let name = f.display().to_string();
-            let text = read_input(f)?;
-            let mut spec = parse_json_as(&name, &text, overrides, tune_spec)?;
-            crate::records::attach_tune(&mut spec, &crate::records::base_of(f), &name)?;
-            (name, spec)
-        }
+        Some(f) => load_spec(f, overrides)?,
         None => (
             DEFAULT_CONFIG.0.to_string(),
             parse_json_as(DEFAULT_CONFIG.0, DEFAULT_CONFIG.1, overrides, tune_spec)?,
@@ -45,8 +38,19 @@ pub fn load_job(file: Option<&Path>, overrides: &[Override]) -> Result<(String, 
     Ok((name, job))
 }
 
-/// Where `sond tune` puts a job's files: `<out>/<name>.json`, `.log.ndjson`, `.checkpoint.json`.
-fn files(dir: &Path, name: &str, config: Option<&Path>) -> JobFiles {
+/// A tuning config read, `--set` applied and its measured records attached (not validated):
+/// its name for messages, and the spec.
+pub(crate) fn load_spec(file: &Path, overrides: &[Override]) -> Result<(String, TuneSpec)> {
+    let name = file.display().to_string();
+    let text = read_input(file)?;
+    let mut spec = parse_json_as(&name, &text, overrides, tune_spec)?;
+    crate::records::attach_tune(&mut spec, &crate::records::base_of(file), &name)?;
+    Ok((name, spec))
+}
+
+/// Where `sond tune` (and `design`, `front`) put a job's files: `<out>/<name>.json`,
+/// `.log.ndjson`, `.checkpoint.json`.
+pub(crate) fn files(dir: &Path, name: &str, config: Option<&Path>) -> JobFiles {
     JobFiles {
         records_from: config.map(crate::records::base_of),
         record: dir.join(format!("{name}.json")),
@@ -58,10 +62,7 @@ fn files(dir: &Path, name: &str, config: Option<&Path>) -> JobFiles {
 pub fn run(args: &TuneArgs) -> Result<ExitCode> {
     let (source, job) = load_job(args.config.as_deref(), &args.overrides.overrides)?;
     let paths = files(&args.out, &job.spec.name, args.config.as_deref());
-    let threads = args.threads.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        usize::from,
-    );
+    let threads = threads(args.threads);
     let resume: Option<Checkpoint> = if args.resume {
         Some(
             read_checkpoint(&paths.checkpoint)
@@ -75,12 +76,7 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
         (ck.evaluations, ck.elapsed_s, ck.iteration)
     });
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second handler cannot be installed in one process; tests run one job each.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    let stop = stop_on_ctrl_c();
     // The iterations the stopping rules in force allow: the solver's budget, cut by
     // max_evaluations (a stall or the wall time may end the run sooner still).
     let iterations = {
