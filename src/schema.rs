@@ -1,6 +1,6 @@
 //! The JSON Schemas of the files sond reads, generated from the types (schemars):
 //! checked in under docs/schema/ (`sond schema --write docs/schema`, kept in sync by
-//! tests/schema.rs) and used by `sond validate` to list every structural problem.
+//! tests/suite/schema.rs) and used by `sond validate` to list every structural problem.
 
 use serde_json::Value;
 

@@ -11,7 +11,7 @@
 //! ```
 //!
 //! each sum from 0 left to right, so double precision reproduces Rust bit for bit
-//! (tests/export.rs). No float variant: a state-space section whose poles crowd z = 1 (a
+//! (tests/suite/export.rs). No float variant: a state-space section whose poles crowd z = 1 (a
 //! low cut-off) loses about ε/K² of its DC gain, 6e-8/K² in float, too much to ship
 //! without saying; an FIR in float would be fine but is not generated either.
 

@@ -11,7 +11,7 @@
 //! library's `tanh`, `exp` and `pow` are the ones Rust calls, and to ~1e-12 where Rust
 //! uses its own tanh and fused multiply-adds (the SOND's `sim::fast_tanh`, within 8 ulp
 //! of libm's) (tested:
-//! tests/export.rs, tests/export_controller.rs).
+//! tests/suite/export.rs, tests/suite/export_controller.rs).
 
 mod c;
 pub mod controller;

@@ -1,14 +1,12 @@
 //! `sond export` round trips: the exported C (double and float), Python and MATLAB
 //! code, fed the same input samples, against the Rust sampled-data reference
 //! (`sim::sampled::sampled_step`) for every method; JSON and CSV against the record.
-//! (Controller sets: tests/export_controller.rs.)
-
-mod common;
+//! (Controller sets: tests/suite/export_controller.rs.)
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{
+use crate::common::{
     available, check_built_once, check_matlab_blocks, compile_c, max_abs_diff, octave_column,
     one_column, run_with_lines, scale, sond, two_columns,
 };

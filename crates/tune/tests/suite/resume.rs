@@ -8,8 +8,10 @@ use tune::{Checkpoint, Flow, Job, LogRecord, Monitor, Termination, TuneSpec};
 
 /// The bundled case-1 config with a tiny budget, as JSON.
 fn base_doc() -> Value {
-    let mut doc: Value =
-        serde_json::from_str(include_str!("../../../configs/tune/sond_paper_case1.json")).unwrap();
+    let mut doc: Value = serde_json::from_str(include_str!(
+        "../../../../configs/tune/sond_paper_case1.json"
+    ))
+    .unwrap();
     doc["solver"]["pso"]["particles"] = 6.into();
     doc["solver"]["pso"]["iterations"] = 4.into();
     doc["solver"]["polish"]["iterations"] = 4.into();

@@ -1,4 +1,4 @@
-//! Helpers shared by the export tests (tests/export.rs, tests/export_controller.rs).
+//! Helpers shared by the export tests (tests/suite/export.rs, tests/suite/export_controller.rs).
 
 #![allow(dead_code)] // each test file uses its own subset
 

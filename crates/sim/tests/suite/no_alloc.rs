@@ -1,38 +1,12 @@
 //! A differentiator cost evaluation allocates nothing per step, on the scalar and on the
 //! batch path (counted by a global allocator, per thread).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use sim::metrics::MetricWindow;
 use sim::noise::Noise;
 use sim::signal::Signal;
 use sim::{InputGrid, Method, Scheme, Sond, SondParams};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
+use crate::alloc_count::allocations;
 
 #[test]
 fn evaluations_allocate_nothing_per_step() {

@@ -321,7 +321,7 @@ fn every_complete_command_in_a_shell_block_runs() {
     let mut failed = Vec::new();
     for s in shown_commands().into_iter().filter(|s| s.runnable) {
         if s.args.first().is_some_and(|a| a == "serve") {
-            continue; // runs until stopped: tests/serve.rs runs it
+            continue; // runs until stopped: tests/suite/serve.rs runs it
         }
         let started = Instant::now();
         let o = Command::new(env!("CARGO_BIN_EXE_sond"))

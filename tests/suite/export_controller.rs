@@ -4,12 +4,10 @@
 //! `ClosedLoop::run_sampled` runs every period); JSON and CSV against the record; the
 //! sample period and scheme defaults; bad records and periods.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{
+use crate::common::{
     available, check_built_once, check_matlab_blocks, compile_c, max_abs_diff, octave_column,
     one_column, run_with_lines, scale, sond, two_columns,
 };
