@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use anyhow::{anyhow, bail, Result};
 use serde::Serialize;
 use sim::metrics::{Accumulator, MetricWindow, Metrics};
-use sim::sampled::{run_law, Law, Real};
+use sim::sampled::{run_law, Float, Law};
 use sim::Scheme;
 use tune::spec::ObjectiveSpec;
 use tune::TunedRecord;
@@ -56,7 +56,7 @@ pub struct Parity {
     pub failure: Option<String>,
 }
 
-fn metrics<T: Real>(est: &[T], truth: &[f64], window: MetricWindow, ts: f64) -> Metrics {
+fn metrics<T: Float>(est: &[T], truth: &[f64], window: MetricWindow, ts: f64) -> Metrics {
     let mut acc = Accumulator::new(window, ts);
     for (k, (e, t)) in est.iter().zip(truth).enumerate() {
         acc.push(k as f64 * ts, t - e.to_f64());

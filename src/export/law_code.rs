@@ -1,6 +1,8 @@
 //! The sampled step of each method as a small statement list that every code
-//! generator prints in its own syntax, with the operations in the order of
-//! [`sim::sampled::Law`] (so that double precision reproduces Rust bit for bit).
+//! generator prints in its own syntax. The statements are not typed here: they are the
+//! trace of the one generic model, `sim::sampled::Law<T>` run on the tracing number
+//! ([`super::trace`]), so the operations are those of the Rust model in its order (and
+//! double precision reproduces Rust bit for bit).
 //!
 //! Expressions use C-like infix syntax with these tokens, which each dialect maps:
 //! `tanh(`, `pow(`, `fabs(`, `sqrt(`, `sig(`, `sign(` and numeric literals written
@@ -8,15 +10,19 @@
 //! sample period `ts`; every other name is a constant of [`sim::sampled::Law::constants`].
 
 use sim::sampled::Law;
+use sim::Scheme;
+
+use super::trace::{record, Traced};
 
 /// One statement.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Stmt {
     /// `name = expr`.
-    Let(&'static str, &'static str),
+    Let(String, String),
     /// `if cond { then } else { other }`, both branches assigning the names in `outs`.
     If {
-        cond: &'static str,
-        outs: &'static [&'static str],
+        cond: String,
+        outs: Vec<String>,
         then: Vec<Stmt>,
         other: Vec<Stmt>,
     },
@@ -26,84 +32,31 @@ use Stmt::{If, Let};
 
 /// The right-hand side `(d0, d1)` of the ODE at `(t, x0, x1)` with input `u`, or for
 /// a discrete method (Han TD) its whole update `(n0, n1)` with period `ts`.
-pub fn body<T>(law: &Law<T>) -> Vec<Stmt> {
-    match law {
-        Law::Sond { .. } => vec![
-            Let("s", "(b*x0 - one_minus_a*u)*inv_c"),
-            Let("d0", "x1"),
-            Let("d1", "-rho2*tanh(s) - rho*x1"),
-        ],
-        Law::Hgtd { .. } => vec![
-            Let("e", "x0 - u"),
-            Let("d0", "x1 - g1*e"),
-            Let("d1", "-g2*e"),
-        ],
-        Law::Red { .. } => vec![
-            Let("e", "x0 - u"),
-            Let("d0", "x1 - lambda1*sig(e, #0.5#)"),
-            Let("d1", "-lambda2*sign(e)"),
-        ],
-        Law::Hcnd { .. } => vec![
-            Let("e", "x0 - u"),
-            Let("d0", "x1 - k1*sig(e, alpha) - k2*e"),
-            Let("d1", "-k3*sig(e, beta) - k4*e"),
-        ],
-        Law::Rcnd { .. } => vec![
-            Let("e", "x0 - u"),
-            Let("v", "epsilon*x1"),
-            Let("f", "a10*e + a11*sig(e, p) + a20*v + a21*sig(v, alpha)"),
-            Let("d0", "x1"),
-            Let("d1", "-inv_eps2*f"),
-        ],
-        Law::Reucaod { .. } => vec![
-            Let("e", "x0 - u"),
-            If {
-                cond: "t < tu",
-                outs: &["d0", "d1"],
-                then: vec![
-                    Let("d0", "x1 - kappa1*sig(e, p1)"),
-                    Let("d1", "-kappa2*sig(e, p2)"),
-                ],
-                other: vec![
-                    Let("d0", "x1 - lambda1*sig(e, #0.5#)"),
-                    Let("d1", "-k2*sign(e)"),
-                ],
-            },
-        ],
-        Law::HanTd { .. } => vec![
-            Let("z", "x0 - u"),
-            Let("d", "r*h0"),
-            Let("dz", "h0*d"),
-            Let("y", "z + h0*x1"),
-            Let("a0", "sqrt(d*d + #8.0#*r*fabs(y))"),
-            If {
-                cond: "fabs(y) > dz",
-                outs: &["a"],
-                then: vec![Let("a", "x1 + #0.5#*(a0 - d)*sign(y)")],
-                other: vec![Let("a", "x1 + y/h0")],
-            },
-            If {
-                cond: "fabs(a) > d",
-                outs: &["fh"],
-                then: vec![Let("fh", "-r*sign(a)")],
-                other: vec![Let("fh", "-r*a/d")],
-            },
-            Let("n0", "x0 + ts*x1"),
-            Let("n1", "x1 + ts*fh"),
-        ],
-        Law::LinearTd { .. } => vec![Let("d0", "x1"), Let("d1", "wn2*(u - x0) - two_zeta_wn*x1")],
-    }
+pub fn body<T: Copy>(law: &Law<T>) -> Vec<Stmt> {
+    let discrete = matches!(law, Law::HanTd { .. });
+    let outs = if discrete { ["n0", "n1"] } else { ["d0", "d1"] };
+    record(outs, || {
+        let law = law.map(|name, _| Traced::var(name));
+        let x = [Traced::var("x0"), Traced::var("x1")];
+        let (t, u) = (Traced::var("t"), Traced::var("u"));
+        if discrete {
+            // the scheme does not apply to a discrete update
+            law.step(Scheme::Euler, t, &x, u, Traced::var("ts"))
+        } else {
+            law.deriv(t, &x, u)
+        }
+    })
 }
 
 /// Every local name the statements assign, in first-assignment order.
-pub fn locals(stmts: &[Stmt]) -> Vec<&'static str> {
+pub fn locals(stmts: &[Stmt]) -> Vec<String> {
     let mut out = Vec::new();
-    fn walk(stmts: &[Stmt], out: &mut Vec<&'static str>) {
+    fn walk(stmts: &[Stmt], out: &mut Vec<String>) {
         for s in stmts {
             match s {
                 Let(n, _) => {
                     if !out.contains(n) {
-                        out.push(n)
+                        out.push(n.clone())
                     }
                 }
                 If {
@@ -111,7 +64,7 @@ pub fn locals(stmts: &[Stmt]) -> Vec<&'static str> {
                 } => {
                     for n in outs.iter() {
                         if !out.contains(n) {
-                            out.push(n)
+                            out.push(n.clone())
                         }
                     }
                     walk(then, out);

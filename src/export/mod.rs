@@ -21,6 +21,7 @@ mod law_code;
 mod matlab;
 mod python;
 mod step_plan;
+mod trace;
 
 use std::collections::BTreeMap;
 

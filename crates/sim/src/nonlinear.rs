@@ -10,14 +10,7 @@ use crate::num::Real;
 /// `sign(z)` with `sign(0) = 0` (unlike `f64::signum`, which gives ±1 at ±0).
 #[inline]
 pub fn sign<T: Real>(z: T) -> T {
-    let zero = T::of(0.0);
-    if z > zero {
-        T::of(1.0)
-    } else if z < zero {
-        T::of(-1.0)
-    } else {
-        zero
-    }
+    z.sign()
 }
 
 /// `sig(z, p) = |z|^p·sign(z)`.
@@ -29,23 +22,24 @@ pub fn sign<T: Real>(z: T) -> T {
 /// ```
 #[inline]
 pub fn sig<T: Real>(z: T, p: T) -> T {
-    sign(z) * z.abs().powf(p)
+    z.sig(p)
 }
 
 /// Han's `fal(e, α, δ)`: linear `e/δ^(1−α)` inside `|e| ≤ δ`, `sig(e, α)` outside
 /// (J. Han, IEEE TIE 56(3), 2009).
 #[inline]
 pub fn fal<T: Real>(e: T, alpha: T, delta: T) -> T {
-    if e.abs() <= delta {
-        e / delta.powf(T::of(1.0) - alpha)
-    } else {
-        sig(e, alpha)
-    }
+    T::pick(
+        e.abs().le(delta),
+        || e / delta.powf(T::of(1.0) - alpha),
+        || sig(e, alpha),
+    )
 }
 
 /// Han's time-optimal synthesis function `fhan(x1, x2, r, h0)` (J. Han, IEEE TIE
 /// 56(3), 2009, eq. 17; methods.md §8): the bounded "acceleration" that brings
 /// `(x1, x2)` to the origin fastest under the limit `r`, discretised with step `h0`.
+/// The names are those of the generated code.
 ///
 /// ```
 /// use sim::nonlinear::fhan;
@@ -54,20 +48,17 @@ pub fn fal<T: Real>(e: T, alpha: T, delta: T) -> T {
 /// ```
 #[inline]
 pub fn fhan<T: Real>(x1: T, x2: T, r: T, h0: T) -> T {
-    let d = r * h0;
-    let d0 = h0 * d;
-    let y = x1 + h0 * x2;
-    let a0 = (d * d + T::of(8.0) * r * y.abs()).sqrt();
-    let a = if y.abs() > d0 {
-        x2 + T::of(0.5) * (a0 - d) * sign(y)
-    } else {
-        x2 + y / h0
-    };
-    if a.abs() > d {
-        -r * sign(a)
-    } else {
-        -r * a / d
-    }
+    let d = (r * h0).named("d");
+    let d0 = (h0 * d).named("dz");
+    let y = (x1 + h0 * x2).named("y");
+    let a0 = (d * d + T::of(8.0) * r * y.abs()).sqrt().named("a0");
+    let a = T::pick(
+        y.abs().gt(d0),
+        || x2 + T::of(0.5) * (a0 - d) * sign(y),
+        || x2 + y / h0,
+    )
+    .named("a");
+    T::pick(a.abs().gt(d), || -r * sign(a), || -r * a / d).named("fh")
 }
 
 #[cfg(test)]

@@ -31,10 +31,39 @@ impl<L: Lane> Num for L {
     }
 }
 
-/// The float operations the sampled step needs (implemented for `f32` and `f64`).
-pub trait Real: Num + PartialOrd + Neg<Output = Self> + std::fmt::Debug {
-    /// As an `f64` (exact).
-    fn to_f64(self) -> f64;
+/// The operations a model is written in, once for every number that runs or prints it:
+/// `f32` and `f64` (the simulation and the sampled paths) and the code generators'
+/// tracing number (`sond export`), which records each operation in order instead of
+/// computing it. So a model's branches are values too: a comparison gives a
+/// [`Real::Cond`] and [`Real::choose`] takes both arms as closures, of which `f32` and
+/// `f64` evaluate only the one taken (the same operations, bit for bit, as an `if`) and
+/// a tracer records both as the two arms of one `if`.
+pub trait Real: Num + Neg<Output = Self> + std::fmt::Debug {
+    /// The truth value of a comparison (`bool` for `f32` and `f64`).
+    type Cond: Copy;
+    /// `self > o`.
+    fn gt(self, o: Self) -> Self::Cond;
+    /// `self < o`.
+    fn lt(self, o: Self) -> Self::Cond;
+    /// `self ≤ o`.
+    fn le(self, o: Self) -> Self::Cond;
+    /// `c ? then() : other()`, for `N` values that share the condition.
+    fn choose<const N: usize>(
+        c: Self::Cond,
+        then: impl FnOnce() -> [Self; N],
+        other: impl FnOnce() -> [Self; N],
+    ) -> [Self; N];
+    /// `c ? then() : other()` for one value.
+    #[inline(always)]
+    fn pick(c: Self::Cond, then: impl FnOnce() -> Self, other: impl FnOnce() -> Self) -> Self {
+        let [v] = Self::choose(c, || [then()], || [other()]);
+        v
+    }
+    /// The value, named `name` in generated code (a no-op for a number that computes).
+    #[inline(always)]
+    fn named(self, _name: &'static str) -> Self {
+        self
+    }
     /// Hyperbolic tangent: in f64 the simulation's own [`crate::fast_tanh::tanh`] (within
     /// 8 ulp of libm's, as `Sond::deriv` uses it), in f32 the platform's `tanhf`.
     fn tanh(self) -> Self;
@@ -49,14 +78,50 @@ pub trait Real: Num + PartialOrd + Neg<Output = Self> + std::fmt::Debug {
     fn mul_add(self, a: Self, b: Self) -> Self;
     /// Square root (correctly rounded).
     fn sqrt(self) -> Self;
+    /// `sign(self)` with `sign(0) = 0` (unlike `f64::signum`, which gives ±1 at ±0); a
+    /// NaN gives 0.
+    fn sign(self) -> Self;
+    /// `sig(self, p) = |self|^p·sign(self)` (methods.md's notation).
+    #[inline]
+    fn sig(self, p: Self) -> Self {
+        self.sign() * self.abs().powf(p)
+    }
+}
+
+/// A number that computes (`f32`, `f64`): comparisons are `bool`s, and a value can be
+/// read back as an `f64`.
+pub trait Float: Real<Cond = bool> + PartialOrd {
+    /// As an `f64` (exact).
+    fn to_f64(self) -> f64;
 }
 
 macro_rules! real {
     ($t:ty, $tanh:path, $mul_add:expr) => {
         impl Real for $t {
-            #[inline]
-            fn to_f64(self) -> f64 {
-                self as f64
+            type Cond = bool;
+            #[inline(always)]
+            fn gt(self, o: Self) -> bool {
+                self > o
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> bool {
+                self < o
+            }
+            #[inline(always)]
+            fn le(self, o: Self) -> bool {
+                self <= o
+            }
+            #[inline(always)]
+            fn choose<const N: usize>(
+                c: bool,
+                then: impl FnOnce() -> [Self; N],
+                other: impl FnOnce() -> [Self; N],
+            ) -> [Self; N] {
+                if c {
+                    then()
+                } else {
+                    other()
+                }
             }
             #[inline]
             fn tanh(self) -> Self {
@@ -77,6 +142,23 @@ macro_rules! real {
             #[inline]
             fn sqrt(self) -> Self {
                 <$t>::sqrt(self)
+            }
+            #[inline]
+            fn sign(self) -> Self {
+                if self > 0.0 {
+                    1.0
+                } else if self < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+
+        impl Float for $t {
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
             }
         }
     };

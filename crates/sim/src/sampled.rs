@@ -46,7 +46,7 @@ pub fn sampled_step(
     Some(y)
 }
 
-pub use crate::num::Real;
+pub use crate::num::{Float, Real};
 
 /// A method's sampled step with its constants derived exactly as the Rust model
 /// derives them (in `f64`, then rounded to `T`).
@@ -221,88 +221,42 @@ impl Law<f64> {
 
     /// The same law with every constant rounded to `T`.
     pub fn cast<T: Real>(&self) -> Law<T> {
-        let c = |v: f64| T::of(v);
-        match *self {
-            Law::Sond {
-                b,
-                one_minus_a,
-                inv_c,
-                rho2,
-                rho,
-                scale,
-            } => Law::Sond {
-                b: c(b),
-                one_minus_a: c(one_minus_a),
-                inv_c: c(inv_c),
-                rho2: c(rho2),
-                rho: c(rho),
-                scale: c(scale),
-            },
-            Law::Hgtd { g1, g2 } => Law::Hgtd {
-                g1: c(g1),
-                g2: c(g2),
-            },
-            Law::Red { lambda1, lambda2 } => Law::Red {
-                lambda1: c(lambda1),
-                lambda2: c(lambda2),
-            },
-            Law::Hcnd {
-                k1,
-                k2,
-                k3,
-                k4,
-                alpha,
-                beta,
-            } => Law::Hcnd {
-                k1: c(k1),
-                k2: c(k2),
-                k3: c(k3),
-                k4: c(k4),
-                alpha: c(alpha),
-                beta: c(beta),
-            },
-            Law::Rcnd {
-                epsilon,
-                alpha,
-                a10,
-                a11,
-                a20,
-                a21,
-                p,
-                inv_eps2,
-            } => Law::Rcnd {
-                epsilon: c(epsilon),
-                alpha: c(alpha),
-                a10: c(a10),
-                a11: c(a11),
-                a20: c(a20),
-                a21: c(a21),
-                p: c(p),
-                inv_eps2: c(inv_eps2),
-            },
-            Law::Reucaod {
-                tu,
-                kappa1,
-                kappa2,
-                p1,
-                p2,
-                lambda1,
-                k2,
-            } => Law::Reucaod {
-                tu: c(tu),
-                kappa1: c(kappa1),
-                kappa2: c(kappa2),
-                p1: c(p1),
-                p2: c(p2),
-                lambda1: c(lambda1),
-                k2: c(k2),
-            },
-            Law::HanTd { r, h0 } => Law::HanTd { r: c(r), h0: c(h0) },
-            Law::LinearTd { wn2, two_zeta_wn } => Law::LinearTd {
-                wn2: c(wn2),
-                two_zeta_wn: c(two_zeta_wn),
-            },
+        self.map(|_, v| T::of(v))
+    }
+}
+
+/// `Law::map`'s arms: each variant rebuilt field by field, in the variant's order.
+macro_rules! map_arms {
+    ($law:expr, $f:ident; $( $v:ident { $($field:ident),+ } ),+ $(,)?) => {
+        match $law {
+            $( Law::$v { $($field),+ } => Law::$v { $( $field: $f(stringify!($field), $field) ),+ }, )+
         }
+    };
+}
+
+impl<T: Copy> Law<T> {
+    /// The same law with each constant replaced by `f(name, value)`, in the order the
+    /// variant lists them (the names the exported code uses): [`Law::cast`] rounds them,
+    /// a code generator replaces them by their names.
+    pub fn map<U>(&self, mut f: impl FnMut(&'static str, T) -> U) -> Law<U> {
+        map_arms!(*self, f;
+            Sond { b, one_minus_a, inv_c, rho2, rho, scale },
+            Hgtd { g1, g2 },
+            Red { lambda1, lambda2 },
+            Hcnd { k1, k2, k3, k4, alpha, beta },
+            Rcnd { epsilon, alpha, a10, a11, a20, a21, p, inv_eps2 },
+            Reucaod { tu, kappa1, kappa2, p1, p2, lambda1, k2 },
+            HanTd { r, h0 },
+            LinearTd { wn2, two_zeta_wn },
+        )
+    }
+
+    /// Every constant by name, in the order the variant lists them (the names the
+    /// exported code uses).
+    pub fn constants(&self) -> Vec<(&'static str, T)> {
+        let mut out = Vec::new();
+        self.map(|n, v| out.push((n, v)));
+        out
     }
 }
 
@@ -326,85 +280,6 @@ impl<T: Real> Law<T> {
         matches!(self, Law::HanTd { .. })
     }
 
-    /// Every constant by name, in the order the variant lists them (the names the
-    /// exported code uses).
-    pub fn constants(&self) -> Vec<(&'static str, T)> {
-        match *self {
-            Law::Sond {
-                b,
-                one_minus_a,
-                inv_c,
-                rho2,
-                rho,
-                scale,
-            } => vec![
-                ("b", b),
-                ("one_minus_a", one_minus_a),
-                ("inv_c", inv_c),
-                ("rho2", rho2),
-                ("rho", rho),
-                ("scale", scale),
-            ],
-            Law::Hgtd { g1, g2 } => vec![("g1", g1), ("g2", g2)],
-            Law::Red { lambda1, lambda2 } => vec![("lambda1", lambda1), ("lambda2", lambda2)],
-            Law::Hcnd {
-                k1,
-                k2,
-                k3,
-                k4,
-                alpha,
-                beta,
-            } => vec![
-                ("k1", k1),
-                ("k2", k2),
-                ("k3", k3),
-                ("k4", k4),
-                ("alpha", alpha),
-                ("beta", beta),
-            ],
-            Law::Rcnd {
-                epsilon,
-                alpha,
-                a10,
-                a11,
-                a20,
-                a21,
-                p,
-                inv_eps2,
-            } => vec![
-                ("epsilon", epsilon),
-                ("alpha", alpha),
-                ("a10", a10),
-                ("a11", a11),
-                ("a20", a20),
-                ("a21", a21),
-                ("p", p),
-                ("inv_eps2", inv_eps2),
-            ],
-            Law::Reucaod {
-                tu,
-                kappa1,
-                kappa2,
-                p1,
-                p2,
-                lambda1,
-                k2,
-            } => vec![
-                ("tu", tu),
-                ("kappa1", kappa1),
-                ("kappa2", kappa2),
-                ("p1", p1),
-                ("p2", p2),
-                ("lambda1", lambda1),
-                ("k2", k2),
-            ],
-            Law::HanTd { r, h0 } => vec![("r", r), ("h0", h0)],
-            Law::LinearTd { wn2, two_zeta_wn } => {
-                vec![("wn2", wn2), ("two_zeta_wn", two_zeta_wn)]
-            }
-        }
-    }
-
     /// The ODE's right-hand side at `(t, x)` with input `r` (not for Han TD, whose
     /// step is [`Law::step`]'s discrete update; it returns zeros).
     #[inline]
@@ -419,7 +294,7 @@ impl<T: Real> Law<T> {
                 ..
             } => {
                 // as `Sond::deriv`: two multiply-adds (fused in f64)
-                let s = b.mul_add(x[0], -one_minus_a * r) * inv_c;
+                let s = (b.mul_add(x[0], -one_minus_a * r) * inv_c).named("s");
                 [x[1], (-rho2).mul_add(s.tanh(), -rho * x[1])]
             }
             Law::Hgtd { g1, g2 } => hgtd::ode(g1, g2, x, r),
@@ -497,7 +372,7 @@ impl<T: Real> System<2, T> for Law<T> {
 /// zero state: the derivative estimate before each step, as the loop of
 /// [`crate::run`] observes it. `None` if the state leaves
 /// [`crate::run::DIVERGENCE_LIMIT`] or becomes NaN.
-pub fn run_law<T: Real>(law: &Law<T>, scheme: Scheme, ts: f64, r: &[f64]) -> Option<Vec<T>> {
+pub fn run_law<T: Float>(law: &Law<T>, scheme: Scheme, ts: f64, r: &[f64]) -> Option<Vec<T>> {
     let h = T::of(ts);
     let limit = T::of(crate::run::DIVERGENCE_LIMIT);
     let mut x = [T::of(0.0); 2];

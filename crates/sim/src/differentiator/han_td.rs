@@ -91,7 +91,7 @@ impl HanTd {
 /// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
 #[inline]
 pub(crate) fn update<T: Real>(r: T, h0: T, v: &[T; 2], r_k: T, h: T) -> [T; 2] {
-    let fh = fhan(v[0] - r_k, v[1], r, h0);
+    let fh = fhan((v[0] - r_k).named("z"), v[1], r, h0);
     [v[0] + h * v[1], v[1] + h * fh]
 }
 

@@ -105,7 +105,7 @@ impl Hcnd {
 #[inline]
 pub(crate) fn ode<T: Real>(k: [T; 4], alpha: T, beta: T, x: &[T; 2], r: T) -> [T; 2] {
     let [k1, k2, k3, k4] = k;
-    let e = x[0] - r;
+    let e = (x[0] - r).named("e");
     [
         x[1] - k1 * sig(e, alpha) - k2 * e,
         -k3 * sig(e, beta) - k4 * e,

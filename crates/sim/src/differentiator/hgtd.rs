@@ -92,7 +92,7 @@ impl Hgtd {
 /// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
 #[inline]
 pub(crate) fn ode<T: Real>(g1: T, g2: T, x: &[T; 2], r: T) -> [T; 2] {
-    let e = x[0] - r;
+    let e = (x[0] - r).named("e");
     [x[1] - g1 * e, -g2 * e]
 }
 

@@ -122,9 +122,9 @@ pub(crate) fn ode<T: Real>(
     r: T,
 ) -> [T; 2] {
     let [a10, a11, a20, a21] = a;
-    let e = x[0] - r;
-    let v = epsilon * x[1];
-    let f = a10 * e + a11 * sig(e, p) + a20 * v + a21 * sig(v, alpha);
+    let e = (x[0] - r).named("e");
+    let v = (epsilon * x[1]).named("v");
+    let f = (a10 * e + a11 * sig(e, p) + a20 * v + a21 * sig(v, alpha)).named("f");
     [x[1], -inv_eps2 * f]
 }
 

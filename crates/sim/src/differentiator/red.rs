@@ -97,7 +97,7 @@ impl Red {
 /// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
 #[inline]
 pub(crate) fn ode<T: Real>(lambda1: T, lambda2: T, x: &[T; 2], r: T) -> [T; 2] {
-    let e = x[0] - r;
+    let e = (x[0] - r).named("e");
     [x[1] - lambda1 * sig(e, T::of(0.5)), -lambda2 * sign(e)]
 }
 

@@ -142,12 +142,12 @@ pub(crate) fn ode<T: Real>(
     r: T,
 ) -> [T; 2] {
     let [kappa1, kappa2, p1, p2] = before;
-    let e = x[0] - r;
-    if t < tu {
-        [x[1] - kappa1 * sig(e, p1), -kappa2 * sig(e, p2)]
-    } else {
-        [x[1] - lambda1 * sig(e, T::of(0.5)), -k2 * sign(e)]
-    }
+    let e = (x[0] - r).named("e");
+    T::choose(
+        t.lt(tu),
+        || [x[1] - kappa1 * sig(e, p1), -kappa2 * sig(e, p2)],
+        || [x[1] - lambda1 * sig(e, T::of(0.5)), -k2 * sign(e)],
+    )
 }
 
 impl System<2> for Reucaod {
