@@ -31,7 +31,7 @@ pub struct Traced(usize);
 
 #[derive(Debug, Clone, PartialEq)]
 enum Op {
-    Var(&'static str),
+    Var(String),
     Lit(f64),
     Add(usize, usize),
     Sub(usize, usize),
@@ -66,6 +66,9 @@ struct Node {
 #[derive(Debug, Default)]
 struct Tape {
     nodes: Vec<Node>,
+    /// The functions printed as calls of the dialect's own helpers (`fal`, `fhan`,
+    /// `sat`) rather than traced through.
+    helpers: &'static [&'static str],
     /// The open scopes, innermost last.
     open: Vec<usize>,
     scopes: usize,
@@ -112,9 +115,14 @@ fn close_scope() {
 
 impl Traced {
     /// An input or a constant, printed by its name.
-    pub fn var(name: &'static str) -> Traced {
-        push(Op::Var(name))
+    pub fn var(name: impl Into<String>) -> Traced {
+        push(Op::Var(name.into()))
     }
+}
+
+/// Whether `f` is printed as a call of the dialect's helper in the trace being recorded.
+fn helper(f: &str) -> bool {
+    with_tape(|t| t.helpers.contains(&f))
 }
 
 macro_rules! binary {
@@ -188,6 +196,30 @@ impl Real for Traced {
     fn tanh(self) -> Self {
         push(Op::Call("tanh", vec![self.0]))
     }
+    /// The exported code calls the platform's `tanh` for both.
+    fn fast_tanh(self) -> Self {
+        self.tanh()
+    }
+    fn exp(self) -> Self {
+        push(Op::Call("exp", vec![self.0]))
+    }
+    fn sat(self, m: Self) -> Self {
+        push(Op::Call("sat", vec![self.0, m.0]))
+    }
+    fn fal(self, alpha: Self, delta: Self) -> Self {
+        if helper("fal") {
+            push(Op::Call("fal", vec![self.0, alpha.0, delta.0]))
+        } else {
+            sim::nonlinear::fal_body(self, alpha, delta)
+        }
+    }
+    fn fhan(x1: Self, x2: Self, r: Self, h0: Self) -> Self {
+        if helper("fhan") {
+            push(Op::Call("fhan", vec![x1.0, x2.0, r.0, h0.0]))
+        } else {
+            sim::nonlinear::fhan_body(x1, x2, r, h0)
+        }
+    }
     fn powf(self, p: Self) -> Self {
         push(Op::Call("pow", vec![self.0, p.0]))
     }
@@ -214,7 +246,22 @@ pub fn record<const N: usize>(
     outs: [&'static str; N],
     model: impl FnOnce() -> [Traced; N],
 ) -> Vec<Stmt> {
-    TAPE.with(|t| *t.borrow_mut() = Some(Tape::default()));
+    record_with(&[], outs, model)
+}
+
+/// [`record`], with the functions in `helpers` (`fal`, `fhan`) printed as calls of the
+/// dialect's helpers of that name instead of traced through.
+pub fn record_with<const N: usize>(
+    helpers: &'static [&'static str],
+    outs: [&'static str; N],
+    model: impl FnOnce() -> [Traced; N],
+) -> Vec<Stmt> {
+    TAPE.with(|t| {
+        *t.borrow_mut() = Some(Tape {
+            helpers,
+            ..Tape::default()
+        })
+    });
     let values = model();
     let tape = TAPE
         .with(|t| t.borrow_mut().take())
@@ -262,8 +309,8 @@ impl Printer {
         // `tmpK`; a clash gets a suffix.
         let mut taken: BTreeSet<String> = outs.iter().map(|s| s.to_string()).collect();
         for node in nodes.iter() {
-            if let Op::Var(v) = node.op {
-                taken.insert(v.to_string());
+            if let Op::Var(v) = &node.op {
+                taken.insert(v.clone());
             }
         }
         let mut local = HashMap::new();
@@ -412,7 +459,7 @@ impl Printer {
     /// Node `i` written out, with its precedence.
     fn inline(&self, i: usize) -> (String, u8) {
         match &self.nodes[i].op {
-            Op::Var(v) => (v.to_string(), ATOM),
+            Op::Var(v) => (v.clone(), ATOM),
             Op::Lit(v) => (format!("#{v:?}#"), if *v < 0.0 { UNARY } else { ATOM }),
             Op::Add(a, b) => (self.sum(self.expr(*a, SUM), *b), SUM),
             Op::Sub(a, b) => (

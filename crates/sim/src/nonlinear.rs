@@ -29,6 +29,12 @@ pub fn sig<T: Real>(z: T, p: T) -> T {
 /// (J. Han, IEEE TIE 56(3), 2009).
 #[inline]
 pub fn fal<T: Real>(e: T, alpha: T, delta: T) -> T {
+    e.fal(alpha, delta)
+}
+
+/// `fal`'s definition ([`Real::fal`]'s default).
+#[inline]
+pub fn fal_body<T: Real>(e: T, alpha: T, delta: T) -> T {
     T::pick(
         e.abs().le(delta),
         || e / delta.powf(T::of(1.0) - alpha),
@@ -48,6 +54,12 @@ pub fn fal<T: Real>(e: T, alpha: T, delta: T) -> T {
 /// ```
 #[inline]
 pub fn fhan<T: Real>(x1: T, x2: T, r: T, h0: T) -> T {
+    T::fhan(x1, x2, r, h0)
+}
+
+/// `fhan`'s definition ([`Real::fhan`]'s default).
+#[inline]
+pub fn fhan_body<T: Real>(x1: T, x2: T, r: T, h0: T) -> T {
     let d = (r * h0).named("d");
     let d0 = (h0 * d).named("dz");
     let y = (x1 + h0 * x2).named("y");

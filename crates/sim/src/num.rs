@@ -64,9 +64,28 @@ pub trait Real: Num + Neg<Output = Self> + std::fmt::Debug {
     fn named(self, _name: &'static str) -> Self {
         self
     }
-    /// Hyperbolic tangent: in f64 the simulation's own [`crate::fast_tanh::tanh`] (within
-    /// 8 ulp of libm's, as `Sond::deriv` uses it), in f32 the platform's `tanhf`.
+    /// Hyperbolic tangent, the platform's libm `tanh`/`tanhf` (as the ADRC law uses it).
     fn tanh(self) -> Self;
+    /// Hyperbolic tangent as the SOND computes it: in f64 the simulation's own
+    /// [`crate::fast_tanh::tanh`] (within 8 ulp of libm's, bit for bit with its SIMD
+    /// lanes), in f32 the platform's `tanhf`. Exported code calls the platform's `tanh`.
+    fn fast_tanh(self) -> Self;
+    /// `e^self` (the platform's libm `exp`/`expf`).
+    fn exp(self) -> Self;
+    /// `self` limited to `[−m, m]` (`m > 0`): an actuator's saturation.
+    fn sat(self, m: Self) -> Self;
+    /// Han's `fal(self, α, δ)` ([`crate::nonlinear::fal`]); a code generator may print it
+    /// as a call of its own helper.
+    #[inline]
+    fn fal(self, alpha: Self, delta: Self) -> Self {
+        crate::nonlinear::fal_body(self, alpha, delta)
+    }
+    /// Han's `fhan(x1, x2, r, h0)` ([`crate::nonlinear::fhan`]); a code generator may
+    /// print it as a call of its own helper.
+    #[inline]
+    fn fhan(x1: Self, x2: Self, r: Self, h0: Self) -> Self {
+        crate::nonlinear::fhan_body(x1, x2, r, h0)
+    }
     /// `self^p` (the platform's libm `pow`/`powf`).
     fn powf(self, p: Self) -> Self;
     /// Absolute value.
@@ -96,7 +115,7 @@ pub trait Float: Real<Cond = bool> + PartialOrd {
 }
 
 macro_rules! real {
-    ($t:ty, $tanh:path, $mul_add:expr) => {
+    ($t:ty, $fast_tanh:path, $mul_add:expr) => {
         impl Real for $t {
             type Cond = bool;
             #[inline(always)]
@@ -125,7 +144,19 @@ macro_rules! real {
             }
             #[inline]
             fn tanh(self) -> Self {
-                $tanh(self)
+                <$t>::tanh(self)
+            }
+            #[inline]
+            fn fast_tanh(self) -> Self {
+                $fast_tanh(self)
+            }
+            #[inline]
+            fn exp(self) -> Self {
+                <$t>::exp(self)
+            }
+            #[inline]
+            fn sat(self, m: Self) -> Self {
+                self.clamp(-m, m)
             }
             #[inline]
             fn powf(self, p: Self) -> Self {

@@ -295,7 +295,7 @@ impl<T: Real> Law<T> {
             } => {
                 // as `Sond::deriv`: two multiply-adds (fused in f64)
                 let s = (b.mul_add(x[0], -one_minus_a * r) * inv_c).named("s");
-                [x[1], (-rho2).mul_add(s.tanh(), -rho * x[1])]
+                [x[1], (-rho2).mul_add(s.fast_tanh(), -rho * x[1])]
             }
             Law::Hgtd { g1, g2 } => hgtd::ode(g1, g2, x, r),
             Law::Red { lambda1, lambda2 } => red::ode(lambda1, lambda2, x, r),

@@ -149,7 +149,7 @@ fn block(o: &mut String, b: &Block, code: &Code, id: &str, p: &Precision) {
         let _ = writeln!(o, "    (void){i};");
     }
     for (n, e) in &b.stmts {
-        if !single && b.outputs.contains(n) {
+        if !single && b.outputs.contains(&n.as_str()) {
             let _ = writeln!(o, "    *{n} = {};", d.expr(e));
         } else {
             let _ = writeln!(o, "    const {t} {n} = {};", d.expr(e));

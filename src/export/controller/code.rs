@@ -1,6 +1,9 @@
 //! The blocks of a sampled ADRC controller as small statement lists that each code
-//! generator prints in its own syntax, with the operations of the Rust blocks
-//! (`sim::adrc`) in the same order, so that double precision repeats Rust's arithmetic.
+//! generator prints in its own syntax. The statements are traced from the Rust blocks'
+//! own generic definitions (`sim::adrc::inlsef_u0`, `smeso_deriv`, … and the SOND's
+//! `sim::sampled::Law`) run on the tracing number ([`crate::export::trace`]), so they are
+//! the Rust operations in their order and double precision repeats Rust's arithmetic;
+//! what is written here is each block's interface, its constants and their comments.
 //!
 //! Expressions use the tokens of [`super::super::law_code`] (`tanh(`, `pow(`, `fabs(`,
 //! `sqrt(`, `sig(`, `sign(`, literals `#1.0#`) and also `exp(`, and the helpers
@@ -10,11 +13,14 @@
 //! [`Code::constants`] (names unique across blocks: `td_…`, `law_…`, `eso_…`, `b0`,
 //! `u_max`).
 
-use sim::adrc::{Law, Observer, Tracking};
+use sim::adrc::{self, Law, Observer, Tracking};
 use sim::sampled;
 use sim::spec::MethodParams;
 
 use super::ControllerSet;
+use crate::export::law_code::Stmt;
+use crate::export::trace::{record_with, Traced};
+use sim::num::Num;
 
 /// One named constant of the generated code.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,7 +45,7 @@ pub struct Block {
     /// The results, in order (assigned by the statements).
     pub outputs: &'static [&'static str],
     /// `(name, expression)`, in order; each name is assigned once.
-    pub stmts: Vec<(&'static str, &'static str)>,
+    pub stmts: Vec<(String, String)>,
 }
 
 impl Block {
@@ -59,7 +65,7 @@ impl Block {
             .collect()
     }
 
-    fn identifiers(&self) -> Vec<&'static str> {
+    fn identifiers(&self) -> Vec<&str> {
         let mut out = Vec::new();
         for (_, e) in &self.stmts {
             out.extend(idents(e));
@@ -80,7 +86,7 @@ impl Block {
 }
 
 /// The identifiers of an expression (calls included; literals `#…#` skipped).
-fn idents(e: &'static str) -> Vec<&'static str> {
+fn idents(e: &str) -> Vec<&str> {
     let mut out = Vec::new();
     let mut in_literal = false;
     let mut start = None;
@@ -156,6 +162,34 @@ impl Code {
 
 const TD_IN: &[&str] = &["td1", "td2", "r"];
 
+/// The helpers a controller's code calls instead of tracing through them.
+const HELPERS: &[&str] = &["fal", "fhan"];
+
+/// The statements assigning `outs` as `model` computes them, traced (a controller block
+/// has no branch outside its helpers: a test checks every block set).
+fn traced<const N: usize>(
+    outs: [&'static str; N],
+    model: impl FnOnce() -> [Traced; N],
+) -> Vec<(String, String)> {
+    record_with(HELPERS, outs, model)
+        .into_iter()
+        .map(|s| match s {
+            Stmt::Let(n, e) => (n, e),
+            Stmt::If { cond, .. } => panic!("a controller block branches on `{cond}`"),
+        })
+        .collect()
+}
+
+/// The inputs of a block, as traced values.
+fn vars<const N: usize>(names: [&'static str; N]) -> [Traced; N] {
+    names.map(Traced::var)
+}
+
+/// A gain read by its generated name, `prefix_name`.
+fn gain(prefix: &'static str) -> impl Fn(&'static str, f64) -> Traced {
+    move |name, _| Traced::var(format!("{prefix}_{name}"))
+}
+
 fn c(name: &'static str, value: f64, from: impl Into<String>) -> Constant {
     Constant {
         name,
@@ -194,11 +228,11 @@ pub fn code(set: &ControllerSet) -> Code {
                         .into(),
                     inputs: TD_IN,
                     outputs: &["d_td1", "d_td2"],
-                    stmts: vec![
-                        ("s", "(td_b*td1 - td_one_minus_a*r)*td_inv_c"),
-                        ("d_td1", "td2"),
-                        ("d_td2", "-td_rho2*tanh(s) - td_rho*td2"),
-                    ],
+                    stmts: traced(["d_td1", "d_td2"], || {
+                        let [td1, td2, r, t] = vars(["td1", "td2", "r", "t"]);
+                        law.map(|n, _| Traced::var(format!("td_{n}")))
+                            .deriv(t, &[td1, td2], r)
+                    }),
                 },
                 Block {
                     func: "td_reference",
@@ -207,7 +241,11 @@ pub fn code(set: &ControllerSet) -> Code {
                         .into(),
                     inputs: TD_IN,
                     outputs: &["v1", "v2"],
-                    stmts: vec![("v1", "td_scale*td1"), ("v2", "td_scale*td2")],
+                    stmts: traced(["v1", "v2"], || {
+                        let x = vars(["td1", "td2"]);
+                        let law = law.map(|n, _| Traced::var(format!("td_{n}")));
+                        [law.tracked(&x), law.estimate(&x)]
+                    }),
                 },
             )
         }
@@ -222,17 +260,17 @@ pub fn code(set: &ControllerSet) -> Code {
                         .into(),
                     inputs: TD_IN,
                     outputs: &["d_td1", "d_td2"],
-                    stmts: vec![
-                        ("d_td1", "td2"),
-                        ("d_td2", "fhan(td1 - r, td2, td_r, td_h0)"),
-                    ],
+                    stmts: traced(["d_td1", "d_td2"], || {
+                        let [td1, td2, r, r0, h0] = vars(["td1", "td2", "r", "td_r", "td_h0"]);
+                        adrc::han_deriv(r0, h0, &[td1, td2], r)
+                    }),
                 },
                 Block {
                     func: "td_reference",
                     doc: "TD output: the reference v1 and its derivative v2 are its state".into(),
                     inputs: TD_IN,
                     outputs: &["v1", "v2"],
-                    stmts: vec![("v1", "td1"), ("v2", "td2")],
+                    stmts: traced(["v1", "v2"], || vars(["td1", "td2"])),
                 },
             )
         }
@@ -242,14 +280,14 @@ pub fn code(set: &ControllerSet) -> Code {
                 doc: "No TD: its state stays 0".into(),
                 inputs: TD_IN,
                 outputs: &["d_td1", "d_td2"],
-                stmts: vec![("d_td1", "#0.0#"), ("d_td2", "#0.0#")],
+                stmts: traced(["d_td1", "d_td2"], || [Traced::of(0.0), Traced::of(0.0)]),
             },
             Block {
                 func: "td_reference",
                 doc: "No TD: the reference is the set-point itself, v1 = r, v2 = 0".into(),
                 inputs: TD_IN,
                 outputs: &["v1", "v2"],
-                stmts: vec![("v1", "r"), ("v2", "#0.0#")],
+                stmts: traced(["v1", "v2"], || [Traced::var("r"), Traced::of(0.0)]),
             },
         ),
     };
@@ -280,16 +318,10 @@ pub fn code(set: &ControllerSet) -> Code {
                     .into(),
                 inputs: law_in,
                 outputs: &["u0"],
-                stmts: vec![
-                    ("k1", "law_k11 + law_k12/(#1.0# + exp(law_mu1*e0*e0))"),
-                    ("k2", "law_k21 + law_k22/(#1.0# + exp(law_mu2*e1*e1))"),
-                    ("ki", "law_k3/(#1.0# + exp(law_mu3*integral*integral))"),
-                    (
-                        "un",
-                        "k1*sig(e0, law_alpha1) + k2*sig(e1, law_alpha2) + ki*sig(integral, law_alpha3)",
-                    ),
-                    ("u0", "law_delta*tanh(un/law_delta)"),
-                ],
+                stmts: traced(["u0"], || {
+                    let [e0, e1, integral] = vars(["e0", "e1", "integral"]);
+                    [adrc::inlsef_u0(&p, gain("law"), e0, e1, integral)]
+                }),
             }
         }
         Law::Nlsef(l) => {
@@ -305,14 +337,15 @@ pub fn code(set: &ControllerSet) -> Code {
             }
             Block {
                 func: "law_u0",
-                doc: "NLSEF (Han): u0 = beta1*fal(e0, alpha1, delta) + beta2*fal(e1, alpha2, delta)"
-                    .into(),
+                doc:
+                    "NLSEF (Han): u0 = beta1*fal(e0, alpha1, delta) + beta2*fal(e1, alpha2, delta)"
+                        .into(),
                 inputs: law_in,
                 outputs: &["u0"],
-                stmts: vec![(
-                    "u0",
-                    "law_beta1*fal(e0, law_alpha1, law_delta) + law_beta2*fal(e1, law_alpha2, law_delta)",
-                )],
+                stmts: traced(["u0"], || {
+                    let [e0, e1] = vars(["e0", "e1"]);
+                    [adrc::nlsef_u0(&p, gain("law"), e0, e1)]
+                }),
             }
         }
         Law::Pd(p) => {
@@ -322,7 +355,10 @@ pub fn code(set: &ControllerSet) -> Code {
                 doc: "PD by bandwidth: u0 = wc^2*e0 + 2*wc*e1".into(),
                 inputs: law_in,
                 outputs: &["u0"],
-                stmts: vec![("u0", "law_omega_c*(law_omega_c*e0 + #2.0#*e1)")],
+                stmts: traced(["u0"], || {
+                    let [wc, e0, e1] = vars(["law_omega_c", "e0", "e1"]);
+                    [adrc::pd_u0(wc, e0, e1)]
+                }),
             }
         }
     };
@@ -350,16 +386,10 @@ pub fn code(set: &ControllerSet) -> Code {
                     .into(),
                 inputs: obs_in,
                 outputs: obs_out,
-                stmts: vec![
-                    ("e", "y - z1"),
-                    (
-                        "g",
-                        "eso_k_alpha*sig(e, eso_alpha) + eso_k_beta*pow(fabs(e), eso_beta)*e",
-                    ),
-                    ("d_z1", "z2 + eso_beta1*g"),
-                    ("d_z2", "z3 + b0*u + eso_beta2*g"),
-                    ("d_z3", "eso_beta3*g"),
-                ],
+                stmts: traced(["d_z1", "d_z2", "d_z3"], || {
+                    let [z1, z2, z3, y, u, b0] = vars(["z1", "z2", "z3", "y", "u", "b0"]);
+                    adrc::smeso_deriv(&p, gain("eso"), &[z1, z2, z3], y, u, b0)
+                }),
             }
         }
         Observer::Leso(o) => {
@@ -374,12 +404,11 @@ pub fn code(set: &ControllerSet) -> Code {
                     .into(),
                 inputs: obs_in,
                 outputs: obs_out,
-                stmts: vec![
-                    ("e", "y - z1"),
-                    ("d_z1", "z2 + eso_beta1*e"),
-                    ("d_z2", "z3 + b0*u + eso_beta2*e"),
-                    ("d_z3", "eso_beta3*e"),
-                ],
+                stmts: traced(["d_z1", "d_z2", "d_z3"], || {
+                    let [z1, z2, z3, y, u, b0] = vars(["z1", "z2", "z3", "y", "u", "b0"]);
+                    let beta = vars(["eso_beta1", "eso_beta2", "eso_beta3"]);
+                    adrc::leso_deriv(beta, &[z1, z2, z3], y, u, b0)
+                }),
             }
         }
     };
@@ -392,7 +421,10 @@ pub fn code(set: &ControllerSet) -> Code {
                 doc: "Control law: u = (u0 - z3)/b0, limited to [-u_max, u_max]".into(),
                 inputs: &["u0", "z3"],
                 outputs: &["u"],
-                stmts: vec![("u_free", "(u0 - z3)/b0"), ("u", "sat(u_free, u_max)")],
+                stmts: traced(["u"], || {
+                    let [u0, z3, b0, m] = vars(["u0", "z3", "b0", "u_max"]);
+                    [adrc::control_law_of(u0, z3, b0, Some(m))]
+                }),
             }
         }
         None => Block {
@@ -400,7 +432,10 @@ pub fn code(set: &ControllerSet) -> Code {
             doc: "Control law: u = (u0 - z3)/b0 (no actuator limit)".into(),
             inputs: &["u0", "z3"],
             outputs: &["u"],
-            stmts: vec![("u", "(u0 - z3)/b0")],
+            stmts: traced(["u"], || {
+                let [u0, z3, b0] = vars(["u0", "z3", "b0"]);
+                [adrc::control_law_of(u0, z3, b0, None)]
+            }),
         },
     };
     Code {
@@ -501,7 +536,7 @@ mod tests {
                         );
                         assert!(!b.outputs.contains(&id), "{}: reads output {id}", b.func);
                     }
-                    known.push(n);
+                    known.push(n.as_str());
                 }
                 for out in b.outputs {
                     assert!(
@@ -525,7 +560,7 @@ mod tests {
             doc: String::new(),
             inputs: &["a", "b"],
             outputs: &["x"],
-            stmts: vec![("x", "sig(a, #0.5#) + signal")],
+            stmts: vec![("x".into(), "sig(a, #0.5#) + signal".into())],
         };
         assert!(b.calls("sig") && !b.calls("sign") && !b.calls("nal"));
         assert_eq!(b.unused_inputs(), ["b"]);

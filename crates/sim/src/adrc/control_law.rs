@@ -2,6 +2,7 @@
 
 use super::inlsef::Inlsef;
 use super::nlsef::{Nlsef, PdParams};
+use crate::num::Real;
 
 /// A validated nominal control law u0(e0, e1, I).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,9 +45,16 @@ impl Law {
 /// ```
 #[inline]
 pub fn control_law(u0: f64, z3: f64, b0: f64, u_max: Option<f64>) -> f64 {
+    control_law_of(u0, z3, b0, u_max)
+}
+
+/// The control law written once over the number type (the f64 block and the code
+/// generators' tracer).
+#[inline(always)]
+pub fn control_law_of<T: Real>(u0: T, z3: T, b0: T, u_max: Option<T>) -> T {
     let u = (u0 - z3) / b0;
     match u_max {
-        Some(m) => u.clamp(-m, m),
+        Some(m) => u.named("u_free").sat(m),
         None => u,
     }
 }

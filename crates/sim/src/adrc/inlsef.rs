@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::sig;
+use crate::num::Real;
 
 /// INLSEF gains (the paper's Section VI values in [`InlsefParams::PAPER`]).
 ///
@@ -122,13 +123,33 @@ impl Inlsef {
     /// The nominal control u0 from the errors e0, e1 and the integral I of e0.
     #[inline]
     pub fn u0(&self, e0: f64, e1: f64, integral: f64) -> f64 {
-        let p = &self.p;
-        let k1 = p.k11 + p.k12 / (1.0 + (p.mu1 * e0 * e0).exp());
-        let k2 = p.k21 + p.k22 / (1.0 + (p.mu2 * e1 * e1).exp());
-        let ki = p.k3 / (1.0 + (p.mu3 * integral * integral).exp());
-        let un = k1 * sig(e0, p.alpha1) + k2 * sig(e1, p.alpha2) + ki * sig(integral, p.alpha3);
-        p.delta * (un / p.delta).tanh()
+        inlsef_u0(&self.p, |_, v| v, e0, e1, integral)
     }
+}
+
+/// The INLSEF's law written once over the number type: the f64 block ([`Inlsef::u0`]) and
+/// the code generators' tracer both run it. Each gain is read as `c(name, value)` (the
+/// value itself, or the generated code's named constant).
+#[inline(always)]
+pub fn inlsef_u0<T: Real>(
+    p: &InlsefParams,
+    c: impl Fn(&'static str, f64) -> T,
+    e0: T,
+    e1: T,
+    integral: T,
+) -> T {
+    let one = T::of(1.0);
+    let k1 =
+        (c("k11", p.k11) + c("k12", p.k12) / (one + (c("mu1", p.mu1) * e0 * e0).exp())).named("k1");
+    let k2 =
+        (c("k21", p.k21) + c("k22", p.k22) / (one + (c("mu2", p.mu2) * e1 * e1).exp())).named("k2");
+    let ki = (c("k3", p.k3) / (one + (c("mu3", p.mu3) * integral * integral).exp())).named("ki");
+    let un = (k1 * sig(e0, c("alpha1", p.alpha1))
+        + k2 * sig(e1, c("alpha2", p.alpha2))
+        + ki * sig(integral, c("alpha3", p.alpha3)))
+    .named("un");
+    let delta = c("delta", p.delta);
+    delta * (un / delta).tanh()
 }
 
 #[cfg(test)]

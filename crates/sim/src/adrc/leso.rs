@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check, first, ParamError};
+use crate::num::Real;
 
 /// LESO parameters: β1 = 3ωo, β2 = 3ωo², β3 = ωo³ (Gao 2003; methods.md §8).
 ///
@@ -65,13 +66,22 @@ impl Leso {
     /// z' for measurement `y`, applied control `u` and input gain `b0`.
     #[inline]
     pub fn deriv(&self, z: &[f64; 3], y: f64, u: f64, b0: f64) -> [f64; 3] {
-        let e = y - z[0];
-        [
-            z[1] + self.beta[0] * e,
-            z[2] + b0 * u + self.beta[1] * e,
-            self.beta[2] * e,
-        ]
+        leso_deriv(self.beta, z, y, u, b0)
     }
+}
+
+/// LESO's z' written once over the number type (the f64 block and the code generators'
+/// tracer), with gains `beta`.
+#[inline(always)]
+pub fn leso_deriv<T: Real>(beta: [T; 3], z: &[T; 3], y: T, u: T, b0: T) -> [T; 3] {
+    eso_deriv(beta, (y - z[0]).named("e"), z, u, b0)
+}
+
+/// The extended state observer's z' with innovation `g` (the error itself for LESO, its
+/// nonlinear function for SMESO): `[z2 + β1·g, z3 + b0·u + β2·g, β3·g]`.
+#[inline(always)]
+pub(crate) fn eso_deriv<T: Real>(beta: [T; 3], g: T, z: &[T; 3], u: T, b0: T) -> [T; 3] {
+    [z[1] + beta[0] * g, z[2] + b0 * u + beta[1] * g, beta[2] * g]
 }
 
 #[cfg(test)]

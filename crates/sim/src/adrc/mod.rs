@@ -12,10 +12,10 @@ mod nlsef;
 mod smeso;
 mod tracking;
 
-pub use control_law::{control_law, Law};
+pub use control_law::{control_law, control_law_of, Law};
 pub use controller::{Controller, ControllerState, Observer, CONTROLLER_STATES};
-pub use inlsef::{Inlsef, InlsefParams};
-pub use leso::{Leso, LesoParams};
-pub use nlsef::{Nlsef, NlsefParams, PdParams};
-pub use smeso::{Smeso, SmesoParams};
-pub use tracking::{HanTdParams, Tracking};
+pub use inlsef::{inlsef_u0, Inlsef, InlsefParams};
+pub use leso::{leso_deriv, Leso, LesoParams};
+pub use nlsef::{nlsef_u0, pd_u0, Nlsef, NlsefParams, PdParams};
+pub use smeso::{smeso_deriv, smeso_g, Smeso, SmesoParams};
+pub use tracking::{han_deriv, HanTdParams, Tracking};

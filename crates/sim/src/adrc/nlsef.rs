@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::fal;
+use crate::num::Real;
 
 /// NLSEF gains: `u0 = β1·fal(e0, α1, δ) + β2·fal(e1, α2, δ)` (J. Han, IEEE TIE 56(3), 2009).
 ///
@@ -70,8 +71,7 @@ impl Nlsef {
     /// The nominal control u0 from e0 = v1 − z1 and e1 = v2 − z2.
     #[inline]
     pub fn u0(&self, e0: f64, e1: f64) -> f64 {
-        let p = &self.p;
-        p.beta1 * fal(e0, p.alpha1, p.delta) + p.beta2 * fal(e1, p.alpha2, p.delta)
+        nlsef_u0(&self.p, |_, v| v, e0, e1)
     }
 }
 
@@ -104,8 +104,23 @@ impl PdParams {
     /// u0 = kp·e0 + kd·e1.
     #[inline]
     pub fn u0(&self, e0: f64, e1: f64) -> f64 {
-        self.omega_c * (self.omega_c * e0 + 2.0 * e1)
+        pd_u0(self.omega_c, e0, e1)
     }
+}
+
+/// Han's NLSEF written once over the number type (the f64 block and the code
+/// generators' tracer); each gain read as `c(name, value)`.
+#[inline(always)]
+pub fn nlsef_u0<T: Real>(p: &NlsefParams, c: impl Fn(&'static str, f64) -> T, e0: T, e1: T) -> T {
+    let delta = c("delta", p.delta);
+    c("beta1", p.beta1) * fal(e0, c("alpha1", p.alpha1), delta)
+        + c("beta2", p.beta2) * fal(e1, c("alpha2", p.alpha2), delta)
+}
+
+/// The PD by bandwidth written once over the number type: `ωc·(ωc·e0 + 2·e1)`.
+#[inline(always)]
+pub fn pd_u0<T: Real>(omega_c: T, e0: T, e1: T) -> T {
+    omega_c * (omega_c * e0 + T::of(2.0) * e1)
 }
 
 #[cfg(test)]

@@ -4,6 +4,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sig;
+use crate::num::Real;
+
+use super::leso::eso_deriv;
 
 /// SMESO parameters (the paper's Section VI values in [`SmesoParams::PAPER`]).
 ///
@@ -101,17 +104,41 @@ impl Smeso {
     /// The innovation function g(ỹ).
     #[inline]
     pub fn g(&self, e: f64) -> f64 {
-        let p = &self.p;
-        p.k_alpha * sig(e, p.alpha) + p.k_beta * e.abs().powf(p.beta) * e
+        smeso_g(&self.p, |_, v| v, e)
     }
 
     /// z' for measurement `y`, applied control `u` and input gain `b0`.
     #[inline]
     pub fn deriv(&self, z: &[f64; 3], y: f64, u: f64, b0: f64) -> [f64; 3] {
-        let g = self.g(y - z[0]);
-        let p = &self.p;
-        [z[1] + p.beta1 * g, z[2] + b0 * u + p.beta2 * g, p.beta3 * g]
+        smeso_deriv(&self.p, |_, v| v, z, y, u, b0)
     }
+}
+
+/// SMESO's innovation function written once over the number type (the f64 block and the
+/// code generators' tracer); each gain read as `c(name, value)`.
+#[inline(always)]
+pub fn smeso_g<T: Real>(p: &SmesoParams, c: impl Fn(&'static str, f64) -> T, e: T) -> T {
+    c("k_alpha", p.k_alpha) * sig(e, c("alpha", p.alpha))
+        + c("k_beta", p.k_beta) * e.abs().powf(c("beta", p.beta)) * e
+}
+
+/// SMESO's z' written once over the number type: the extended observer driven by g(y − z1).
+#[inline(always)]
+pub fn smeso_deriv<T: Real>(
+    p: &SmesoParams,
+    c: impl Fn(&'static str, f64) -> T,
+    z: &[T; 3],
+    y: T,
+    u: T,
+    b0: T,
+) -> [T; 3] {
+    let g = smeso_g(p, &c, (y - z[0]).named("e")).named("g");
+    let beta = [
+        c("beta1", p.beta1),
+        c("beta2", p.beta2),
+        c("beta3", p.beta3),
+    ];
+    eso_deriv(beta, g, z, u, b0)
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::differentiator::Sond;
 use crate::error::{broken, check, ParamError};
 use crate::nonlinear::fhan;
+use crate::num::Real;
 use crate::System;
 
 /// Han's tracking differentiator as an ODE: `v1' = v2`, `v2' = fhan(v1 − r, v2, r0, h0)`.
@@ -63,7 +64,7 @@ impl Tracking {
     pub fn deriv(&self, t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
         match self {
             Tracking::Sond(s) => s.deriv(t, x, r),
-            Tracking::Han(p) => [x[1], fhan(x[0] - r, x[1], p.r, p.h0)],
+            Tracking::Han(p) => han_deriv(p.r, p.h0, x, r),
             Tracking::None => [0.0, 0.0],
         }
     }
@@ -77,6 +78,13 @@ impl Tracking {
             Tracking::None => (r, 0.0),
         }
     }
+}
+
+/// Han's TD as an ODE, written once over the number type (the f64 block and the code
+/// generators' tracer): `v1' = v2`, `v2' = fhan(v1 − r, v2, r0, h0)`.
+#[inline(always)]
+pub fn han_deriv<T: Real>(r0: T, h0: T, x: &[T; 2], r: T) -> [T; 2] {
+    [x[1], fhan(x[0] - r, x[1], r0, h0)]
 }
 
 #[cfg(test)]
