@@ -8,10 +8,15 @@ use crate::error::ParamError;
 use crate::scenario::Method;
 use crate::spec::MethodParams;
 
-/// One table of every method: variant, config kind, model type, parameter fields.
+/// Named access and the builders, from the registry ([`crate::differentiator`]'s table).
 macro_rules! named_params {
-    ($( $variant:ident => $kind:literal, $model:ident, [$($field:ident),+] $(, $at:ident)? ;)+) => {
+    ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident,
+        [$($field:ident),+] $(, $at:ident)? ;)+) => {
         impl MethodParams {
+            /// Every kind in the registry with its parameter names, in config order.
+            pub const KINDS: &'static [(&'static str, &'static [&'static str])] =
+                &[$( ($kind, &[$(stringify!($field)),+]), )+];
+
             /// The method's kind, as written in configs (`"sond"`).
             pub fn kind(&self) -> &'static str {
                 match self { $( MethodParams::$variant(_) => $kind, )+ }
@@ -129,19 +134,7 @@ impl MethodParams {
     }
 }
 
-named_params! {
-    Sond => "sond", Sond, [a, b, c, rho];
-    Hgtd => "hgtd", Hgtd, [a1, a2, tau];
-    Red => "red", Red, [c2, lambda1, lambda2];
-    Hcnd => "hcnd", Hcnd, [k1, k2, k3, k4, alpha];
-    Rcnd => "rcnd", Rcnd, [epsilon, alpha, a10, a11, a20, a21];
-    Reucaod => "reucaod", Reucaod, [c2, k1, k2, kappa1, kappa2, alpha, tu];
-    HanTd => "han_td", HanTd, [r, h0];
-    LinearTd => "linear_td", LinearTd, [wn, zeta];
-    Savgol => "savgol", Savgol, [window, order, delay], ts;
-    Butterworth => "butterworth", Butterworth, [order, cutoff], ts;
-    Kalman => "kalman", Kalman, [states, q_over_r], ts;
-}
+crate::differentiator::differentiators!(named_params $);
 
 impl MethodParams {
     /// Every parameter with its value, in config order.
@@ -177,6 +170,25 @@ mod tests {
         assert!(m.build().is_ok());
         m.set("a", 2.0);
         assert_eq!(m.build().unwrap_err().name, "a");
+    }
+
+    /// The registry's kinds and fields are serde's: `{"kind": k, each field: 1}` parses
+    /// as the variant whose `kind()` is `k` and serialises back with the same tag and
+    /// fields, for every line of the table.
+    #[test]
+    fn every_registered_kind_is_its_config_kind() {
+        assert_eq!(MethodParams::KINDS.len(), 11);
+        for (kind, fields) in MethodParams::KINDS {
+            let body: Vec<String> = fields.iter().map(|f| format!("\"{f}\": 1")).collect();
+            let text = format!("{{\"kind\": \"{kind}\", {}}}", body.join(", "));
+            let m: MethodParams =
+                serde_json::from_str(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(m.kind(), *kind);
+            assert_eq!(m.names(), *fields);
+            let back = serde_json::to_value(&m).unwrap();
+            assert_eq!(back["kind"], *kind);
+            assert_eq!(back.as_object().unwrap().len(), fields.len() + 1);
+        }
     }
 
     /// The names match the serde field names: a config written from `values()` parses.

@@ -32,17 +32,19 @@ pub fn sampled_step(
 ) -> Option<[f64; 2]> {
     let u = StageInputs::held(r_k);
     let mut y = *x;
-    match method {
-        Method::Sond(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::Hgtd(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::Red(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::Hcnd(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::Rcnd(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::Reucaod(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::HanTd(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::LinearTd(d) => d.advance(scheme, t, &mut y, ts, u),
-        Method::Savgol(_) | Method::Butterworth(_) | Method::Kalman(_) => return None,
+    /// The match over the registry ([`crate::differentiator`]'s table): a two-number
+    /// method advances, a filter has no two-number step.
+    macro_rules! step_arms {
+        ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident,
+            $params:ident, [$($field:ident),+] $(, $at:ident)? ;)+) => {
+            match method {
+                $( Method::$variant(_d) => step_arms!(@arm _d $(, $at)?), )+
+            }
+        };
+        (@arm $m:ident) => { $m.advance(scheme, t, &mut y, ts, u) };
+        (@arm $m:ident, ts) => { return None };
     }
+    crate::differentiator::differentiators!(step_arms $);
     Some(y)
 }
 

@@ -3,10 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::differentiator::filters::LinearFilter;
-use crate::differentiator::{
-    Butterworth, Differentiator, HanTd, Hcnd, Hgtd, Kalman, LinearTd, Provenance, Rcnd, Red,
-    Reucaod, Saturation, Savgol, Sond,
-};
+use crate::differentiator::{Differentiator, Provenance, Saturation};
 use crate::error::SimError;
 use crate::input::InputGrid;
 use crate::integrate::Scheme;
@@ -19,51 +16,48 @@ use crate::run::{self, Observer};
 use crate::signal::Signal;
 use crate::stepping::{Mode, StepChoice};
 
-/// A validated differentiator, ready to run.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Method {
-    /// The paper's SOND.
-    Sond(Sond),
-    /// Linear high-gain differentiator.
-    Hgtd(Hgtd),
-    /// Levant's robust exact differentiator.
-    Red(Red),
-    /// Hybrid continuous nonlinear differentiator (approximation).
-    Hcnd(Hcnd),
-    /// Rapid-convergent nonlinear differentiator (approximation).
-    Rcnd(Rcnd),
-    /// Robust exact uniformly convergent differentiator (approximation).
-    Reucaod(Reucaod),
-    /// Han's discrete tracking differentiator.
-    HanTd(HanTd),
-    /// Linear second-order tracking differentiator.
-    LinearTd(LinearTd),
-    /// Causal Savitzky–Golay FIR differentiator (sampled-data mode only).
-    Savgol(Savgol),
-    /// Butterworth low-pass and backward difference (sampled-data mode only).
-    Butterworth(Butterworth),
-    /// Steady-state Kalman filter, α-β or α-β-γ (sampled-data mode only).
-    Kalman(Kalman),
-}
+/// `Method` and `with_method!` from the registry ([`crate::differentiator`]'s table).
+macro_rules! method_enum {
+    ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident,
+        [$($field:ident),+] $(, $at:ident)? ;)+) => {
+        /// A validated differentiator, ready to run.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum Method {
+            $( $(#[$attr])* $variant(crate::differentiator::$model), )+
+        }
 
-/// Call `$body` with `$d` bound to the concrete differentiator inside `$method`.
-macro_rules! with_method {
-    ($method:expr, $d:ident => $body:expr) => {
-        match $method {
-            Method::Sond($d) => $body,
-            Method::Hgtd($d) => $body,
-            Method::Red($d) => $body,
-            Method::Hcnd($d) => $body,
-            Method::Rcnd($d) => $body,
-            Method::Reucaod($d) => $body,
-            Method::HanTd($d) => $body,
-            Method::LinearTd($d) => $body,
-            Method::Savgol($d) => $body,
-            Method::Butterworth($d) => $body,
-            Method::Kalman($d) => $body,
+        /// Call `$body` with `$d` bound to the concrete differentiator inside `$method`.
+        macro_rules! with_method {
+            ($d method:expr, $d x:ident => $d body:expr) => {
+                match $d method {
+                    $( Method::$variant($d x) => $d body, )+
+                }
+            };
+        }
+
+        impl Method {
+            /// The derivative estimate held in state `x` of a two-number method (`None` for
+            /// a discrete-time filter, whose state is its delay line).
+            pub fn estimate(&self, x: &[f64; 2]) -> Option<f64> {
+                match self {
+                    $( Method::$variant(_d) => method_enum!(@estimate _d, x $(, $at)?), )+
+                }
+            }
+
+            /// The designed filter of a discrete-time baseline (`None` for the other methods).
+            pub fn filter(&self) -> Option<&LinearFilter> {
+                match self {
+                    $( Method::$variant(_d) => method_enum!(@filter _d $(, $at)?), )+
+                }
+            }
         }
     };
+    (@estimate $m:ident, $x:ident) => { Some($m.derivative_estimate($x)) };
+    (@estimate $m:ident, $x:ident, ts) => { None };
+    (@filter $m:ident) => { None };
+    (@filter $m:ident, ts) => { Some($m.filter()) };
 }
+crate::differentiator::differentiators!(method_enum $);
 
 impl Method {
     /// Display name, as in the paper's tables.
@@ -116,32 +110,6 @@ impl Method {
     /// Run on `grid`, handing every sample to `obs`.
     pub fn run<O: Observer>(&self, grid: &InputGrid, obs: &mut O) -> Result<(), SimError> {
         with_method!(self, d => run::run(d, grid, obs))
-    }
-
-    /// The derivative estimate held in state `x` of a two-number method (`None` for a
-    /// discrete-time filter, whose state is its delay line).
-    pub fn estimate(&self, x: &[f64; 2]) -> Option<f64> {
-        match self {
-            Method::Sond(d) => Some(d.derivative_estimate(x)),
-            Method::Hgtd(d) => Some(d.derivative_estimate(x)),
-            Method::Red(d) => Some(d.derivative_estimate(x)),
-            Method::Hcnd(d) => Some(d.derivative_estimate(x)),
-            Method::Rcnd(d) => Some(d.derivative_estimate(x)),
-            Method::Reucaod(d) => Some(d.derivative_estimate(x)),
-            Method::HanTd(d) => Some(d.derivative_estimate(x)),
-            Method::LinearTd(d) => Some(d.derivative_estimate(x)),
-            Method::Savgol(_) | Method::Butterworth(_) | Method::Kalman(_) => None,
-        }
-    }
-
-    /// The designed filter of a discrete-time baseline (`None` for the other methods).
-    pub fn filter(&self) -> Option<&LinearFilter> {
-        match self {
-            Method::Savgol(d) => Some(d.filter()),
-            Method::Butterworth(d) => Some(d.filter()),
-            Method::Kalman(d) => Some(d.filter()),
-            _ => None,
-        }
     }
 
     /// The linear second-order system the method reduces to near zero error, if any.

@@ -6,10 +6,6 @@
 use serde::{Deserialize, Serialize};
 
 use crate::checker::Checker;
-use crate::differentiator::{
-    HanTdParams, HcndParams, HgtdParams, LinearTdParams, RcndParams, RedParams, ReucaodParams,
-    SondParams,
-};
 use crate::integrate::Scheme;
 use crate::limits::{self, Limits, RunSize};
 use crate::measurement::{Measurement, Quantisation};
@@ -138,33 +134,19 @@ pub struct MethodSpec {
     pub paper: Option<PaperFigures>,
 }
 
-/// A method and its parameters, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum MethodParams {
-    /// The SOND (eq. 1).
-    Sond(SondParams),
-    /// Linear high-gain differentiator.
-    Hgtd(HgtdParams),
-    /// Levant's robust exact differentiator.
-    Red(RedParams),
-    /// Hybrid continuous nonlinear differentiator (approximation).
-    Hcnd(HcndParams),
-    /// Rapid-convergent nonlinear differentiator (approximation).
-    Rcnd(RcndParams),
-    /// Robust exact uniformly convergent differentiator (approximation).
-    Reucaod(ReucaodParams),
-    /// Han's discrete tracking differentiator.
-    HanTd(HanTdParams),
-    /// Linear second-order tracking differentiator.
-    LinearTd(LinearTdParams),
-    /// Causal Savitzky–Golay FIR differentiator (sampled-data mode only).
-    Savgol(crate::SavgolParams),
-    /// Butterworth low-pass and backward difference (sampled-data mode only).
-    Butterworth(crate::ButterworthParams),
-    /// Steady-state Kalman filter, α-β or α-β-γ (sampled-data mode only).
-    Kalman(crate::KalmanParams),
+/// `MethodParams` from the registry ([`crate::differentiator`]'s table).
+macro_rules! params_enum {
+    ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident,
+        [$($field:ident),+] $(, $at:ident)? ;)+) => {
+        /// A method and its parameters, tagged by `kind`.
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+        #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+        pub enum MethodParams {
+            $( $(#[$attr])* $variant(crate::differentiator::$params), )+
+        }
+    };
 }
+crate::differentiator::differentiators!(params_enum $);
 
 /// One broken rule, with the JSON path of the field that breaks it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]

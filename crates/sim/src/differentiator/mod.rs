@@ -3,7 +3,8 @@
 //! A new method goes in its own file here: a plain serde parameter struct, a
 //! validated model built from it, its step rule ([`Differentiator::advance`]:
 //! the shared integrator for an ODE, its own update for a discrete algorithm) and a
-//! [`Differentiator`] impl; then one variant in [`crate::Method`].
+//! [`Differentiator`] impl; then one line in the registry (`differentiators!` below),
+//! from which [`crate::Method`], [`crate::spec::MethodParams`] and their dispatch follow.
 //!
 //! Continuous methods implement [`crate::System`] (pure dynamics) and advance with
 //! [`crate::integrate::step`], so that the scheme of the scenario (RK4, Euler, Heun)
@@ -32,7 +33,50 @@ pub use reucaod::{Reucaod, ReucaodParams};
 pub use sond::{Sond, SondParams};
 
 use crate::integrate::{Scheme, StageInputs};
+
+/// The registry of differentiators, the one list of them: each line a variant of
+/// [`crate::Method`] and of [`crate::spec::MethodParams`] (its doc comment is the config
+/// schema's description of the kind), its config `kind`, its model and parameter types
+/// (in this module), its parameter fields in config order, and `ts` for a discrete-time
+/// filter designed for one sample period (built with `Model::new(params, ts)` and run in
+/// sampled-data mode only; the others' state is two numbers).
+///
+/// A new differentiator is its own file here (parameters, model, [`Differentiator`]
+/// impl), its `mod`/`pub use` lines above, and one line here. Each consumer is a macro
+/// that takes the table: `differentiators!(consumer $)` (the `$` lets a consumer define a
+/// macro of its own). What it derives: the `Method` and `MethodParams` enums and
+/// `with_method!` (scenario.rs, spec.rs), the named parameter access and the builders
+/// (params.rs), the sampled step and the two-number estimate (sampled.rs, scenario.rs).
+macro_rules! differentiators {
+    ($consumer:ident $d:tt) => {
+        $consumer! { $d
+            /// The SOND (eq. 1).
+            Sond => "sond", Sond, SondParams, [a, b, c, rho];
+            /// Linear high-gain differentiator.
+            Hgtd => "hgtd", Hgtd, HgtdParams, [a1, a2, tau];
+            /// Levant's robust exact differentiator.
+            Red => "red", Red, RedParams, [c2, lambda1, lambda2];
+            /// Hybrid continuous nonlinear differentiator (approximation).
+            Hcnd => "hcnd", Hcnd, HcndParams, [k1, k2, k3, k4, alpha];
+            /// Rapid-convergent nonlinear differentiator (approximation).
+            Rcnd => "rcnd", Rcnd, RcndParams, [epsilon, alpha, a10, a11, a20, a21];
+            /// Robust exact uniformly convergent differentiator (approximation).
+            Reucaod => "reucaod", Reucaod, ReucaodParams, [c2, k1, k2, kappa1, kappa2, alpha, tu];
+            /// Han's discrete tracking differentiator.
+            HanTd => "han_td", HanTd, HanTdParams, [r, h0];
+            /// Linear second-order tracking differentiator.
+            LinearTd => "linear_td", LinearTd, LinearTdParams, [wn, zeta];
+            /// Causal Savitzky–Golay FIR differentiator (sampled-data mode only).
+            Savgol => "savgol", Savgol, SavgolParams, [window, order, delay], ts;
+            /// Butterworth low-pass and backward difference (sampled-data mode only).
+            Butterworth => "butterworth", Butterworth, ButterworthParams, [order, cutoff], ts;
+            /// Steady-state Kalman filter, α-β or α-β-γ (sampled-data mode only).
+            Kalman => "kalman", Kalman, KalmanParams, [states, q_over_r], ts;
+        }
+    };
+}
 use crate::linearised::SecondOrder;
+pub(crate) use differentiators;
 
 /// What is known of a method's equations: the source they come from, and whether
 /// they are the original's or a stand-in.
