@@ -2,9 +2,14 @@
 
 use tune::{Flow, LogRecord, Monitor, PsoSettings, SolverSettings, StopRules, TuneSpec};
 
-/// The bundled tuning job `configs/tune/{name}.json`, validated.
+/// The bundled tuning job `configs/tune/{name}.json`, validated (found from the root
+/// package or from crates/bench).
 pub fn job(name: &str) -> tune::Job {
-    let path = format!("{}/configs/tune/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .find(|d| d.join("configs/tune").is_dir())
+        .expect("the repository's configs/tune");
+    let path = root.join(format!("configs/tune/{name}.json"));
     let spec: TuneSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     spec.validate().unwrap()
 }

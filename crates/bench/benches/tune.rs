@@ -2,6 +2,7 @@
 //! of a 40-particle × 200-iteration PSO on 1 and on 2 threads (its speed-up is the
 //! ratio of the two figures criterion prints).
 
+#[path = "../../../benches/common/mod.rs"]
 mod common;
 
 use common::{job, pso_run};
