@@ -274,17 +274,21 @@ fn json_and_csv_round_trip_the_parameters() {
 
 /// The MATLAB file runs in GNU Octave where it is installed and matches Rust there;
 /// where it is not, its block structure is checked (every `function`/`if` closed by
-/// `end`, every assignment terminated) — a lint, not an interpreter.
+/// `end`, every assignment terminated) — a lint, not an interpreter. The Octave runs go in
+/// parallel, one thread each.
 #[test]
 fn matlab_export_runs_in_octave_or_is_well_formed() {
-    let dir = tempfile::tempdir().unwrap();
     let r = inputs();
     let octave = available("octave");
+    // Each kind and scheme in its own directory: (id, scheme, method, directory, the
+    // per-sample script, the vector-form script).
+    let mut runs = Vec::new();
     for (scheme, p) in Scheme::ALL
         .iter()
         .copied()
         .flat_map(|s| every_kind().into_iter().map(move |p| (s, p)))
     {
+        let dir = tempfile::tempdir().unwrap();
         let record = record_of(dir.path(), &p, scheme);
         let id = format!("t_{}", p.kind());
         let file = dir.path().join(format!("{id}.m"));
@@ -293,35 +297,50 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
         assert!(text.starts_with(&format!("function out = {id}(s, u)")));
         check_matlab_blocks(&id, &text);
         check_built_once(&id, &text);
-        if octave {
-            let script = format!(
-                "P = {id}(); s = [0; 0; 0]; r = load('{r}'); for k = 1:numel(r), s = {id}(s, r(k)); \
-                 printf('%.17g\\n', P.out_scale * s(2)); end",
-                r = {
-                    let f = dir.path().join("r.txt");
-                    std::fs::write(&f, r.iter().map(|x| format!("{x:e}\n")).collect::<String>()).unwrap();
-                    f.display().to_string()
-                }
-            );
-            let got = octave_column(dir.path(), &script);
+        if !octave {
+            eprintln!("{id}: octave not installed: block structure checked only");
+            continue;
+        }
+        let input = dir.path().join("r.txt");
+        std::fs::write(
+            &input,
+            r.iter().map(|x| format!("{x:e}\n")).collect::<String>(),
+        )
+        .unwrap();
+        let looped = format!(
+            "P = {id}(); s = [0; 0; 0]; r = load('{r}'); for k = 1:numel(r), s = {id}(s, r(k)); \
+             printf('%.17g\\n', P.out_scale * s(2)); end",
+            r = input.display()
+        );
+        let vector = format!(
+            "r = load('{}'); e = {id}('filter', r); printf('%.17g\\n', e);",
+            input.display()
+        );
+        runs.push((id, scheme, p, dir, looped, vector));
+    }
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = runs
+            .iter()
+            .map(|(_, _, _, dir, looped, vector)| {
+                scope.spawn(move || {
+                    (
+                        octave_column(dir.path(), looped),
+                        octave_column(dir.path(), vector),
+                    )
+                })
+            })
+            .collect();
+        for ((id, scheme, p, _, _, _), h) in runs.iter().zip(handles) {
+            let (got, whole) = h.join().expect("the Octave runs");
             // the vector form gives the per-sample loop's numbers, bit for bit
-            let whole = octave_column(
-                dir.path(),
-                &format!(
-                    "r = load('{}'); e = {id}('filter', r); printf('%.17g\\n', e);",
-                    dir.path().join("r.txt").display()
-                ),
-            );
             assert_eq!(whole, got, "{id}: {id}('filter', r) differs from the loop");
-            let want = reference(&p, scheme, &r);
-            let n = compared(&p, scheme, want.len());
+            let want = reference(p, *scheme, &r);
+            let n = compared(p, *scheme, want.len());
             let d = max_abs_diff(&got[..n], &want[..n]);
             eprintln!("{id} {}: |Octave − Rust| = {d:e}", scheme.name());
-            assert!(agrees(&p, d, &want), "{id}: Octave differs by {d}");
-        } else {
-            eprintln!("{id}: octave not installed: block structure checked only");
+            assert!(agrees(p, d, &want), "{id}: Octave differs by {d}");
         }
-    }
+    });
 }
 
 #[test]

@@ -317,17 +317,20 @@ fn python_controllers_match_rust() {
 
 /// The MATLAB function file runs in GNU Octave where it is installed and matches Rust to
 /// 1e-12 of the control's scale there; where it is not, its block structure is checked.
+/// The Octave runs (interpreted, a few seconds each) go in parallel, one thread each.
 #[test]
 fn matlab_controllers_run_in_octave_and_match_rust() {
     let octave = available("octave");
     if !octave {
         eprintln!("note: no `octave` on this machine: the MATLAB files' block structure only");
     }
-    let dir = tempfile::tempdir().unwrap();
+    // Each case and scheme in its own directory: (name, scheme, directory, script, data).
+    let mut runs = Vec::new();
     for (name, rec) in cases() {
-        let path = write(dir.path(), name, &rec);
         let id = rec["name"].as_str().unwrap().to_string();
         for &scheme in Scheme::ALL {
+            let dir = tempfile::tempdir().unwrap();
+            let path = write(dir.path(), name, &rec);
             let file = dir.path().join(format!("{id}.m"));
             export(&path, "matlab", scheme, &file);
             let text = std::fs::read_to_string(&file).unwrap();
@@ -346,7 +349,16 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
                 scheme.name(),
                 input.display()
             );
-            let got = octave_column(dir.path(), &script);
+            runs.push((name, scheme, dir, script, d));
+        }
+    }
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = runs
+            .iter()
+            .map(|(_, _, dir, script, _)| scope.spawn(move || octave_column(dir.path(), script)))
+            .collect();
+        for ((name, scheme, _, _, d), h) in runs.iter().zip(handles) {
+            let got = h.join().expect("the Octave run");
             let s = scale(&d.want);
             let dd = max_abs_diff(&got, &d.want);
             eprintln!(
@@ -359,7 +371,7 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
                 "{name} {scheme:?}: Octave differs by {dd}"
             );
         }
-    }
+    });
 }
 
 /// JSON carries every tuned parameter by its config path, b0 and the derived constants;
