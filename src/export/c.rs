@@ -28,6 +28,7 @@ fn precisions(id: &str) -> [Precision; 2] {
             ("pow(", format!("pow{f}(")),
             ("fabs(", format!("fabs{f}(")),
             ("sqrt(", format!("sqrt{f}(")),
+            ("exp(", format!("exp{f}(")),
         ]
     };
     [

@@ -5,7 +5,7 @@
 //! double precision reproduces Rust bit for bit).
 //!
 //! Expressions use C-like infix syntax with these tokens, which each dialect maps:
-//! `tanh(`, `pow(`, `fabs(`, `sqrt(`, `sig(`, `sign(` and numeric literals written
+//! `tanh(`, `pow(`, `fabs(`, `sqrt(`, `exp(`, `sig(`, `sign(` and numeric literals written
 //! `#0.5#`. Variables: the state `x0`, `x1`, the held input `u`, the time `t`, the
 //! sample period `ts`; every other name is a constant of [`sim::sampled::Law::constants`].
 

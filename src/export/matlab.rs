@@ -19,6 +19,7 @@ fn dialect(id: &str) -> Dialect {
             ("pow(", "power(".into()),
             ("fabs(", "abs(".into()),
             ("sqrt(", "sqrt(".into()),
+            ("exp(", "exp(".into()),
         ],
         literal_suffix: "",
     }

@@ -17,6 +17,7 @@ fn dialect() -> Dialect {
             ("pow(", "math.pow(".into()),
             ("fabs(", "abs(".into()),
             ("sqrt(", "math.sqrt(".into()),
+            ("exp(", "math.exp(".into()),
         ],
         literal_suffix: "",
     }

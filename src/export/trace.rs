@@ -39,7 +39,8 @@ enum Op {
     Div(usize, usize),
     Neg(usize),
     MulAdd(usize, usize, usize),
-    /// A function every dialect spells (`tanh`, `pow`, `fabs`, `sqrt`, `sign`, `sig`).
+    /// A function every dialect spells (`tanh`, `pow`, `fabs`, `sqrt`, `sign`, `sig`,
+    /// `exp`; and the controller helpers `sat`, `fal`, `fhan`).
     Call(&'static str, Vec<usize>),
     /// `a op b` for a branch's condition.
     Cmp(&'static str, usize, usize),
@@ -257,16 +258,37 @@ pub fn record_with<const N: usize>(
     model: impl FnOnce() -> [Traced; N],
 ) -> Vec<Stmt> {
     TAPE.with(|t| {
-        *t.borrow_mut() = Some(Tape {
+        let mut t = t.borrow_mut();
+        assert!(t.is_none(), "trace::record inside another record");
+        *t = Some(Tape {
             helpers,
             ..Tape::default()
         })
     });
+    // The tape goes when this returns or unwinds, so that no later trace starts on it.
+    struct Clear;
+    impl Drop for Clear {
+        fn drop(&mut self) {
+            TAPE.with(|t| t.borrow_mut().take());
+        }
+    }
+    let _clear = Clear;
     let values = model();
-    let tape = TAPE
+    let nodes = TAPE
         .with(|t| t.borrow_mut().take())
-        .expect("the trace is still there");
-    Printer::new(tape.nodes, &values.map(|v| v.0), &outs).body()
+        .expect("the trace is still there")
+        .nodes;
+    // An output is assigned under its name: an input of that name would be overwritten
+    // while the code may still read it.
+    for n in &nodes {
+        if let Op::Var(v) = &n.op {
+            assert!(
+                !outs.contains(&v.as_str()),
+                "output `{v}` has the name of an input"
+            );
+        }
+    }
+    Printer::new(nodes, &values.map(|v| v.0), &outs).body()
 }
 
 /// Operator precedence in the printed expression: an operand is parenthesised when its
@@ -299,7 +321,7 @@ impl Printer {
                 continue;
             }
             live[i] = true;
-            for j in operands(&nodes[i].op) {
+            for j in operands(&nodes, i) {
                 uses[j] += 1;
                 stack.push(j);
             }
@@ -460,7 +482,16 @@ impl Printer {
     fn inline(&self, i: usize) -> (String, u8) {
         match &self.nodes[i].op {
             Op::Var(v) => (v.clone(), ATOM),
-            Op::Lit(v) => (format!("#{v:?}#"), if *v < 0.0 { UNARY } else { ATOM }),
+            Op::Lit(v) => {
+                assert!(
+                    v.is_finite(),
+                    "a model's literal {v} has no spelling in C or Python"
+                );
+                (
+                    format!("#{v:?}#"),
+                    if v.is_sign_negative() { UNARY } else { ATOM },
+                )
+            }
             Op::Add(a, b) => (self.sum(self.expr(*a, SUM), *b), SUM),
             Op::Sub(a, b) => (
                 format!("{} - {}", self.expr(*a, SUM), self.expr(*b, PRODUCT)),
@@ -494,9 +525,10 @@ impl Printer {
     }
 }
 
-/// The nodes `op` reads.
-fn operands(op: &Op) -> Vec<usize> {
-    match op {
+/// The nodes node `i` reads. A select's value `k` reads the select (its condition) and
+/// the arms' values `k` only, so that a value no output uses is not computed.
+fn operands(nodes: &[Node], i: usize) -> Vec<usize> {
+    match &nodes[i].op {
         Op::Var(_) | Op::Lit(_) => vec![],
         Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Cmp(_, a, b) => {
             vec![*a, *b]
@@ -504,13 +536,11 @@ fn operands(op: &Op) -> Vec<usize> {
         Op::Neg(a) => vec![*a],
         Op::MulAdd(a, b, c) => vec![*a, *b, *c],
         Op::Call(_, args) => args.clone(),
-        Op::Select {
-            cond, then, other, ..
-        } => std::iter::once(*cond)
-            .chain(then.iter().copied())
-            .chain(other.iter().copied())
-            .collect(),
-        Op::Out(s, _) => vec![*s],
+        Op::Select { cond, .. } => vec![*cond],
+        Op::Out(s, k) => match &nodes[*s].op {
+            Op::Select { then, other, .. } => vec![*s, then[*k], other[*k]],
+            _ => unreachable!("a select's value reads a select"),
+        },
     }
 }
 
@@ -588,5 +618,47 @@ mod tests {
             text(&got),
             "x_2 = x*x; y_2 = x_2 + x; y_3 = y_2*x_2; y = y_3 - y_2; "
         );
+    }
+    /// A select's value no output uses is not computed, nor what only it reads (a C
+    /// compiler under -Werror would refuse a local set but never used).
+    #[test]
+    fn an_unused_select_value_is_not_computed() {
+        let got = record(["d0"], || {
+            let (x, t) = (Traced::var("x"), Traced::var("t"));
+            let [a, _] = Traced::choose(t.lt(x), || [x * x, (x + t).named("w")], || [x, t]);
+            [a]
+        });
+        assert_eq!(text(&got), "if t < x { d0 = x*x; } else { d0 = x; } ");
+    }
+
+    /// Nested branches, a double negation and signed literals print so that they parse as
+    /// the operations recorded (`-(-x)`, not the C decrement `--x`).
+    #[test]
+    fn nested_branches_negations_and_literals() {
+        let got = record(["y"], || {
+            let (x, t) = (Traced::var("x"), Traced::var("t"));
+            let v = Traced::pick(
+                t.gt(x),
+                || Traced::pick(x.le(t), || -(-x), || x * Traced::of(-0.0)),
+                || -Traced::of(-2.5),
+            );
+            [v]
+        });
+        assert_eq!(
+            text(&got),
+            "if t > x { if x <= t { tmp1 = -(-x); } else { tmp1 = x*(#-0.0#); } y = tmp1; } \
+             else { y = -(#-2.5#); } "
+        );
+    }
+
+    /// An output may not take an input's name: the code would overwrite the input while it
+    /// may still read it.
+    #[test]
+    #[should_panic(expected = "has the name of an input")]
+    fn an_output_named_as_an_input_is_refused() {
+        record(["x0", "x1"], || {
+            let (a, b) = (Traced::var("x0"), Traced::var("x1"));
+            [a + b, a * b]
+        });
     }
 }

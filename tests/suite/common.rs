@@ -177,3 +177,21 @@ pub fn check_matlab_blocks(id: &str, text: &str) {
     }
     assert_eq!(depth, 0, "{id}: unclosed block");
 }
+
+/// `f` of every item, as many at a time as the machine has cores (for the Octave runs,
+/// interpreted and seconds long), in the items' order.
+pub fn parallel<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let n = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let mut out = Vec::with_capacity(items.len());
+    for chunk in items.chunks(n) {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = chunk.iter().map(|x| scope.spawn(|| f(x))).collect();
+            out.extend(
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("a parallel run")),
+            );
+        });
+    }
+    out
+}

@@ -8,7 +8,7 @@ use std::process::Command;
 
 use crate::common::{
     available, check_built_once, check_matlab_blocks, compile_c, max_abs_diff, octave_column,
-    one_column, run_with_lines, scale, sond, two_columns,
+    one_column, parallel, run_with_lines, scale, sond, two_columns,
 };
 use serde_json::Value;
 use sim::differentiator::*;
@@ -17,7 +17,7 @@ use sim::spec::MethodParams;
 use sim::Scheme;
 
 fn every_kind() -> Vec<MethodParams> {
-    vec![
+    let all = vec![
         MethodParams::Sond(SondParams::PAPER),
         MethodParams::Hgtd(HgtdParams::PAPER),
         MethodParams::Red(RedParams::PAPER),
@@ -26,7 +26,19 @@ fn every_kind() -> Vec<MethodParams> {
         MethodParams::Reucaod(ReucaodParams::PAPER),
         MethodParams::HanTd(HanTdParams::DEFAULT),
         MethodParams::LinearTd(LinearTdParams::DEFAULT),
-    ]
+    ];
+    // every two-number method of the registry, so that a new one is exported and run here
+    let kinds: Vec<&str> = all.iter().map(|p| p.kind()).collect();
+    let registered: Vec<&str> = MethodParams::KINDS
+        .iter()
+        .filter(|(_, _, sampled)| !sampled)
+        .map(|(k, _, _)| *k)
+        .collect();
+    assert_eq!(
+        kinds, registered,
+        "the export tests' methods are the registry's"
+    );
+    all
 }
 
 /// The bundled SOND record, turned into a record of `p` under `scheme`.
@@ -318,29 +330,21 @@ fn matlab_export_runs_in_octave_or_is_well_formed() {
         );
         runs.push((id, scheme, p, dir, looped, vector));
     }
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = runs
-            .iter()
-            .map(|(_, _, _, dir, looped, vector)| {
-                scope.spawn(move || {
-                    (
-                        octave_column(dir.path(), looped),
-                        octave_column(dir.path(), vector),
-                    )
-                })
-            })
-            .collect();
-        for ((id, scheme, p, _, _, _), h) in runs.iter().zip(handles) {
-            let (got, whole) = h.join().expect("the Octave runs");
-            // the vector form gives the per-sample loop's numbers, bit for bit
-            assert_eq!(whole, got, "{id}: {id}('filter', r) differs from the loop");
-            let want = reference(p, *scheme, &r);
-            let n = compared(p, *scheme, want.len());
-            let d = max_abs_diff(&got[..n], &want[..n]);
-            eprintln!("{id} {}: |Octave − Rust| = {d:e}", scheme.name());
-            assert!(agrees(p, d, &want), "{id}: Octave differs by {d}");
-        }
+    let results = parallel(&runs, |(_, _, _, dir, looped, vector)| {
+        (
+            octave_column(dir.path(), looped),
+            octave_column(dir.path(), vector),
+        )
     });
+    for ((id, scheme, p, _, _, _), (got, whole)) in runs.iter().zip(results) {
+        // the vector form gives the per-sample loop's numbers, bit for bit
+        assert_eq!(whole, got, "{id}: {id}('filter', r) differs from the loop");
+        let want = reference(p, *scheme, &r);
+        let n = compared(p, *scheme, want.len());
+        let d = max_abs_diff(&got[..n], &want[..n]);
+        eprintln!("{id} {}: |Octave − Rust| = {d:e}", scheme.name());
+        assert!(agrees(p, d, &want), "{id}: Octave differs by {d}");
+    }
 }
 
 #[test]

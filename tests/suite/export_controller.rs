@@ -9,7 +9,7 @@ use std::process::Command;
 
 use crate::common::{
     available, check_built_once, check_matlab_blocks, compile_c, max_abs_diff, octave_column,
-    one_column, run_with_lines, scale, sond, two_columns,
+    one_column, parallel, run_with_lines, scale, sond, two_columns,
 };
 use serde_json::Value;
 use sim::adrc::Controller;
@@ -352,26 +352,22 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
             runs.push((name, scheme, dir, script, d));
         }
     }
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = runs
-            .iter()
-            .map(|(_, _, dir, script, _)| scope.spawn(move || octave_column(dir.path(), script)))
-            .collect();
-        for ((name, scheme, _, _, d), h) in runs.iter().zip(handles) {
-            let got = h.join().expect("the Octave run");
-            let s = scale(&d.want);
-            let dd = max_abs_diff(&got, &d.want);
-            eprintln!(
-                "{name} {}: |Octave − Rust| = {dd:e} ({:.1e} of the scale {s:.4})",
-                scheme.name(),
-                dd / s
-            );
-            assert!(
-                dd <= double_bound(name, s),
-                "{name} {scheme:?}: Octave differs by {dd}"
-            );
-        }
+    let results = parallel(&runs, |(_, _, dir, script, _)| {
+        octave_column(dir.path(), script)
     });
+    for ((name, scheme, _, _, d), got) in runs.iter().zip(results) {
+        let s = scale(&d.want);
+        let dd = max_abs_diff(&got, &d.want);
+        eprintln!(
+            "{name} {}: |Octave − Rust| = {dd:e} ({:.1e} of the scale {s:.4})",
+            scheme.name(),
+            dd / s
+        );
+        assert!(
+            dd <= double_bound(name, s),
+            "{name} {scheme:?}: Octave differs by {dd}"
+        );
+    }
 }
 
 /// JSON carries every tuned parameter by its config path, b0 and the derived constants;

@@ -13,9 +13,10 @@ macro_rules! named_params {
     ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident,
         [$($field:ident),+] $(, $at:ident)? ;)+) => {
         impl MethodParams {
-            /// Every kind in the registry with its parameter names, in config order.
-            pub const KINDS: &'static [(&'static str, &'static [&'static str])] =
-                &[$( ($kind, &[$(stringify!($field)),+]), )+];
+            /// Every kind in the registry with its parameter names, in config order, and
+            /// whether it is a discrete-time filter run in sampled-data mode only.
+            pub const KINDS: &'static [(&'static str, &'static [&'static str], bool)] =
+                &[$( ($kind, &[$(stringify!($field)),+], named_params!(@at $($at)?)), )+];
 
             /// The method's kind, as written in configs (`"sond"`).
             pub fn kind(&self) -> &'static str {
@@ -178,13 +179,14 @@ mod tests {
     #[test]
     fn every_registered_kind_is_its_config_kind() {
         assert_eq!(MethodParams::KINDS.len(), 11);
-        for (kind, fields) in MethodParams::KINDS {
+        for (kind, fields, sampled) in MethodParams::KINDS {
             let body: Vec<String> = fields.iter().map(|f| format!("\"{f}\": 1")).collect();
             let text = format!("{{\"kind\": \"{kind}\", {}}}", body.join(", "));
             let m: MethodParams =
                 serde_json::from_str(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
             assert_eq!(m.kind(), *kind);
             assert_eq!(m.names(), *fields);
+            assert_eq!(m.needs_sample_period(), *sampled);
             let back = serde_json::to_value(&m).unwrap();
             assert_eq!(back["kind"], *kind);
             assert_eq!(back.as_object().unwrap().len(), fields.len() + 1);

@@ -202,6 +202,13 @@ pub fn family_spec(spec: &TuneSpec, kind: &str) -> Result<TuneSpec, String> {
 mod tests {
     use super::*;
 
+    /// `sond design` runs every differentiator of the registry, in its order.
+    #[test]
+    fn the_families_are_the_registrys_kinds() {
+        let kinds: Vec<&str> = MethodParams::KINDS.iter().map(|(k, _, _)| *k).collect();
+        assert_eq!(FAMILIES, kinds);
+    }
+
     /// Every family's starting point lies inside its bounds and builds (where it can run),
     /// and a filter on a continuous scenario says why it cannot.
     #[test]

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
-use crate::nonlinear::{sig, sign};
+use crate::nonlinear::sign;
 use crate::num::Real;
 use crate::System;
 
@@ -93,12 +93,17 @@ impl Red {
     }
 }
 
+/// `sig(e, ½)` is written `sign(e)·√|e|`: the optimiser turns `pow(x, 0.5)` into a
+/// correctly rounded `sqrt` in Rust, which the exported code's libm `pow` need not be.
 /// RED's ODE, written once over the number type: [`Red`]'s `System` (f64) and the
 /// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
 #[inline]
 pub(crate) fn ode<T: Real>(lambda1: T, lambda2: T, x: &[T; 2], r: T) -> [T; 2] {
     let e = (x[0] - r).named("e");
-    [x[1] - lambda1 * sig(e, T::of(0.5)), -lambda2 * sign(e)]
+    [
+        x[1] - lambda1 * (sign(e) * e.abs().sqrt()),
+        -lambda2 * sign(e),
+    ]
 }
 
 impl System<2> for Red {

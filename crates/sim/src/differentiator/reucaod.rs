@@ -127,6 +127,8 @@ impl Reucaod {
     }
 }
 
+/// `sig(e, ½)` is written `sign(e)·√|e|`: the optimiser turns `pow(x, 0.5)` into a
+/// correctly rounded `sqrt` in Rust, which the exported code's libm `pow` need not be.
 /// REUCAOD's ODE, written once over the number type: [`Reucaod`]'s `System` (f64) and the
 /// sampled law ([`crate::sampled::Law`], f32 and f64) both take it.
 #[inline]
@@ -146,7 +148,7 @@ pub(crate) fn ode<T: Real>(
     T::choose(
         t.lt(tu),
         || [x[1] - kappa1 * sig(e, p1), -kappa2 * sig(e, p2)],
-        || [x[1] - lambda1 * sig(e, T::of(0.5)), -k2 * sign(e)],
+        || [x[1] - lambda1 * (sign(e) * e.abs().sqrt()), -k2 * sign(e)],
     )
 }
 
