@@ -51,7 +51,7 @@ fn precisions(id: &str) -> [Precision; 2] {
     ]
 }
 
-fn stmts(out: &mut String, d: &Dialect, list: &[Stmt], indent: &str) {
+pub(super) fn stmts(out: &mut String, d: &Dialect, list: &[Stmt], indent: &str) {
     for s in list {
         match s {
             Stmt::Let(n, e) => {

@@ -23,7 +23,7 @@ fn dialect() -> Dialect {
     }
 }
 
-fn stmts(out: &mut String, d: &Dialect, list: &[Stmt], indent: &str) {
+pub(super) fn stmts(out: &mut String, d: &Dialect, list: &[Stmt], indent: &str) {
     for s in list {
         match s {
             Stmt::Let(n, e) => {

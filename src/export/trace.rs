@@ -346,11 +346,14 @@ impl Printer {
             taken.insert(name.clone());
             name
         };
+        // An output's value takes the output's name when it is a select's value without a
+        // name of its own, or when the model named it so.
         for (i, &v) in values.iter().enumerate() {
-            if matches!(nodes[v].op, Op::Out(..))
-                && nodes[v].name.is_none()
-                && !local.contains_key(&v)
-            {
+            let takes = match nodes[v].name {
+                None => matches!(nodes[v].op, Op::Out(..)),
+                Some(n) => n == outs[i],
+            };
+            if takes && !local.contains_key(&v) {
                 local.insert(v, outs[i].to_string());
             }
         }
@@ -660,5 +663,15 @@ mod tests {
             let (a, b) = (Traced::var("x0"), Traced::var("x1"));
             [a + b, a * b]
         });
+    }
+    /// A value the model names as the output it is assigned to keeps that name (no
+    /// `fh_2 = …; fh = fh_2;`).
+    #[test]
+    fn a_value_named_as_its_output_keeps_the_name() {
+        let got = record(["fh"], || {
+            let x = Traced::var("x");
+            [Traced::pick(x.gt(Traced::of(0.0)), || x * x, || -x).named("fh")]
+        });
+        assert_eq!(text(&got), "if x > #0.0# { fh = x*x; } else { fh = -x; } ");
     }
 }

@@ -5,8 +5,10 @@
 
 use std::fmt::Write;
 
-use super::code::{code, Block, Code};
+use super::code::{code, helper, Block, Code};
 use super::ControllerSet;
+use crate::export::c::stmts;
+use crate::export::law_code::locals;
 use crate::export::law_code::Dialect;
 use crate::export::step_plan::{described, StepPlan};
 use crate::export::{lit, lit32, wrap};
@@ -71,6 +73,19 @@ fn helpers(o: &mut String, code: &Code, id: &str, p: &Precision) {
     let (t, s, m) = (p.ty, p.sfx, p.libm);
     let l = |v: f64| p.small(v);
     for h in code.helpers() {
+        if let Some(traced) = helper(h) {
+            let params: Vec<String> = traced.params.iter().map(|n| format!("{t} {n}")).collect();
+            let _ = writeln!(
+                o,
+                "/* {} */\nstatic inline {t} {id}_{h}{s}({}) {{\n    {t} {};",
+                traced.doc,
+                params.join(", "),
+                locals(&traced.stmts).join(", ")
+            );
+            stmts(o, &p.dialect(id), &traced.stmts, "    ");
+            let _ = writeln!(o, "    return {};\n}}", traced.result);
+            continue;
+        }
         match h {
             "sign" => {
                 let _ = writeln!(

@@ -180,6 +180,46 @@ fn traced<const N: usize>(
         .collect()
 }
 
+/// A helper the controller's code calls (`fal`, `fhan`), traced from its one definition
+/// (`sim::nonlinear::fal_body`, `fhan_body`): its parameters, its statements, the local it
+/// returns and what it computes.
+pub struct Helper {
+    /// The parameters, in order.
+    pub params: &'static [&'static str],
+    /// The body (it calls the `sign` and `sig` helpers).
+    pub stmts: Vec<Stmt>,
+    /// The local it returns.
+    pub result: &'static str,
+    /// What it computes, for the comment above it.
+    pub doc: &'static str,
+}
+
+/// The traced helper `name`, or `None` for the dialects' own primitives (`sign`, `sig`,
+/// `sat`).
+pub fn helper(name: &str) -> Option<Helper> {
+    match name {
+        "fal" => Some(Helper {
+            params: &["e", "alpha", "delta"],
+            stmts: crate::export::trace::record(["y"], || {
+                let [e, alpha, delta] = vars(["e", "alpha", "delta"]);
+                [sim::nonlinear::fal_body(e, alpha, delta)]
+            }),
+            result: "y",
+            doc: "Han's fal: e/delta^(1 - alpha) inside |e| <= delta, sig(e, alpha) outside.",
+        }),
+        "fhan" => Some(Helper {
+            params: &["x1", "x2", "r", "h0"],
+            stmts: crate::export::trace::record(["fh"], || {
+                let [x1, x2, r, h0] = vars(["x1", "x2", "r", "h0"]);
+                [sim::nonlinear::fhan_body(x1, x2, r, h0)]
+            }),
+            result: "fh",
+            doc: "Han's time-optimal synthesis function fhan(x1, x2, r, h0).",
+        }),
+        _ => None,
+    }
+}
+
 /// The inputs of a block, as traced values.
 fn vars<const N: usize>(names: [&'static str; N]) -> [Traced; N] {
     names.map(Traced::var)

@@ -6,10 +6,10 @@
 
 use std::fmt::Write;
 
-use super::code::{code, Block, Code};
+use super::code::{code, helper, Block, Code};
 use super::ControllerSet;
 use crate::export::law_code::Dialect;
-use crate::export::matlab::built_once;
+use crate::export::matlab::{built_once, stmts};
 use crate::export::step_plan::{described, StepPlan};
 use crate::export::{lit, wrap};
 
@@ -33,6 +33,18 @@ fn dialect(id: &str) -> Dialect {
 
 fn helpers(o: &mut String, code: &Code, id: &str) {
     for h in code.helpers() {
+        if let Some(traced) = helper(h) {
+            let _ = writeln!(
+                o,
+                "function {} = {id}_{h}({})\n% {}",
+                traced.result,
+                traced.params.join(", "),
+                traced.doc
+            );
+            stmts(o, &dialect(id), &traced.stmts, "");
+            let _ = writeln!(o, "end\n");
+            continue;
+        }
         let text = match h {
             "sign" => format!(
                 "function y = {id}_sign(z)\n% sign(z), 0 at 0.\nif z > 0\n  y = 1.0;\nelseif z < 0\n  y = -1.0;\nelse\n  y = 0.0;\nend\nend\n"

@@ -5,9 +5,10 @@
 use std::fmt::Write;
 
 use super::c::FIELDS;
-use super::code::{code, Block, Code};
+use super::code::{code, helper, Block, Code};
 use super::ControllerSet;
 use crate::export::law_code::Dialect;
+use crate::export::python::stmts;
 use crate::export::step_plan::{described, StepPlan};
 use crate::export::{lit, wrap};
 
@@ -38,6 +39,17 @@ fn helpers(o: &mut String, code: &Code) {
          def _pow(x, p):\n    try:\n        return math.pow(x, p)\n    except OverflowError:\n        return math.inf\n\n"
     );
     for h in code.helpers() {
+        if let Some(traced) = helper(h) {
+            let _ = writeln!(
+                o,
+                "def _{h}({}):\n    \"\"\"{}\"\"\"",
+                traced.params.join(", "),
+                traced.doc
+            );
+            stmts(o, &dialect(), &traced.stmts, "    ");
+            let _ = writeln!(o, "    return {}\n\n", traced.result);
+            continue;
+        }
         let text = match h {
             "sign" => "def _sign(z):\n    \"\"\"sign(z), 0 at 0.\"\"\"\n    return 1.0 if z > 0.0 else (-1.0 if z < 0.0 else 0.0)\n",
             "sig" => "def _sig(z, p):\n    \"\"\"sig(z, p) = sign(z)*|z|^p.\"\"\"\n    return _sign(z) * _pow(abs(z), p)\n",
