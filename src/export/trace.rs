@@ -67,8 +67,8 @@ struct Node {
 #[derive(Debug, Default)]
 struct Tape {
     nodes: Vec<Node>,
-    /// The functions printed as calls of the dialect's own helpers (`fal`, `fhan`,
-    /// `sat`) rather than traced through.
+    /// The functions printed as calls of the dialect's own helpers (`fal`, `fhan`)
+    /// rather than traced through.
     helpers: &'static [&'static str],
     /// The open scopes, innermost last.
     open: Vec<usize>,

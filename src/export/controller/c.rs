@@ -101,30 +101,6 @@ fn helpers(o: &mut String, code: &Code, id: &str, p: &Precision) {
                     "/* sig(z, p) = sign(z)*|z|^p. */\nstatic inline {t} {id}_sig{s}({t} z, {t} p) {{ return {id}_sign{s}(z) * pow{m}(fabs{m}(z), p); }}"
                 );
             }
-            "fal" => {
-                let _ = writeln!(
-                    o,
-                    "/* Han's fal: e/delta^(1 - alpha) inside |e| <= delta, sig(e, alpha) outside. */\n\
-                     static inline {t} {id}_fal{s}({t} e, {t} alpha, {t} delta) {{\n\
-                     \x20   return fabs{m}(e) <= delta ? e / pow{m}(delta, {one} - alpha) : {id}_sig{s}(e, alpha);\n}}",
-                    one = l(1.0)
-                );
-            }
-            "fhan" => {
-                let _ = writeln!(
-                    o,
-                    "/* Han's time-optimal synthesis function fhan(x1, x2, r, h0). */\n\
-                     static inline {t} {id}_fhan{s}({t} x1, {t} x2, {t} r, {t} h0) {{\n\
-                     \x20   const {t} d = r * h0;\n\
-                     \x20   const {t} d0 = h0 * d;\n\
-                     \x20   const {t} y = x1 + h0 * x2;\n\
-                     \x20   const {t} a0 = sqrt{m}(d * d + {eight} * r * fabs{m}(y));\n\
-                     \x20   const {t} a = fabs{m}(y) > d0 ? x2 + {half} * (a0 - d) * {id}_sign{s}(y) : x2 + y / h0;\n\
-                     \x20   return fabs{m}(a) > d ? -r * {id}_sign{s}(a) : -r * a / d;\n}}",
-                    eight = l(8.0),
-                    half = l(0.5)
-                );
-            }
             "sat" => {
                 let _ = writeln!(
                     o,

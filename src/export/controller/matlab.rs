@@ -52,16 +52,6 @@ fn helpers(o: &mut String, code: &Code, id: &str) {
             "sig" => format!(
                 "function y = {id}_sig(z, p)\n% sig(z, p) = sign(z)*|z|^p.\ny = {id}_sign(z) * power(abs(z), p);\nend\n"
             ),
-            "fal" => format!(
-                "function y = {id}_fal(e, alpha, delta)\n% Han's fal: e/delta^(1 - alpha) inside |e| <= delta, sig(e, alpha) outside.\n\
-                 if abs(e) <= delta\n  y = e / power(delta, 1.0 - alpha);\nelse\n  y = {id}_sig(e, alpha);\nend\nend\n"
-            ),
-            "fhan" => format!(
-                "function f = {id}_fhan(x1, x2, r, h0)\n% Han's time-optimal synthesis function.\n\
-                 d = r * h0;\nd0 = h0 * d;\nyy = x1 + h0 * x2;\na0 = sqrt(d * d + 8.0 * r * abs(yy));\n\
-                 if abs(yy) > d0\n  a = x2 + 0.5 * (a0 - d) * {id}_sign(yy);\nelse\n  a = x2 + yy / h0;\nend\n\
-                 if abs(a) > d\n  f = -r * {id}_sign(a);\nelse\n  f = -r * a / d;\nend\nend\n"
-            ),
             "sat" => format!(
                 "function u = {id}_sat(u, m)\n% The actuator limit: u clamped to [-m, m].\n\
                  if u < -m\n  u = -m;\nelseif u > m\n  u = m;\nend\nend\n"

@@ -53,13 +53,6 @@ fn helpers(o: &mut String, code: &Code) {
         let text = match h {
             "sign" => "def _sign(z):\n    \"\"\"sign(z), 0 at 0.\"\"\"\n    return 1.0 if z > 0.0 else (-1.0 if z < 0.0 else 0.0)\n",
             "sig" => "def _sig(z, p):\n    \"\"\"sig(z, p) = sign(z)*|z|^p.\"\"\"\n    return _sign(z) * _pow(abs(z), p)\n",
-            "fal" => "def _fal(e, alpha, delta):\n    \"\"\"Han's fal: e/delta^(1 - alpha) inside |e| <= delta, sig(e, alpha) outside.\"\"\"\n    \
-                      if abs(e) <= delta:\n        return e / _pow(delta, 1.0 - alpha)\n    return _sig(e, alpha)\n",
-            "fhan" => "def _fhan(x1, x2, r, h0):\n    \"\"\"Han's time-optimal synthesis function.\"\"\"\n    \
-                       d = r * h0\n    d0 = h0 * d\n    y = x1 + h0 * x2\n    \
-                       a0 = math.sqrt(d * d + 8.0 * r * abs(y))\n    \
-                       if abs(y) > d0:\n        a = x2 + 0.5 * (a0 - d) * _sign(y)\n    else:\n        a = x2 + y / h0\n    \
-                       if abs(a) > d:\n        return -r * _sign(a)\n    return -r * a / d\n",
             "sat" => "def _sat(u, m):\n    \"\"\"The actuator limit: u clamped to [-m, m].\"\"\"\n    \
                       if u < -m:\n        return -m\n    if u > m:\n        return m\n    return u\n",
             other => unreachable!("helper {other}"),
