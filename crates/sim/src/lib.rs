@@ -3,8 +3,9 @@
 //!
 //! Pure library: no I/O, no threads, no command line. See `ARCHITECTURE.md`.
 #![warn(missing_docs)]
-// `unsafe` only where the CPU's SIMD or FMA is dispatched to, each place allowed by name:
-// lanes::x86, batch::sond's kernels, run::run_fma, ClosedLoop::run_fma.
+// `unsafe` only where the CPU's SIMD or FMA is used, each place allowed by name:
+// lanes::x86 (the intrinsics and the feature switches fma, avx2, avx512) and
+// ClosedLoop::run_fma.
 #![deny(unsafe_code)]
 
 pub mod adrc;

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::lanes::{Lane, MAX_LANES};
+
 /// Which samples the indices cover, and the settle time and band for peak and arrival.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MetricWindow {
@@ -68,7 +70,10 @@ impl Metrics {
     }
 }
 
-/// Accumulates the indices one sample at a time.
+/// Accumulates the indices one sample at a time, for one run (`T = f64`) or for a batch of
+/// runs in lockstep (`T` a vector of [`Lane`]s, one run per lane, all on the same sample
+/// times): one definition, so that a lane of the batch computes the scalar run's sums bit
+/// for bit.
 ///
 /// ```
 /// use sim::metrics::{Accumulator, MetricWindow};
@@ -82,128 +87,173 @@ impl Metrics {
 /// assert_eq!(m.arrival_time, None);
 /// ```
 #[derive(Debug, Clone, Copy)]
-pub struct Accumulator {
+pub struct Accumulator<T = f64> {
     window: MetricWindow,
     h: f64,
     eps: f64,
-    sum_e2: f64,
-    sum_abs: f64,
-    sum_t_abs: f64,
-    sum_t_e2: f64,
+    sum_e2: T,
+    sum_abs: T,
+    sum_t_abs: T,
+    sum_t_e2: T,
     n: usize,
-    peak: f64,
-    inside_since: Option<f64>,
-    free: Free,
+    peak: T,
+    /// The first sample time after which |e| stayed in the band; NaN: outside it now.
+    inside_since: T,
+    free: Free<T>,
 }
 
 /// The running sums of the ground-truth-free indices.
-#[derive(Debug, Clone, Copy, Default)]
-struct Free {
+#[derive(Debug, Clone, Copy)]
+struct Free<T> {
     n: usize,
     /// Trapezoidal integral of the estimate since the window's first sample.
-    integral: f64,
+    integral: T,
     /// The previous sample's estimate.
-    previous: f64,
+    previous: T,
     /// y − I at the first sample (subtracted from every difference, for precision).
-    first: f64,
-    sum_d: f64,
-    sum_d2: f64,
-    sum_tv: f64,
+    first: T,
+    sum_d: T,
+    sum_d2: T,
+    sum_tv: T,
 }
 
-impl Accumulator {
+impl<T: Lane> Accumulator<T> {
     /// An empty accumulator for samples spaced `h` apart.
+    #[inline(always)]
     pub fn new(window: MetricWindow, h: f64) -> Self {
+        let zero = T::splat(0.0);
         Self {
             window,
             h,
             eps: 1e-9 * h,
-            sum_e2: 0.0,
-            sum_abs: 0.0,
-            sum_t_abs: 0.0,
-            sum_t_e2: 0.0,
+            sum_e2: zero,
+            sum_abs: zero,
+            sum_t_abs: zero,
+            sum_t_e2: zero,
             n: 0,
-            peak: 0.0,
-            inside_since: None,
-            free: Free::default(),
+            peak: zero,
+            inside_since: T::splat(f64::NAN),
+            free: Free {
+                n: 0,
+                integral: zero,
+                previous: zero,
+                first: zero,
+                sum_d: zero,
+                sum_d2: zero,
+                sum_tv: zero,
+            },
         }
     }
 
     /// Add a whole sample: the error `e`, the measured input `y` and the estimate `x̂` at
     /// sample time `t` (ignored outside the window).
-    #[inline]
-    pub fn push_sample(&mut self, t: f64, e: f64, y: f64, estimate: f64) {
+    #[inline(always)]
+    pub fn push_sample(&mut self, t: f64, e: T, y: T, estimate: T) {
         if !self.inside(t) {
             return;
         }
         self.add_error(t, e);
+        let half_h = T::splat(0.5 * self.h);
         let f = &mut self.free;
         if f.n == 0 {
             f.first = y;
         } else {
-            f.integral += 0.5 * self.h * (f.previous + estimate);
-            f.sum_tv += (estimate - f.previous).abs();
+            f.integral = f.integral + half_h * (f.previous + estimate);
+            f.sum_tv = f.sum_tv + (estimate - f.previous).abs();
         }
         let d = (y - f.integral) - f.first;
-        f.sum_d += d;
-        f.sum_d2 += d * d;
+        f.sum_d = f.sum_d + d;
+        f.sum_d2 = f.sum_d2 + d * d;
         f.previous = estimate;
         f.n += 1;
     }
 
     /// Add the error `e` at sample time `t` (ignored outside the window).
-    #[inline]
-    pub fn push(&mut self, t: f64, e: f64) {
+    #[inline(always)]
+    pub fn push(&mut self, t: f64, e: T) {
         if self.inside(t) {
             self.add_error(t, e);
         }
     }
 
     /// Whether sample time `t` lies in the window.
-    #[inline]
+    #[inline(always)]
     fn inside(&self, t: f64) -> bool {
         self.window.contains(t, self.eps)
     }
 
     /// The error indices' sums, for a sample inside the window.
-    #[inline]
-    fn add_error(&mut self, t: f64, e: f64) {
+    #[inline(always)]
+    fn add_error(&mut self, t: f64, e: T) {
         let w = &self.window;
+        let tv = T::splat(t);
         let a = e.abs();
         let e2 = e * e;
-        self.sum_e2 += e2;
-        self.sum_abs += a;
-        self.sum_t_abs += t * a;
-        self.sum_t_e2 += t * e2;
+        self.sum_e2 = self.sum_e2 + e2;
+        self.sum_abs = self.sum_abs + a;
+        self.sum_t_abs = self.sum_t_abs + tv * a;
+        self.sum_t_e2 = self.sum_t_e2 + tv * e2;
         self.n += 1;
-        if t >= w.settle_time - self.eps && a > self.peak {
-            self.peak = a;
+        if t >= w.settle_time - self.eps {
+            self.peak = T::select(a.gt(self.peak), a, self.peak);
         }
-        if a > w.arrival_band {
-            self.inside_since = None;
-        } else if self.inside_since.is_none() {
-            self.inside_since = Some(t);
-        }
+        // out of the band: not inside; in it: inside since now, unless already
+        self.inside_since = T::select(
+            a.gt(T::splat(w.arrival_band)),
+            T::splat(f64::NAN),
+            T::select(self.inside_since.is_nan(), tv, self.inside_since),
+        );
     }
 
+    /// The indices of the samples pushed so far, lane by lane: `out(i, metrics)` for
+    /// each lane `i`.
+    #[inline(always)]
+    pub fn finish_lanes(&self, mut out: impl FnMut(usize, Metrics)) {
+        let mut v = [[0.0; MAX_LANES]; 10];
+        let f = &self.free;
+        for (x, o) in [
+            self.sum_e2,
+            self.sum_abs,
+            self.sum_t_abs,
+            self.sum_t_e2,
+            self.peak,
+            self.inside_since,
+            f.sum_d,
+            f.sum_d2,
+            f.sum_tv,
+        ]
+        .into_iter()
+        .zip(&mut v)
+        {
+            x.store(o);
+        }
+        let [se2, sa, sta, ste2, peak, inside, sd, sd2, stv, _] = &v;
+        let (h, n) = (self.h, self.n);
+        for i in 0..T::LANES {
+            out(
+                i,
+                Metrics {
+                    mse: if n == 0 { 0.0 } else { se2[i] / n as f64 },
+                    iae: sa[i] * h,
+                    itae: sta[i] * h,
+                    itse: ste2[i] * h,
+                    peak_after_settle: peak[i],
+                    arrival_time: (!inside[i].is_nan()).then_some(inside[i]),
+                    samples: n,
+                    fidelity: free_fidelity(f.n, sd[i], sd2[i]),
+                    total_variation: free_tv(f.n, stv[i]),
+                },
+            )
+        }
+    }
+}
+
+impl Accumulator {
     /// The indices of the samples pushed so far.
     pub fn finish(&self) -> Metrics {
-        let h = self.h;
-        Metrics {
-            mse: if self.n == 0 {
-                0.0
-            } else {
-                self.sum_e2 / self.n as f64
-            },
-            iae: self.sum_abs * h,
-            itae: self.sum_t_abs * h,
-            itse: self.sum_t_e2 * h,
-            peak_after_settle: self.peak,
-            arrival_time: self.inside_since,
-            samples: self.n,
-            fidelity: free_fidelity(self.free.n, self.free.sum_d, self.free.sum_d2),
-            total_variation: free_tv(self.free.n, self.free.sum_tv),
-        }
+        let mut m = None;
+        self.finish_lanes(|_, lane| m = Some(lane));
+        m.expect("f64 has one lane")
     }
 }
 

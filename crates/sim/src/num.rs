@@ -1,12 +1,12 @@
-//! The number the integrators are written in: `f64` (the simulation), `f32` (the
-//! single-precision sampled path of `sond eval --f32`) and SIMD lanes of `f64` (the batch
-//! path, [`crate::lanes`]). A model or a scheme written over [`Num`] is one definition
-//! for all three; each operation is the same IEEE operation on each type, so a lane
-//! computes what the scalar code computes, bit for bit.
+//! The one number type every model and every integrator is written in, [`Real`], over
+//! `f64` (the simulation), `f32` (the single-precision sampled path of `sond eval --f32`),
+//! SIMD lanes of `f64` (the batch path, [`crate::lanes::Lane`]) and the code generators'
+//! tracing number (`sond export`). A model written over [`Real`] is one definition for
+//! all of them; each operation is the same IEEE operation on each type, so a lane
+//! computes what the scalar code computes, bit for bit, and a trace prints what it
+//! computes. [`Num`] is the part an integrator needs (arithmetic and constants).
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
-
-use crate::lanes::Lane;
 
 /// Arithmetic and constants: what a Runge–Kutta step needs of its number type.
 pub trait Num:
@@ -23,21 +23,21 @@ impl Num for f32 {
     }
 }
 
-/// `f64` and every SIMD vector of `f64`.
-impl<L: Lane> Num for L {
+impl Num for f64 {
     #[inline(always)]
     fn of(v: f64) -> Self {
-        L::splat(v)
+        v
     }
 }
 
 /// The operations a model is written in, once for every number that runs or prints it:
-/// `f32` and `f64` (the simulation and the sampled paths) and the code generators'
-/// tracing number (`sond export`), which records each operation in order instead of
-/// computing it. So a model's branches are values too: a comparison gives a
-/// [`Real::Cond`] and [`Real::choose`] takes both arms as closures, of which `f32` and
-/// `f64` evaluate only the one taken (the same operations, bit for bit, as an `if`) and
-/// a tracer records both as the two arms of one `if`.
+/// `f32` and `f64` (the simulation and the sampled paths), SIMD lanes of `f64` (the batch
+/// path, [`crate::lanes::Lane`]) and the code generators' tracing number (`sond export`),
+/// which records each operation in order instead of computing it. So a model's branches
+/// are values too: a comparison gives a [`Real::Cond`] and [`Real::choose`] takes both
+/// arms as closures, of which `f32` and `f64` evaluate only the one taken (the same
+/// operations, bit for bit, as an `if`), a vector of lanes evaluates both and selects
+/// lane by lane, and a tracer records both as the two arms of one `if`.
 pub trait Real: Num + Neg<Output = Self> + std::fmt::Debug {
     /// The truth value of a comparison (`bool` for `f32` and `f64`).
     type Cond: Copy;

@@ -11,6 +11,7 @@
 //! are what `sond export` bakes into the C, Python and MATLAB code, which repeat its
 //! operations in the same order.
 
+use crate::differentiator::sond::SondConstants;
 use crate::differentiator::Differentiator;
 use crate::differentiator::{han_td, hcnd, hgtd, linear_td, rcnd, red, reucaod};
 use crate::error::ParamError;
@@ -165,13 +166,19 @@ impl Law<f64> {
         params.build()?;
         Ok(match *params {
             MethodParams::Sond(p) => {
-                let one_minus_a = 1.0 - p.a;
-                Law::Sond {
-                    b: p.b,
+                let SondConstants {
+                    b,
                     one_minus_a,
-                    inv_c: 1.0 / p.c,
-                    rho2: p.rho * p.rho,
-                    rho: p.rho,
+                    inv_c,
+                    rho2,
+                    rho,
+                } = SondConstants::of(&p);
+                Law::Sond {
+                    b,
+                    one_minus_a,
+                    inv_c,
+                    rho2,
+                    rho,
                     scale: p.b / one_minus_a,
                 }
             }
@@ -294,11 +301,14 @@ impl<T: Real> Law<T> {
                 rho2,
                 rho,
                 ..
-            } => {
-                // as `Sond::deriv`: two multiply-adds (fused in f64)
-                let s = (b.mul_add(x[0], -one_minus_a * r) * inv_c).named("s");
-                [x[1], (-rho2).mul_add(s.fast_tanh(), -rho * x[1])]
+            } => SondConstants {
+                b,
+                one_minus_a,
+                inv_c,
+                rho2,
+                rho,
             }
+            .ode(x, r),
             Law::Hgtd { g1, g2 } => hgtd::ode(g1, g2, x, r),
             Law::Red { lambda1, lambda2 } => red::ode(lambda1, lambda2, x, r),
             Law::Hcnd {

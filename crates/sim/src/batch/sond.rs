@@ -1,11 +1,11 @@
 //! The SOND stepped in lockstep: several candidates, one input, RK4.
 
-use crate::differentiator::sond::LaneConstants;
+use crate::differentiator::sond::SondConstants;
 use crate::error::SimError;
 use crate::input::InputGrid;
 use crate::integrate::{Scheme, RK4};
 use crate::lanes::Lane;
-use crate::metrics::{MetricWindow, Metrics};
+use crate::metrics::{Accumulator, MetricWindow, Metrics};
 use crate::run::DIVERGENCE_LIMIT;
 use crate::{Method, Sond};
 
@@ -113,10 +113,9 @@ pub fn sond_batch_with(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[allow(unsafe_code)] // the kernels' target_feature dispatch
 mod x86 {
     use super::*;
-    use crate::lanes::x86::{Pair, F4, F8, V4};
+    use crate::lanes::x86::{avx2, avx512, Pair, F4, F8, V4};
 
     type F16 = Pair<F8, F8>;
     type F24 = Pair<F16, F8>;
@@ -145,97 +144,78 @@ mod x86 {
                 .copied()
                 .find(|&n| n >= piece.len())
                 .unwrap_or(widest);
-            let mut lanes = [piece[0]; MAX_LANES];
+            let mut lanes = [piece[0]; WIDEST];
             lanes[..piece.len()].copy_from_slice(piece);
             let l = &lanes[..width];
-            // SAFETY: `Simd::resolve` checked the CPU for each kernel's features.
-            let r = unsafe {
-                match (isa, width) {
-                    (_, 4) => on_avx2::<F4>(l, grid, w),
-                    (Simd::Avx512, 8) => on_avx512::<F8>(l, grid, w),
-                    (Simd::Avx512, 12) => on_avx512::<F12>(l, grid, w),
-                    (Simd::Avx512, 16) => on_avx512::<F16>(l, grid, w),
-                    (Simd::Avx512, 20) => on_avx512::<F20>(l, grid, w),
-                    (Simd::Avx512, _) => on_avx512::<F24>(l, grid, w),
-                    _ => on_avx2::<A8>(l, grid, w),
-                }
+            // each kernel compiled with its lanes' features (a CPU without them, which
+            // `Simd::resolve` has ruled out, would get the scalar path)
+            let r = match (isa, width) {
+                (_, 4) => avx2(call::<F4>(l, grid, w)),
+                (Simd::Avx512, 8) => avx512(call::<F8>(l, grid, w)),
+                (Simd::Avx512, 12) => avx512(call::<F12>(l, grid, w)),
+                (Simd::Avx512, 16) => avx512(call::<F16>(l, grid, w)),
+                (Simd::Avx512, 20) => avx512(call::<F20>(l, grid, w)),
+                (Simd::Avx512, _) => avx512(call::<F24>(l, grid, w)),
+                _ => avx2(call::<A8>(l, grid, w)),
             };
-            out.extend(r.into_iter().take(piece.len()));
+            match r {
+                // a kernel fills its `width ≥ piece.len()` lanes
+                Some(r) => out.extend(r.into_iter().take(piece.len()).flatten()),
+                None => out.extend(piece.iter().map(|s| Method::Sond(*s).evaluate(grid, w))),
+            }
         }
+        debug_assert_eq!(out.len(), sonds.len());
         out
-    }
-
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn on_avx2<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
-        kernel::<T>(s, grid, w)
-    }
-
-    #[target_feature(enable = "avx512f,avx512vl,fma")]
-    unsafe fn on_avx512<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
-        kernel::<T>(s, grid, w)
     }
 }
 
-/// One kernel call's results (the first `T::LANES` are the lanes').
-type Lanes = [Result<Metrics, SimError>; MAX_LANES];
+/// The kernel on lanes `T` as a closure, for [`crate::lanes::x86`]'s feature switches to
+/// compile it with their features.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn call<'a, T: Lane>(
+    s: &'a [Sond],
+    grid: &'a InputGrid,
+    w: MetricWindow,
+) -> impl FnMut() -> Lanes + 'a {
+    #[inline(always)]
+    move || kernel::<T>(s, grid, w)
+}
+
+/// One kernel call's results: the first `T::LANES` are the lanes', the rest `None`.
+type Lanes = [Option<Result<Metrics, SimError>>; WIDEST];
 
 /// The widest kernel.
-const MAX_LANES: usize = 24;
+const WIDEST: usize = 24;
 
 /// `T::LANES` SONDs (`s.len()`) over the grid, lane `i` computing exactly what
 /// `run::evaluate` computes for `s[i]`.
 #[inline(always)]
 fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
-    debug_assert!(s.len() == T::LANES && T::LANES <= MAX_LANES);
-    let k = LaneConstants::<T>::gather(&std::array::from_fn::<_, MAX_LANES, _>(|i| {
+    debug_assert!(s.len() == T::LANES && T::LANES <= WIDEST);
+    let k = SondConstants::<T>::gather(&std::array::from_fn::<_, WIDEST, _>(|i| {
         s[i.min(s.len() - 1)].constants()
     }));
-    let scale = T::load(&std::array::from_fn::<_, MAX_LANES, _>(|i| {
+    let scale = T::load(&std::array::from_fn::<_, WIDEST, _>(|i| {
         s[i.min(s.len() - 1)].scale()
     }));
     let c = T::splat;
     let h = grid.step();
     let hv = c(h);
-    let eps = 1e-9 * h;
     let mut x = [c(0.0); 2];
-    // the indices' accumulators (as metrics::Accumulator, lane by lane)
-    let (mut se2, mut sa, mut sta, mut ste2, mut peak) = (c(0.0), c(0.0), c(0.0), c(0.0), c(0.0));
-    let mut inside = c(f64::NAN); // NaN = not inside the band
+    // the indices, as the scalar run accumulates them (one accumulator, lane by lane)
+    let mut acc = Accumulator::<T>::new(w, h);
     let mut diverged = c(f64::NAN); // NaN = not diverged
-    let (band, limit, nan) = (c(w.arrival_band), c(DIVERGENCE_LIMIT), c(f64::NAN));
-    let mut n = 0usize;
-    // the ground-truth-free sums (as metrics::Accumulator::push_sample)
-    let (mut integral, mut previous, mut first) = (c(0.0), c(0.0), c(0.0));
-    let (mut sd, mut sd2, mut stv) = (c(0.0), c(0.0), c(0.0));
-    let half_h = c(0.5 * h);
+    let limit = c(DIVERGENCE_LIMIT);
     for step in 0..grid.steps() {
         let t = grid.time(step);
-        if t >= w.start - eps && t < w.end - eps {
-            let tv = c(t);
-            let e = c(grid.truth(step)) - scale * x[1];
-            let a = e.abs();
-            let e2 = e * e;
-            se2 = se2 + e2;
-            sa = sa + a;
-            sta = sta + tv * a;
-            ste2 = ste2 + tv * e2;
-            if t >= w.settle_time - eps {
-                peak = T::select(a.gt(peak), a, peak);
-            }
-            inside = T::select(a.gt(band), nan, T::select(inside.is_nan(), tv, inside));
-            let (y, estimate) = (c(grid.measured(step)), scale * x[1]);
-            if n == 0 {
-                first = y;
-            } else {
-                integral = integral + half_h * (previous + estimate);
-                stv = stv + (estimate - previous).abs();
-            }
-            let d = (y - integral) - first;
-            sd = sd + d;
-            sd2 = sd2 + d * d;
-            previous = estimate;
-            n += 1;
-        }
+        let estimate = scale * x[1];
+        acc.push_sample(
+            t,
+            c(grid.truth(step)) - estimate,
+            c(grid.measured(step)),
+            estimate,
+        );
         // the one stepper, on the SOND's ODE over lanes (every call `inline(always)`
         // down to the lane operations, so all of it is compiled with the kernel's SIMD
         // features)
@@ -244,34 +224,21 @@ fn kernel<T: Lane>(s: &[Sond], grid: &InputGrid, w: MetricWindow) -> Lanes {
         let bad = !(x[0].abs().lt(limit) & x[1].abs().lt(limit)) & diverged.is_nan();
         diverged = T::select(bad, c(grid.time(step + 1)), diverged);
     }
-    let mut out = [[0.0; MAX_LANES]; 10];
-    for (v, o) in [se2, sa, sta, ste2, peak, inside, diverged, sd, sd2, stv]
-        .into_iter()
-        .zip(&mut out)
-    {
-        v.store(o);
-    }
-    let [se2, sa, sta, ste2, peak, inside, diverged, sd, sd2, stv] = out;
-    std::array::from_fn(|i| {
-        if !diverged[i].is_nan() {
-            return Err(SimError::Diverged {
+    let mut at = [0.0; WIDEST];
+    diverged.store(&mut at);
+    let mut out: Lanes = std::array::from_fn(|_| None);
+    acc.finish_lanes(|i, m| {
+        out[i] = Some(if at[i].is_nan() {
+            Ok(m)
+        } else {
+            Err(SimError::Diverged {
                 what: "SOND",
-                t: diverged[i],
+                t: at[i],
                 limit: DIVERGENCE_LIMIT,
-            });
-        }
-        Ok(Metrics {
-            mse: if n == 0 { 0.0 } else { se2[i] / n as f64 },
-            iae: sa[i] * h,
-            itae: sta[i] * h,
-            itse: ste2[i] * h,
-            peak_after_settle: peak[i],
-            arrival_time: (!inside[i].is_nan()).then_some(inside[i]),
-            samples: n,
-            fidelity: crate::metrics::free_fidelity(n, sd[i], sd2[i]),
-            total_variation: crate::metrics::free_tv(n, stv[i]),
+            })
         })
-    })
+    });
+    out
 }
 
 #[cfg(test)]

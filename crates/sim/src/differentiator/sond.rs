@@ -4,9 +4,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
-use crate::fast_tanh;
 use crate::lanes::Lane;
 use crate::linearised::SecondOrder;
+use crate::num::Real;
 use crate::System;
 
 /// SOND parameters (the paper's eq. 1). Table I: a = 0.958128, b = 128.13044,
@@ -63,20 +63,21 @@ pub struct Sond {
     k: SondConstants,
 }
 
-/// The constants of [`Sond::deriv`], with the signs folded in:
-/// `x2' = fma(−ρ², tanh(fma(b, x1, (−(1−a))·r)·(1/c)), (−ρ)·x2)`.
+/// The constants of the SOND's ODE in number type `T` (`f64` for the simulation, SIMD
+/// lanes for the batch path, `f32` or a tracer for the sampled law and its export):
+/// derived once ([`SondConstants::of`]), used by the one ODE ([`SondConstants::ode`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct SondConstants {
+pub struct SondConstants<T = f64> {
     /// b.
-    pub b: f64,
-    /// −(1 − a).
-    pub neg_g: f64,
+    pub b: T,
+    /// 1 − a.
+    pub one_minus_a: T,
     /// 1/c.
-    pub inv_c: f64,
-    /// −ρ².
-    pub neg_rho2: f64,
-    /// −ρ.
-    pub neg_rho: f64,
+    pub inv_c: T,
+    /// ρ².
+    pub rho2: T,
+    /// ρ.
+    pub rho: T,
 }
 
 impl Sond {
@@ -93,18 +94,11 @@ impl Sond {
     /// Validate the parameters: 0 < a < 1, b > 0, c > 0, ρ > 0, all finite.
     pub fn new(p: SondParams) -> Result<Self, ParamError> {
         first(Self::problems(&p))?;
-        let one_minus_a = 1.0 - p.a;
-        let inv_c = 1.0 / p.c;
+        let k = SondConstants::of(&p);
         Ok(Self {
             params: p,
-            scale: p.b / one_minus_a,
-            k: SondConstants {
-                b: p.b,
-                neg_g: -one_minus_a,
-                inv_c,
-                neg_rho2: -(p.rho * p.rho),
-                neg_rho: -p.rho,
-            },
+            scale: p.b / k.one_minus_a,
+            k,
         })
     }
 
@@ -125,71 +119,55 @@ impl Sond {
 }
 
 impl SondConstants {
-    /// x2' = −ρ²·tanh((b·x1 − (1−a)·r)/c) − ρ·x2, lane by lane, with two fused
-    /// multiply-adds (the chain from x1 to x2' is what an RK4 stage waits for). The tanh
-    /// is [`fast_tanh::tanh_lanes`] (within 8 ulp of libm's), so that the scalar path and
-    /// the batch path (`crate::batch`) compute the same bits. (`b·x1 − (1−a)·r` nearly
+    /// The constants of `p`'s ODE (for the simulation and, rounded, for the sampled law).
+    pub fn of(p: &SondParams) -> Self {
+        SondConstants {
+            b: p.b,
+            one_minus_a: 1.0 - p.a,
+            inv_c: 1.0 / p.c,
+            rho2: p.rho * p.rho,
+            rho: p.rho,
+        }
+    }
+}
+
+impl<T: Real> SondConstants<T> {
+    /// The SOND's ODE, written once for every number type:
+    /// `x1' = x2`, `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2`, with two fused
+    /// multiply-adds in f64 and in lanes (the chain from x1 to x2' is what an RK4 stage
+    /// waits for). The tanh is [`Real::fast_tanh`]: in f64 and in lanes
+    /// [`crate::fast_tanh`]'s (within 8 ulp of libm's), so that the scalar path and the
+    /// batch path (`crate::batch`) compute the same bits. (`b·x1 − (1−a)·r` nearly
     /// cancels, so it is formed before the division by c, as the exported code does.)
     #[inline(always)]
-    pub(crate) fn accel_lanes<T: Lane>(k: &LaneConstants<T>, x1: T, x2: T, r: T) -> T {
-        let s = k.b.mul_add(x1, k.neg_g * r) * k.inv_c;
-        k.neg_rho2.mul_add(fast_tanh::tanh_lanes(s), k.neg_rho * x2)
-    }
-
-    #[inline(always)]
-    fn accel(&self, x1: f64, x2: f64, r: f64) -> f64 {
-        Self::accel_lanes(&self.lanes(), x1, x2, r)
-    }
-
-    /// The constants broadcast to lane type `T` (or, with [`LaneConstants::gather`], one
-    /// SOND per lane).
-    #[inline(always)]
-    pub(crate) fn lanes<T: Lane>(&self) -> LaneConstants<T> {
-        LaneConstants {
-            b: T::splat(self.b),
-            neg_g: T::splat(self.neg_g),
-            inv_c: T::splat(self.inv_c),
-            neg_rho2: T::splat(self.neg_rho2),
-            neg_rho: T::splat(self.neg_rho),
-        }
+    pub fn ode(&self, x: &[T; 2], r: T) -> [T; 2] {
+        let s = (self.b.mul_add(x[0], -self.one_minus_a * r) * self.inv_c).named("s");
+        [x[1], (-self.rho2).mul_add(s.fast_tanh(), -self.rho * x[1])]
     }
 }
 
-/// [`SondConstants`] in lanes.
-#[derive(Clone, Copy)]
-pub(crate) struct LaneConstants<T> {
-    pub b: T,
-    pub neg_g: T,
-    pub inv_c: T,
-    pub neg_rho2: T,
-    pub neg_rho: T,
-}
-
-impl<T: Lane> LaneConstants<T> {
-    /// Lane `i` from `k[i]` (`T::LANES` ≤ `N`).
+impl<T: Lane> SondConstants<T> {
+    /// Lane `i` from `k[i]` (`T::LANES` ≤ `N`): one SOND per lane.
     #[inline(always)]
     pub(crate) fn gather<const N: usize>(k: &[SondConstants; N]) -> Self {
-        LaneConstants {
+        SondConstants {
             b: T::load(&k.map(|k| k.b)),
-            neg_g: T::load(&k.map(|k| k.neg_g)),
+            one_minus_a: T::load(&k.map(|k| k.one_minus_a)),
             inv_c: T::load(&k.map(|k| k.inv_c)),
-            neg_rho2: T::load(&k.map(|k| k.neg_rho2)),
-            neg_rho: T::load(&k.map(|k| k.neg_rho)),
+            rho2: T::load(&k.map(|k| k.rho2)),
+            rho: T::load(&k.map(|k| k.rho)),
         }
     }
 }
 
-/// The SOND's ODE over lanes: the batch kernel steps this with the one stepper
-/// (`integrate::RK4`), lane `i` computing what [`Sond`]'s own `deriv` computes.
-impl<T: Lane> System<2, T> for LaneConstants<T> {
+/// The SOND's ODE over lanes (`f64` is one lane): the scalar run and the batch kernel
+/// step this with the one stepper, lane `i` computing what the scalar path computes.
+impl<T: Lane> System<2, T> for SondConstants<T> {
     type Input = f64;
 
     #[inline(always)]
     fn deriv(&self, _t: T, x: &[T; 2], r: f64) -> [T; 2] {
-        [
-            x[1],
-            SondConstants::accel_lanes(self, x[0], x[1], T::splat(r)),
-        ]
+        self.ode(x, T::splat(r))
     }
 }
 
@@ -197,8 +175,8 @@ impl System<2> for Sond {
     type Input = f64;
 
     #[inline(always)]
-    fn deriv(&self, _t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
-        [x[1], self.k.accel(x[0], x[1], r)]
+    fn deriv(&self, t: f64, x: &[f64; 2], r: f64) -> [f64; 2] {
+        self.k.deriv(t, x, r)
     }
 }
 

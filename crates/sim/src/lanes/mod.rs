@@ -1,31 +1,51 @@
-//! Lanes: the arithmetic that the SOND's tanh ([`crate::fast_tanh`]) and the batch kernel
-//! ([`crate::batch`]) are written in, for one `f64` (the scalar path) or a SIMD vector of
-//! them (the batch path, x86-64 only, chosen at run time).
+//! Lanes: a [`Real`] held in SIMD registers, one `f64` per lane (the batch path, x86-64
+//! only, chosen at run time), or one `f64` (the scalar path). [`Real`] is the one number
+//! trait every model and integrator is written in; a [`Lane`] adds what the batch kernels
+//! and the vectorised math ([`crate::fast_tanh`]) need beyond it: loading and storing
+//! lanes, per-lane selection, and the bit tricks of a vector `2^k`.
 //!
 //! Every operation is the same IEEE operation on every lane type, fused multiply-add
 //! included (`f64::mul_add` rounds once, as `vfmadd` does, in hardware or in libm), so a
-//! lane of a vector computes what the scalar code computes, bit for bit.
+//! lane of a vector computes what the scalar code computes, bit for bit. What a vector has
+//! no instruction for (libm's `tanh`, `exp`, `pow`) it computes lane by lane with the
+//! same libm function ([`Lane::map`]): the same bits, not yet the speed.
 
-use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+use std::ops::{BitAnd, BitOr, Not};
+
+use crate::num::Real;
 
 #[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)] // the SIMD intrinsics
 pub(crate) mod x86;
 
+/// `f()`, compiled with fused multiply-add where the CPU has it (x86-64, detected at run
+/// time), so that a model's `mul_add` is one instruction rather than a libm call; the
+/// results are the same bits either way. `f` should call `inline(always)` code (the run
+/// loops), which is then compiled inside the switch.
+#[inline(always)]
+pub fn with_fma<R>(mut f: impl FnMut() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(r) = x86::fma(&mut f) {
+        return r;
+    }
+    f()
+}
+
 /// `1.5·2⁵²`: adding it to `|v| < 2⁵¹` rounds `v` to an integer held in the low
 /// mantissa bits (round half to even).
 pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
-/// One or several `f64` lanes.
-pub trait Lane:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
-{
-    /// Per-lane truth values of a comparison.
+/// The most lanes a [`Lane`] type holds (the widest batch kernel has 24).
+pub const MAX_LANES: usize = 32;
+
+/// A [`Real`] of one or several `f64` lanes, whose comparisons are per-lane masks.
+pub trait Lane: Real<Cond = Self::Mask> {
+    /// Per-lane truth values of a comparison (the [`Real::Cond`] of a lane type).
     type Mask: Copy
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
         + Not<Output = Self::Mask>;
-    /// Number of lanes.
+    /// Number of lanes (at most [`MAX_LANES`]).
     const LANES: usize;
 
     /// Every lane `v`.
@@ -34,24 +54,70 @@ pub trait Lane:
     fn load(v: &[f64]) -> Self;
     /// Write the lanes to `out[0..LANES]`.
     fn store(self, out: &mut [f64]);
-    /// `self·a + b`, rounded once.
-    fn mul_add(self, a: Self, b: Self) -> Self;
-    /// `|self|` (the sign bit cleared).
-    fn abs(self) -> Self;
     /// `self < o ? self : o` (so a NaN in `o` is returned, as `minpd` does).
     fn min(self, o: Self) -> Self;
     /// `self` with the sign bit of `x` or-ed in.
     fn or_sign_of(self, x: Self) -> Self;
     /// `2^k` for `self = k + ROUND_MAGIC`, an integer `k` in `[−1022, 1023]`.
     fn pow2_of_rounded(self) -> Self;
-    /// `self < o`.
-    fn lt(self, o: Self) -> Self::Mask;
-    /// `self > o`.
-    fn gt(self, o: Self) -> Self::Mask;
     /// `self` is NaN.
     fn is_nan(self) -> Self::Mask;
     /// `m ? a : b`, lane by lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+
+    /// `f` applied to each lane: the scalar fallback of an operation a vector has no
+    /// instruction for (the same bits as `f` on each `f64`).
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut v = [0.0; MAX_LANES];
+        self.store(&mut v);
+        for x in &mut v[..Self::LANES] {
+            *x = f(*x);
+        }
+        Self::load(&v)
+    }
+
+    /// `f` applied to each pair of lanes of `self` and `o` (as [`Lane::map`]).
+    #[inline(always)]
+    fn zip_map(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let (mut v, mut w) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+        self.store(&mut v);
+        o.store(&mut w);
+        for (x, y) in v[..Self::LANES].iter_mut().zip(&w) {
+            *x = f(*x, *y);
+        }
+        Self::load(&v)
+    }
+}
+
+/// [`Real::choose`] for a vector of lanes: both arms computed, each value selected lane
+/// by lane (a lane of the result is the arm its condition takes, as in `f64`).
+#[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+pub(crate) fn choose_lanes<L: Lane, const N: usize>(
+    c: L::Mask,
+    then: impl FnOnce() -> [L; N],
+    other: impl FnOnce() -> [L; N],
+) -> [L; N] {
+    let (a, b) = (then(), other());
+    std::array::from_fn(|i| L::select(c, a[i], b[i]))
+}
+
+/// [`Real::sign`] lane by lane: 1, −1, or 0 (for ±0 and NaN), as `f64`'s.
+#[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+pub(crate) fn sign_lanes<L: Lane>(x: L) -> L {
+    let (zero, one) = (L::splat(0.0), L::splat(1.0));
+    L::select(x.gt(zero), one, L::select(x.lt(zero), L::splat(-1.0), zero))
+}
+
+/// [`Real::sat`] lane by lane, as `f64::clamp(x, −m, m)` (a NaN stays NaN).
+#[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+pub(crate) fn sat_lanes<L: Lane>(x: L, m: L) -> L {
+    let lo = -m;
+    let x = L::select(x.lt(lo), lo, x);
+    L::select(x.gt(m), m, x)
 }
 
 impl Lane for f64 {
@@ -71,14 +137,6 @@ impl Lane for f64 {
         out[0] = self;
     }
     #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        f64::mul_add(self, a, b)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f64::abs(self)
-    }
-    #[inline(always)]
     fn min(self, o: Self) -> Self {
         if self < o {
             self
@@ -96,14 +154,6 @@ impl Lane for f64 {
         f64::from_bits(k.wrapping_add(1023) << 52)
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> bool {
-        self < o
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self > o
-    }
-    #[inline(always)]
     fn is_nan(self) -> bool {
         f64::is_nan(self)
     }
@@ -114,5 +164,13 @@ impl Lane for f64 {
         } else {
             b
         }
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        f(self)
+    }
+    #[inline(always)]
+    fn zip_map(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        f(self, o)
     }
 }

@@ -3,16 +3,35 @@
 //! two of any of them side by side ([`Pair`]).
 //!
 //! The methods are safe to call only on a CPU with the features named on each type: the
-//! types are crate-private and built only inside the batch kernels, which check the
-//! CPU first and are compiled with those features.
+//! types are crate-private and built only inside the batch kernels, which run inside
+//! [`avx2`] or [`avx512`] (the CPU checked first, the kernel compiled with the features).
+//! This module is the crate's only `unsafe` code: the intrinsics and the switches
+//! [`fma`], [`avx2`], [`avx512`].
 
 use std::arch::x86_64::*;
-use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 use super::{Lane, ROUND_MAGIC};
+use crate::num::{Num, Real};
 
+/// The arithmetic of a vector type `$t`, its negation (`|$x| $neg`: the sign bits
+/// flipped) and its constants.
 macro_rules! ops {
-    ($t:ident: $add:ident, $sub:ident, $mul:ident, $div:ident) => {
+    ($t:ident: $add:ident, $sub:ident, $mul:ident, $div:ident, |$x:ident| $neg:expr) => {
+        impl Neg for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn neg(self) -> $t {
+                let $x = self.0;
+                unsafe { $t($neg) }
+            }
+        }
+        impl Num for $t {
+            #[inline(always)]
+            fn of(v: f64) -> Self {
+                <$t as Lane>::splat(v)
+            }
+        }
         impl Add for $t {
             type Output = $t;
             #[inline(always)]
@@ -44,15 +63,100 @@ macro_rules! ops {
     };
 }
 
+/// `f()` compiled with the CPU features `$features`, so that every callee of `f`
+/// inlined into it (`inline(always)` down to the lane operations) uses them: the one
+/// place where a feature is switched on. `$on` checks the CPU (`$detect`), then calls
+/// `$unchecked`, which `$features` are enabled in.
+macro_rules! with_features {
+    ($(#[$doc:meta])* $on:ident, $unchecked:ident, $features:literal, $($detect:tt),+) => {
+        $(#[$doc])*
+        #[inline(always)]
+        pub(crate) fn $on<R>(f: impl FnMut() -> R) -> Option<R> {
+            if $(std::is_x86_feature_detected!($detect))&&+ {
+                // SAFETY: the CPU has every feature the function enables.
+                Some(unsafe { $unchecked(f) })
+            } else {
+                None
+            }
+        }
+
+        #[target_feature(enable = $features)]
+        unsafe fn $unchecked<R>(mut f: impl FnMut() -> R) -> R {
+            f()
+        }
+    };
+}
+
+with_features!(
+    /// `f()` compiled with fused multiply-add (`None`: the CPU has none).
+    fma, fma_unchecked, "fma", "fma"
+);
+with_features!(
+    /// `f()` compiled with AVX2 and FMA, for the [`F4`] lanes (`None`: the CPU lacks them).
+    avx2, avx2_unchecked, "avx2,fma", "avx2", "fma"
+);
+with_features!(
+    /// `f()` compiled with AVX-512F, AVX-512VL and FMA, for the [`F8`] and [`V4`] lanes
+    /// (`None`: the CPU lacks them).
+    avx512, avx512_unchecked, "avx512f,avx512vl,fma", "avx512f", "avx512vl", "fma"
+);
+
+/// The [`Real`] operations that every vector type computes the same way: a branch as a
+/// per-lane selection of both arms, libm's functions lane by lane (the same bits as
+/// `f64`'s, [`Lane::map`]), the SOND's tanh vectorised.
+macro_rules! real_common {
+    () => {
+        #[inline(always)]
+        fn choose<const N: usize>(
+            c: Self::Cond,
+            then: impl FnOnce() -> [Self; N],
+            other: impl FnOnce() -> [Self; N],
+        ) -> [Self; N] {
+            super::choose_lanes(c, then, other)
+        }
+        #[inline(always)]
+        fn tanh(self) -> Self {
+            self.map(f64::tanh)
+        }
+        #[inline(always)]
+        fn fast_tanh(self) -> Self {
+            crate::fast_tanh::tanh_lanes(self)
+        }
+        #[inline(always)]
+        fn exp(self) -> Self {
+            self.map(f64::exp)
+        }
+        #[inline(always)]
+        fn sat(self, m: Self) -> Self {
+            super::sat_lanes(self, m)
+        }
+        #[inline(always)]
+        fn powf(self, p: Self) -> Self {
+            self.zip_map(p, f64::powf)
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            self.map(f64::sqrt)
+        }
+        #[inline(always)]
+        fn sign(self) -> Self {
+            super::sign_lanes(self)
+        }
+    };
+}
+
 /// Four lanes in an AVX2 register; needs AVX2 and FMA.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct F4(__m256d);
 
 /// The lanes' comparison results (all-ones or all-zeros per lane).
 #[derive(Clone, Copy)]
 pub(crate) struct M4(__m256d);
 
-ops!(F4: _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
+ops!(F4: _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, |x| _mm256_xor_pd(
+    x,
+    _mm256_set1_pd(-0.0)
+));
 
 impl BitAnd for M4 {
     type Output = M4;
@@ -86,6 +190,31 @@ impl Not for M4 {
 /// [`F4`] (AVX2 masks) and [`V4`] (AVX-512 masks).
 macro_rules! lane_256 {
     ($t:ident, $m:ident, $cmp:ident, |$mm:ident, $a:ident, $b:ident| $select:expr) => {
+        impl Real for $t {
+            type Cond = $m;
+            #[inline(always)]
+            fn gt(self, o: Self) -> $m {
+                unsafe { $m($cmp::<_CMP_GT_OQ>(self.0, o.0)) }
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> $m {
+                unsafe { $m($cmp::<_CMP_LT_OQ>(self.0, o.0)) }
+            }
+            #[inline(always)]
+            fn le(self, o: Self) -> $m {
+                unsafe { $m($cmp::<_CMP_LE_OQ>(self.0, o.0)) }
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                unsafe { $t(_mm256_fmadd_pd(self.0, a.0, b.0)) }
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                unsafe { $t(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+            }
+            real_common!();
+        }
+
         impl Lane for $t {
             type Mask = $m;
             const LANES: usize = 4;
@@ -103,14 +232,6 @@ macro_rules! lane_256 {
             fn store(self, out: &mut [f64]) {
                 assert!(out.len() >= 4);
                 unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) }
-            }
-            #[inline(always)]
-            fn mul_add(self, a: Self, b: Self) -> Self {
-                unsafe { $t(_mm256_fmadd_pd(self.0, a.0, b.0)) }
-            }
-            #[inline(always)]
-            fn abs(self) -> Self {
-                unsafe { $t(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
             }
             #[inline(always)]
             fn min(self, o: Self) -> Self {
@@ -135,14 +256,6 @@ macro_rules! lane_256 {
                 }
             }
             #[inline(always)]
-            fn lt(self, o: Self) -> $m {
-                unsafe { $m($cmp::<_CMP_LT_OQ>(self.0, o.0)) }
-            }
-            #[inline(always)]
-            fn gt(self, o: Self) -> $m {
-                unsafe { $m($cmp::<_CMP_GT_OQ>(self.0, o.0)) }
-            }
-            #[inline(always)]
             fn is_nan(self) -> $m {
                 unsafe { $m($cmp::<_CMP_UNORD_Q>(self.0, self.0)) }
             }
@@ -160,14 +273,16 @@ lane_256!(F4, M4, _mm256_cmp_pd, |m, a, b| _mm256_blendv_pd(
 
 /// Eight lanes in an AVX-512 register; needs AVX-512F (and FMA, which every AVX-512
 /// CPU has).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct F8(__m512d);
 
 /// One bit per lane.
 #[derive(Clone, Copy)]
 pub(crate) struct M8(__mmask8);
 
-ops!(F8: _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd);
+ops!(F8: _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, |x| _mm512_castsi512_pd(
+    _mm512_xor_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(i64::MIN))
+));
 
 impl BitAnd for M8 {
     type Output = M8;
@@ -191,6 +306,31 @@ impl Not for M8 {
     }
 }
 
+impl Real for F8 {
+    type Cond = M8;
+    #[inline(always)]
+    fn gt(self, o: Self) -> M8 {
+        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M8 {
+        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> M8 {
+        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        unsafe { F8(_mm512_fmadd_pd(self.0, a.0, b.0)) }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        unsafe { F8(_mm512_abs_pd(self.0)) }
+    }
+    real_common!();
+}
+
 impl Lane for F8 {
     type Mask = M8;
     const LANES: usize = 8;
@@ -208,14 +348,6 @@ impl Lane for F8 {
     fn store(self, out: &mut [f64]) {
         assert!(out.len() >= 8);
         unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) }
-    }
-    #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        unsafe { F8(_mm512_fmadd_pd(self.0, a.0, b.0)) }
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        unsafe { F8(_mm512_abs_pd(self.0)) }
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
@@ -241,14 +373,6 @@ impl Lane for F8 {
         }
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> M8 {
-        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0)) }
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> M8 {
-        unsafe { M8(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0)) }
-    }
-    #[inline(always)]
     fn is_nan(self) -> M8 {
         unsafe { M8(_mm512_cmp_pd_mask::<_CMP_UNORD_Q>(self.0, self.0)) }
     }
@@ -261,10 +385,13 @@ impl Lane for F8 {
 /// Four lanes in an AVX2 register, compared into AVX-512 mask registers; needs
 /// AVX-512F and AVX-512VL. On a CPU that executes a 512-bit operation as two 256-bit
 /// halves, a register of these should cost half a register of [`F8`].
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct V4(__m256d);
 
-ops!(V4: _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
+ops!(V4: _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, |x| _mm256_xor_pd(
+    x,
+    _mm256_set1_pd(-0.0)
+));
 
 lane_256!(V4, M8, _mm256_cmp_pd_mask, |m, a, b| _mm256_mask_blend_pd(
     m.0, b.0, a.0
@@ -272,7 +399,7 @@ lane_256!(V4, M8, _mm256_cmp_pd_mask, |m, a, b| _mm256_mask_blend_pd(
 
 /// Two lane types side by side (8 lanes from two AVX2 registers, 12 from an AVX-512 and
 /// an AVX2 one, …): independent chains, which the CPU overlaps.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Pair<A, B>(A, B);
 
 macro_rules! pair_op {
@@ -292,7 +419,7 @@ pair_op!(Mul, mul);
 pair_op!(Div, div);
 
 /// The masks of a [`Pair`].
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct PairMask<M, N>(M, N);
 
 impl<M: BitAnd<Output = M>, N: BitAnd<Output = N>> BitAnd for PairMask<M, N> {
@@ -317,6 +444,46 @@ impl<M: Not<Output = M>, N: Not<Output = N>> Not for PairMask<M, N> {
     }
 }
 
+impl<A: Lane, B: Lane> Neg for Pair<A, B> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Pair(-self.0, -self.1)
+    }
+}
+
+impl<A: Lane, B: Lane> Num for Pair<A, B> {
+    #[inline(always)]
+    fn of(v: f64) -> Self {
+        Pair(A::splat(v), B::splat(v))
+    }
+}
+
+impl<A: Lane, B: Lane> Real for Pair<A, B> {
+    type Cond = PairMask<A::Mask, B::Mask>;
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self::Cond {
+        PairMask(self.0.gt(o.0), self.1.gt(o.1))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> Self::Cond {
+        PairMask(self.0.lt(o.0), self.1.lt(o.1))
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> Self::Cond {
+        PairMask(self.0.le(o.0), self.1.le(o.1))
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        Pair(self.0.mul_add(a.0, b.0), self.1.mul_add(a.1, b.1))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Pair(self.0.abs(), self.1.abs())
+    }
+    real_common!();
+}
+
 impl<A: Lane, B: Lane> Lane for Pair<A, B> {
     type Mask = PairMask<A::Mask, B::Mask>;
     const LANES: usize = A::LANES + B::LANES;
@@ -335,14 +502,6 @@ impl<A: Lane, B: Lane> Lane for Pair<A, B> {
         self.1.store(&mut out[A::LANES..]);
     }
     #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        Pair(self.0.mul_add(a.0, b.0), self.1.mul_add(a.1, b.1))
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        Pair(self.0.abs(), self.1.abs())
-    }
-    #[inline(always)]
     fn min(self, o: Self) -> Self {
         Pair(self.0.min(o.0), self.1.min(o.1))
     }
@@ -353,14 +512,6 @@ impl<A: Lane, B: Lane> Lane for Pair<A, B> {
     #[inline(always)]
     fn pow2_of_rounded(self) -> Self {
         Pair(self.0.pow2_of_rounded(), self.1.pow2_of_rounded())
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> Self::Mask {
-        PairMask(self.0.lt(o.0), self.1.lt(o.1))
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> Self::Mask {
-        PairMask(self.0.gt(o.0), self.1.gt(o.1))
     }
     #[inline(always)]
     fn is_nan(self) -> Self::Mask {
@@ -425,7 +576,7 @@ mod tests {
                 x.store(&mut o);
                 o
             };
-            let ops: [(&str, T, Scalar3); 10] = [
+            let ops: [(&str, T, Scalar3); 23] = [
                 ("add", va + vb, |a, b, _| a + b),
                 ("sub", va - vb, |a, b, _| a - b),
                 ("mul", va * vb, |a, b, _| a * b),
@@ -454,6 +605,39 @@ mod tests {
                         }
                     },
                 ),
+                // the rest of `Real`, as a model calls it
+                ("neg", -va, |a, _, _| -a),
+                ("of", T::of(0.1), |_, _, _| 0.1),
+                (
+                    "choose le",
+                    {
+                        let [x, y] = T::choose(va.le(vb), || [va, vb], || [vc, va * vb]);
+                        x - y
+                    },
+                    |a, b, c| if a <= b { a - b } else { c - a * b },
+                ),
+                ("pick", T::pick(va.lt(vb), || va.abs(), || vb), |a, b, _| {
+                    if a < b {
+                        a.abs()
+                    } else {
+                        b
+                    }
+                }),
+                ("sign", va.sign(), |a, _, _| Real::sign(a)),
+                ("sat", va.sat(T::of(2.5)), |a, _, _| Real::sat(a, 2.5)),
+                ("fal", va.fal(T::of(0.5), T::of(0.1)), |a, _, _| {
+                    Real::fal(a, 0.5, 0.1)
+                }),
+                (
+                    "fhan",
+                    T::fhan(va, vb, T::of(30.0), T::of(0.01)),
+                    |a, b, _| Real::fhan(a, b, 30.0, 0.01),
+                ),
+                ("tanh", va.tanh(), |a, _, _| a.tanh()),
+                ("fast_tanh", va.fast_tanh(), |a, _, _| Real::fast_tanh(a)),
+                ("exp", va.exp(), |a, _, _| a.exp()),
+                ("powf", va.abs().powf(vb), |a, b, _| a.abs().powf(b)),
+                ("sqrt", va.sqrt(), |a, _, _| a.sqrt()),
             ];
             for (name, got, want) in ops {
                 for (k, g) in lanes(got).into_iter().enumerate() {
