@@ -4,8 +4,10 @@
 //! Pure library: no I/O, no threads, no command line. See `ARCHITECTURE.md`.
 #![warn(missing_docs)]
 // `unsafe` only where the CPU's SIMD or FMA is used, each place allowed by name:
-// lanes::x86 (the intrinsics and the feature switches fma, avx2, avx512) and
-// ClosedLoop::run_fma.
+// lanes::x86 (the intrinsics, and the switches avx2/avx512 the batch kernels run in),
+// run::run_fma and ClosedLoop::run_fma (FMA for a function with explicit parameters: a
+// closure through a switch loses their noalias, measured 0.6 M more instructions in
+// 12 M on a scalar SOND run).
 #![deny(unsafe_code)]
 
 pub mod adrc;

@@ -42,7 +42,7 @@ pub trait Observer {
 }
 
 impl Observer for Accumulator {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample) {
         self.push_sample(s.t, s.error(), s.measured, s.estimate);
     }
@@ -60,15 +60,29 @@ impl Observer for Vec<Sample> {
 /// On x86-64 CPUs with fused multiply-add the loop is compiled with it (detected at run
 /// time), so that the `f64::mul_add` of the SOND (`Sond::deriv`, `crate::fast_tanh`) is
 /// one instruction rather than a libm call; the results are the same bits either way.
+#[allow(unsafe_code)] // the FMA dispatch
 pub fn run<D: Differentiator, O: Observer>(
     d: &D,
     grid: &InputGrid,
     obs: &mut O,
 ) -> Result<(), SimError> {
-    crate::lanes::with_fma(
-        #[inline(always)]
-        || run_loop(d, grid, obs),
-    )
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has FMA, the only feature the function enables.
+        return unsafe { run_fma(d, grid, obs) };
+    }
+    run_loop(d, grid, obs)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+#[allow(unsafe_code)]
+unsafe fn run_fma<D: Differentiator, O: Observer>(
+    d: &D,
+    grid: &InputGrid,
+    obs: &mut O,
+) -> Result<(), SimError> {
+    run_loop(d, grid, obs)
 }
 
 #[inline(always)]

@@ -166,20 +166,15 @@ impl Law<f64> {
         params.build()?;
         Ok(match *params {
             MethodParams::Sond(p) => {
-                let SondConstants {
-                    b,
-                    one_minus_a,
-                    inv_c,
-                    rho2,
-                    rho,
-                } = SondConstants::of(&p);
+                // the model's constants, the signs taken out for the exported names
+                let k = SondConstants::of(&p);
                 Law::Sond {
-                    b,
-                    one_minus_a,
-                    inv_c,
-                    rho2,
-                    rho,
-                    scale: p.b / one_minus_a,
+                    b: k.b,
+                    one_minus_a: -k.neg_g,
+                    inv_c: k.inv_c,
+                    rho2: -k.neg_rho2,
+                    rho: -k.neg_rho,
+                    scale: p.b / (1.0 - p.a),
                 }
             }
             MethodParams::Hgtd(p) => Law::Hgtd {
@@ -303,10 +298,10 @@ impl<T: Real> Law<T> {
                 ..
             } => SondConstants {
                 b,
-                one_minus_a,
+                neg_g: -one_minus_a,
                 inv_c,
-                rho2,
-                rho,
+                neg_rho2: -rho2,
+                neg_rho: -rho,
             }
             .ode(x, r),
             Law::Hgtd { g1, g2 } => hgtd::ode(g1, g2, x, r),

@@ -150,13 +150,13 @@ mod x86 {
             // each kernel compiled with its lanes' features (a CPU without them, which
             // `Simd::resolve` has ruled out, would get the scalar path)
             let r = match (isa, width) {
-                (_, 4) => avx2(call::<F4>(l, grid, w)),
-                (Simd::Avx512, 8) => avx512(call::<F8>(l, grid, w)),
-                (Simd::Avx512, 12) => avx512(call::<F12>(l, grid, w)),
-                (Simd::Avx512, 16) => avx512(call::<F16>(l, grid, w)),
-                (Simd::Avx512, 20) => avx512(call::<F20>(l, grid, w)),
-                (Simd::Avx512, _) => avx512(call::<F24>(l, grid, w)),
-                _ => avx2(call::<A8>(l, grid, w)),
+                (_, 4) => avx2(call::<F4>(l, grid, w)).ok(),
+                (Simd::Avx512, 8) => avx512(call::<F8>(l, grid, w)).ok(),
+                (Simd::Avx512, 12) => avx512(call::<F12>(l, grid, w)).ok(),
+                (Simd::Avx512, 16) => avx512(call::<F16>(l, grid, w)).ok(),
+                (Simd::Avx512, 20) => avx512(call::<F20>(l, grid, w)).ok(),
+                (Simd::Avx512, _) => avx512(call::<F24>(l, grid, w)).ok(),
+                _ => avx2(call::<A8>(l, grid, w)).ok(),
             };
             match r {
                 // a kernel fills its `width ≥ piece.len()` lanes
@@ -177,7 +177,7 @@ fn call<'a, T: Lane>(
     s: &'a [Sond],
     grid: &'a InputGrid,
     w: MetricWindow,
-) -> impl FnMut() -> Lanes + 'a {
+) -> impl FnOnce() -> Lanes + 'a {
     #[inline(always)]
     move || kernel::<T>(s, grid, w)
 }

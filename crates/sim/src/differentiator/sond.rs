@@ -64,20 +64,21 @@ pub struct Sond {
 }
 
 /// The constants of the SOND's ODE in number type `T` (`f64` for the simulation, SIMD
-/// lanes for the batch path, `f32` or a tracer for the sampled law and its export):
-/// derived once ([`SondConstants::of`]), used by the one ODE ([`SondConstants::ode`]).
+/// lanes for the batch path, `f32` or a tracer for the sampled law and its export), with
+/// the signs folded in: derived once ([`SondConstants::of`]), used by the one ODE
+/// ([`SondConstants::ode`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SondConstants<T = f64> {
     /// b.
     pub b: T,
-    /// 1 − a.
-    pub one_minus_a: T,
+    /// −(1 − a).
+    pub neg_g: T,
     /// 1/c.
     pub inv_c: T,
-    /// ρ².
-    pub rho2: T,
-    /// ρ.
-    pub rho: T,
+    /// −ρ².
+    pub neg_rho2: T,
+    /// −ρ.
+    pub neg_rho: T,
 }
 
 impl Sond {
@@ -94,11 +95,10 @@ impl Sond {
     /// Validate the parameters: 0 < a < 1, b > 0, c > 0, ρ > 0, all finite.
     pub fn new(p: SondParams) -> Result<Self, ParamError> {
         first(Self::problems(&p))?;
-        let k = SondConstants::of(&p);
         Ok(Self {
             params: p,
-            scale: p.b / k.one_minus_a,
-            k,
+            scale: p.b / (1.0 - p.a),
+            k: SondConstants::of(&p),
         })
     }
 
@@ -123,10 +123,10 @@ impl SondConstants {
     pub fn of(p: &SondParams) -> Self {
         SondConstants {
             b: p.b,
-            one_minus_a: 1.0 - p.a,
+            neg_g: -(1.0 - p.a),
             inv_c: 1.0 / p.c,
-            rho2: p.rho * p.rho,
-            rho: p.rho,
+            neg_rho2: -(p.rho * p.rho),
+            neg_rho: -p.rho,
         }
     }
 }
@@ -135,14 +135,18 @@ impl<T: Real> SondConstants<T> {
     /// The SOND's ODE, written once for every number type:
     /// `x1' = x2`, `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2`, with two fused
     /// multiply-adds in f64 and in lanes (the chain from x1 to x2' is what an RK4 stage
-    /// waits for). The tanh is [`Real::fast_tanh`]: in f64 and in lanes
-    /// [`crate::fast_tanh`]'s (within 8 ulp of libm's), so that the scalar path and the
-    /// batch path (`crate::batch`) compute the same bits. (`b·x1 − (1−a)·r` nearly
-    /// cancels, so it is formed before the division by c, as the exported code does.)
+    /// waits for) and no negation left to compute. The tanh is [`Real::fast_tanh`]: in
+    /// f64 and in lanes [`crate::fast_tanh`]'s (within 8 ulp of libm's), so that the
+    /// scalar path and the batch path (`crate::batch`) compute the same bits. (`b·x1 −
+    /// (1−a)·r` nearly cancels, so it is formed before the division by c, as the
+    /// exported code does.)
     #[inline(always)]
     pub fn ode(&self, x: &[T; 2], r: T) -> [T; 2] {
-        let s = (self.b.mul_add(x[0], -self.one_minus_a * r) * self.inv_c).named("s");
-        [x[1], (-self.rho2).mul_add(s.fast_tanh(), -self.rho * x[1])]
+        let s = (self.b.mul_add(x[0], self.neg_g * r) * self.inv_c).named("s");
+        [
+            x[1],
+            self.neg_rho2.mul_add(s.fast_tanh(), self.neg_rho * x[1]),
+        ]
     }
 }
 
@@ -152,10 +156,10 @@ impl<T: Lane> SondConstants<T> {
     pub(crate) fn gather<const N: usize>(k: &[SondConstants; N]) -> Self {
         SondConstants {
             b: T::load(&k.map(|k| k.b)),
-            one_minus_a: T::load(&k.map(|k| k.one_minus_a)),
+            neg_g: T::load(&k.map(|k| k.neg_g)),
             inv_c: T::load(&k.map(|k| k.inv_c)),
-            rho2: T::load(&k.map(|k| k.rho2)),
-            rho: T::load(&k.map(|k| k.rho)),
+            neg_rho2: T::load(&k.map(|k| k.neg_rho2)),
+            neg_rho: T::load(&k.map(|k| k.neg_rho)),
         }
     }
 }

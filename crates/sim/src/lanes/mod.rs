@@ -18,19 +18,6 @@ use crate::num::Real;
 #[allow(unsafe_code)] // the SIMD intrinsics
 pub(crate) mod x86;
 
-/// `f()`, compiled with fused multiply-add where the CPU has it (x86-64, detected at run
-/// time), so that a model's `mul_add` is one instruction rather than a libm call; the
-/// results are the same bits either way. `f` should call `inline(always)` code (the run
-/// loops), which is then compiled inside the switch.
-#[inline(always)]
-pub fn with_fma<R>(mut f: impl FnMut() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(r) = x86::fma(&mut f) {
-        return r;
-    }
-    f()
-}
-
 /// `1.5·2⁵²`: adding it to `|v| < 2⁵¹` rounds `v` to an integer held in the low
 /// mantissa bits (round half to even).
 pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;

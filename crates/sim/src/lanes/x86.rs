@@ -5,8 +5,10 @@
 //! The methods are safe to call only on a CPU with the features named on each type: the
 //! types are crate-private and built only inside the batch kernels, which run inside
 //! [`avx2`] or [`avx512`] (the CPU checked first, the kernel compiled with the features).
-//! This module is the crate's only `unsafe` code: the intrinsics and the switches
-//! [`fma`], [`avx2`], [`avx512`].
+//! With `run::run_fma` and `ClosedLoop::run_fma` (FMA switched on for one function with
+//! explicit parameters, whose `noalias` a closure through [`avx2`]'s kind of switch
+//! would lose), this module is the crate's only `unsafe` code: the intrinsics and the
+//! switches [`avx2`] and [`avx512`].
 
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
@@ -66,38 +68,36 @@ macro_rules! ops {
 /// `f()` compiled with the CPU features `$features`, so that every callee of `f`
 /// inlined into it (`inline(always)` down to the lane operations) uses them: the one
 /// place where a feature is switched on. `$on` checks the CPU (`$detect`), then calls
-/// `$unchecked`, which `$features` are enabled in.
+/// `$unchecked`, which `$features` are enabled in; without them `f` is handed back.
+/// (`f` is taken and called by value: a closure called through a reference would be a
+/// call the compiler need not inline, and so compiled without the features.)
 macro_rules! with_features {
     ($(#[$doc:meta])* $on:ident, $unchecked:ident, $features:literal, $($detect:tt),+) => {
         $(#[$doc])*
         #[inline(always)]
-        pub(crate) fn $on<R>(f: impl FnMut() -> R) -> Option<R> {
+        pub(crate) fn $on<R, F: FnOnce() -> R>(f: F) -> Result<R, F> {
             if $(std::is_x86_feature_detected!($detect))&&+ {
                 // SAFETY: the CPU has every feature the function enables.
-                Some(unsafe { $unchecked(f) })
+                Ok(unsafe { $unchecked(f) })
             } else {
-                None
+                Err(f)
             }
         }
 
         #[target_feature(enable = $features)]
-        unsafe fn $unchecked<R>(mut f: impl FnMut() -> R) -> R {
+        unsafe fn $unchecked<R>(f: impl FnOnce() -> R) -> R {
             f()
         }
     };
 }
 
 with_features!(
-    /// `f()` compiled with fused multiply-add (`None`: the CPU has none).
-    fma, fma_unchecked, "fma", "fma"
-);
-with_features!(
-    /// `f()` compiled with AVX2 and FMA, for the [`F4`] lanes (`None`: the CPU lacks them).
+    /// `f()` compiled with AVX2 and FMA, for the [`F4`] lanes (`Err(f)`: the CPU lacks them).
     avx2, avx2_unchecked, "avx2,fma", "avx2", "fma"
 );
 with_features!(
     /// `f()` compiled with AVX-512F, AVX-512VL and FMA, for the [`F8`] and [`V4`] lanes
-    /// (`None`: the CPU lacks them).
+    /// (`Err(f)`: the CPU lacks them).
     avx512, avx512_unchecked, "avx512f,avx512vl,fma", "avx512f", "avx512vl", "fma"
 );
 
