@@ -1,6 +1,8 @@
 //! The one loop that advances time for the controller scenarios: an ADRC controller on
-//! the PMDC motor, run continuously (one ODE of plant and controller) or sampled (the
-//! controller stepped once per period Ts, its output held between samples).
+//! a [`Plant`] (the PMDC motor by default), run continuously (one ODE of plant and
+//! controller) or sampled (the controller stepped once per period Ts, its output held
+//! between samples). The loop is generic over the plant, so that each plant's run is
+//! compiled for it: no dynamic dispatch in the per-step loop.
 
 use serde::{Deserialize, Serialize};
 
@@ -8,7 +10,7 @@ use crate::adrc::{Controller, ControllerState, CONTROLLER_STATES};
 use crate::error::SimError;
 use crate::integrate::{step, Scheme, StageInputs};
 use crate::measurement::Measurement;
-use crate::plant::{DtlHandling, Pmdc, PmdcInput, TorqueProfile};
+use crate::plant::{DtlHandling, Plant, PlantInput, Pmdc, TorqueProfile};
 use crate::run::DIVERGENCE_LIMIT;
 use crate::System;
 
@@ -19,7 +21,7 @@ pub const LOOP_STATES: usize = 2 + CONTROLLER_STATES;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Setpoint {
-    /// Set-point speed in rad/s (≠ 0).
+    /// Set-point of the plant's output y (a speed in rad/s for the PMDC), ≠ 0.
     pub value: f64,
     /// Time of the step in s (default 0, ≥ 0).
     #[serde(default)]
@@ -62,17 +64,17 @@ pub struct ControlSample {
     pub k: usize,
     /// Time in s.
     pub t: f64,
-    /// Set-point r in rad/s.
+    /// Set-point r, in the unit of y.
     pub r: f64,
-    /// Reference v1 from the tracking differentiator, rad/s.
+    /// Reference v1 from the tracking differentiator, in the unit of y.
     pub v1: f64,
-    /// Its derivative estimate v2, rad/s².
+    /// Its derivative estimate v2, in the unit of ẏ.
     pub v2: f64,
-    /// Plant output y = x1 (shaft speed), rad/s.
+    /// Plant output y = x1 (the PMDC's shaft speed, rad/s).
     pub y: f64,
     /// What the controller measures: y + noise.
     pub y_measured: f64,
-    /// ẏ = x2, rad/s².
+    /// ẏ = x2 (the PMDC's acceleration, rad/s²).
     pub ydot: f64,
     /// Observer estimate of y.
     pub z1: f64,
@@ -82,9 +84,9 @@ pub struct ControlSample {
     pub z3: f64,
     /// The actual total disturbance f = ÿ − b0·u from the plant model (impulses excluded).
     pub total_disturbance: f64,
-    /// Applied control (armature voltage), V.
+    /// Applied control (the PMDC's armature voltage, V).
     pub u: f64,
-    /// External torque, N·m.
+    /// External load from the `torque` profile (the PMDC's torque, N·m).
     pub text: f64,
 }
 
@@ -131,18 +133,19 @@ impl ControlObserver for Trace {
     }
 }
 
-/// A validated closed loop: plant, controller, inputs and mode.
+/// A validated closed loop: plant, controller, inputs and mode. `P` is a [`Plant`]
+/// (the PMDC by default).
 #[derive(Debug, Clone, PartialEq)]
-pub struct ClosedLoop {
-    /// The motor.
-    pub plant: Pmdc,
+pub struct ClosedLoop<P = Pmdc> {
+    /// The plant.
+    pub plant: P,
     /// The controller.
     pub controller: Controller,
     /// The set-point.
     pub setpoint: Setpoint,
-    /// The external torque.
+    /// The external load (the `torque` profile).
     pub torque: TorqueProfile,
-    /// How dTL/dt enters.
+    /// Whether the load's rate enters (the PMDC's dTL/dt), for a plant whose dynamics see it.
     pub dtl: DtlHandling,
     /// Measurement noise on y.
     pub noise: Measurement,
@@ -152,20 +155,36 @@ pub struct ClosedLoop {
     pub scheme: Scheme,
 }
 
-/// The whole loop as one system (continuous mode): `[x1, x2, td1, td2, z1, z2, z3, I]`.
-struct Continuous<'a>(&'a ClosedLoop);
+/// The loop's parts and the concrete plant it runs on, borrowed for one run: every step
+/// of the run is compiled for the plant type `Q`.
+struct On<'a, P, Q> {
+    l: &'a ClosedLoop<P>,
+    plant: &'a Q,
+}
 
-impl System<LOOP_STATES> for Continuous<'_> {
+impl<P, Q> Clone for On<'_, P, Q> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<P, Q> Copy for On<'_, P, Q> {}
+
+/// The whole loop as one system (continuous mode): `[x1, x2, td1, td2, z1, z2, z3, I]`.
+struct Continuous<'a, P, Q>(On<'a, P, Q>);
+
+impl<P, Q: Plant> System<LOOP_STATES> for Continuous<'_, P, Q> {
     /// Whether to take the left limits of the inputs at `t` (see [`STAGES`]).
     type Input = bool;
 
     #[inline(always)]
     fn deriv(&self, t: f64, x: &[f64; LOOP_STATES], left: bool) -> [f64; LOOP_STATES] {
-        let l = self.0;
+        let on = self.0;
+        let l = on.l;
         let c = controller_state(x);
         let r = l.setpoint.at(t, left);
         let u = l.controller.control(&c, r);
-        let p = l.plant.deriv(t, &[x[0], x[1]], l.plant_input(t, u, left));
+        let p = on.plant.deriv(t, &[x[0], x[1]], l.plant_input(t, u, left));
         let dc = l.controller.deriv(t, &c, r, l.measure(t, x[0]), u);
         let mut d = [0.0; LOOP_STATES];
         d[0] = p[0];
@@ -176,17 +195,16 @@ impl System<LOOP_STATES> for Continuous<'_> {
 }
 
 /// The plant alone under a held control (sampled mode).
-struct Held<'a>(&'a ClosedLoop, f64);
+struct Held<'a, P, Q>(On<'a, P, Q>, f64);
 
-impl System<2> for Held<'_> {
+impl<P, Q: Plant> System<2> for Held<'_, P, Q> {
     /// Whether to take the left limits of the inputs at `t` (see [`STAGES`]).
     type Input = bool;
 
     #[inline]
     fn deriv(&self, t: f64, x: &[f64; 2], left: bool) -> [f64; 2] {
-        self.0
-            .plant
-            .deriv(t, x, self.0.plant_input(t, self.1, left))
+        let on = self.0;
+        on.plant.deriv(t, x, on.l.plant_input(t, self.1, left))
     }
 }
 
@@ -209,18 +227,58 @@ fn finite<const N: usize>(x: &[f64; N]) -> bool {
     x.iter().all(|v| v.abs() < DIVERGENCE_LIMIT)
 }
 
-impl ClosedLoop {
+fn diverged(t: f64) -> SimError {
+    SimError::Diverged {
+        what: "closed loop",
+        t,
+        limit: DIVERGENCE_LIMIT,
+    }
+}
+
+impl<P: Plant> ClosedLoop<P> {
+    /// Run `steps` steps of length `h` from rest, handing every sample to `obs`.
+    ///
+    /// In sampled mode `h` is the plant's step and Ts = `period_steps`·`h_base`, so
+    /// callers that halve `h` pass `period_steps` scaled accordingly (see
+    /// [`ClosedLoop::with_halvings`]).
+    pub fn run<O: ControlObserver>(
+        &self,
+        h: f64,
+        steps: usize,
+        obs: &mut O,
+    ) -> Result<(), SimError> {
+        On {
+            l: self,
+            plant: &self.plant,
+        }
+        .run(h, steps, obs)
+    }
+}
+
+impl<P: Clone> ClosedLoop<P> {
+    /// The same loop for the base step halved `halvings` times (a sampled controller
+    /// keeps its period Ts: it spans twice as many plant steps per halving).
+    pub fn with_halvings(&self, halvings: u32) -> ClosedLoop<P> {
+        let mut l = self.clone();
+        if let Mode::Sampled { period_steps, .. } = &mut l.mode {
+            *period_steps <<= halvings;
+        }
+        l
+    }
+}
+
+impl<P> ClosedLoop<P> {
     #[inline]
-    fn plant_input(&self, t: f64, va: f64, left: bool) -> PmdcInput {
-        let (text, slope) = if left {
+    fn plant_input(&self, t: f64, u: f64, left: bool) -> PlantInput {
+        let (load, slope) = if left {
             self.torque.left_limit(t)
         } else {
             (self.torque.value(t), self.torque.slope(t))
         };
-        PmdcInput {
-            va,
-            text,
-            dtext: match self.dtl {
+        PlantInput {
+            u,
+            load,
+            load_rate: match self.dtl {
                 DtlHandling::Include => slope,
                 DtlHandling::Ignore => 0.0,
             },
@@ -232,20 +290,21 @@ impl ClosedLoop {
     fn measure(&self, t: f64, y: f64) -> f64 {
         self.noise.measure(y, t)
     }
+}
 
-    /// The actual total disturbance f = ÿ − b0·u = −a1·y − a0·ẏ + b·d + (b − b0)·u.
+impl<P, Q: Plant> On<'_, P, Q> {
+    /// The actual total disturbance f = ÿ − b0·u ([`Plant::total_disturbance`]).
     #[inline]
-    pub fn total_disturbance(&self, t: f64, x: &[f64; 2], u: f64) -> f64 {
-        let input = self.plant_input(t, u, false);
-        let p = &self.plant;
-        -p.a1() * x[0] - p.a0() * x[1]
-            + p.b() * p.disturbance(x[0], input.text, input.dtext)
-            + (p.b() - self.controller.b0) * u
+    fn total_disturbance(&self, t: f64, x: &[f64; 2], u: f64) -> f64 {
+        let input = self.l.plant_input(t, u, false);
+        self.plant
+            .total_disturbance(t, x, input, self.l.controller.b0)
     }
 
     fn sample(&self, k: usize, t: f64, x: &[f64; 2], c: &ControllerState, u: f64) -> ControlSample {
-        let r = self.setpoint.at(t, false);
-        let (v1, v2) = self.controller.reference(c, r);
+        let l = self.l;
+        let r = l.setpoint.at(t, false);
+        let (v1, v2) = l.controller.reference(c, r);
         ControlSample {
             k,
             t,
@@ -253,24 +312,24 @@ impl ClosedLoop {
             v1,
             v2,
             y: x[0],
-            y_measured: self.measure(t, x[0]),
+            y_measured: l.measure(t, x[0]),
             ydot: x[1],
             z1: c[2],
             z2: c[3],
             z3: c[4],
             total_disturbance: self.total_disturbance(t, x, u),
             u,
-            text: self.torque.value(t),
+            text: l.torque.value(t),
         }
     }
 
-    /// Apply the impulses of dTL/dt at torque jumps with time ≤ t (exact effect: a jump
-    /// of x2), starting from jump `next`; returns the next pending jump.
+    /// Apply the impulses of the load's rate at load jumps with time ≤ t (exact effect: a
+    /// jump of x2), starting from jump `next`; returns the next pending jump.
     fn apply_jumps(&self, mut next: usize, t: f64, h: f64, x2: &mut f64) -> usize {
-        if self.dtl == DtlHandling::Ignore {
+        if !Q::LOAD_RATE || self.l.dtl == DtlHandling::Ignore {
             return next;
         }
-        while let Some((tj, dt)) = self.torque.jumps().nth(next) {
+        while let Some((tj, dt)) = self.l.torque.jumps().nth(next) {
             if tj > t + 1e-9 * h {
                 break;
             }
@@ -280,18 +339,8 @@ impl ClosedLoop {
         next
     }
 
-    /// Run `steps` steps of length `h` from rest, handing every sample to `obs`.
-    ///
-    /// In sampled mode `h` is the plant's step and Ts = `period_steps`·`h_base`, so
-    /// callers that halve `h` pass `period_steps` scaled accordingly (see
-    /// [`ClosedLoop::with_halvings`]).
     #[allow(unsafe_code)] // the FMA dispatch
-    pub fn run<O: ControlObserver>(
-        &self,
-        h: f64,
-        steps: usize,
-        obs: &mut O,
-    ) -> Result<(), SimError> {
+    fn run<O: ControlObserver>(self, h: f64, steps: usize, obs: &mut O) -> Result<(), SimError> {
         // as `run::run`: compiled with FMA where the CPU has it, so that the SOND TD's
         // `mul_add`s are instructions, not libm calls (the same bits either way)
         #[cfg(target_arch = "x86_64")]
@@ -306,7 +355,7 @@ impl ClosedLoop {
     #[target_feature(enable = "fma")]
     #[allow(unsafe_code)]
     unsafe fn run_fma<O: ControlObserver>(
-        &self,
+        self,
         h: f64,
         steps: usize,
         obs: &mut O,
@@ -316,12 +365,12 @@ impl ClosedLoop {
 
     #[inline(always)]
     fn run_modes<O: ControlObserver>(
-        &self,
+        self,
         h: f64,
         steps: usize,
         obs: &mut O,
     ) -> Result<(), SimError> {
-        match self.mode {
+        match self.l.mode {
             Mode::Continuous => self.run_continuous(h, steps, obs),
             Mode::Sampled {
                 period_steps,
@@ -330,31 +379,14 @@ impl ClosedLoop {
         }
     }
 
-    /// The same loop for the base step halved `halvings` times (a sampled controller
-    /// keeps its period Ts: it spans twice as many plant steps per halving).
-    pub fn with_halvings(&self, halvings: u32) -> ClosedLoop {
-        let mut l = self.clone();
-        if let Mode::Sampled { period_steps, .. } = &mut l.mode {
-            *period_steps <<= halvings;
-        }
-        l
-    }
-
-    fn diverged(t: f64) -> SimError {
-        SimError::Diverged {
-            what: "closed loop",
-            t,
-            limit: DIVERGENCE_LIMIT,
-        }
-    }
-
     #[inline(always)]
     fn run_continuous<O: ControlObserver>(
-        &self,
+        self,
         h: f64,
         steps: usize,
         obs: &mut O,
     ) -> Result<(), SimError> {
+        let l = self.l;
         let sys = Continuous(self);
         let mut x = [0.0; LOOP_STATES];
         let mut next_jump = 0;
@@ -362,14 +394,14 @@ impl ClosedLoop {
             let t = k as f64 * h;
             next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
             let c = controller_state(&x);
-            let u = self.controller.control(&c, self.setpoint.at(t, false));
+            let u = l.controller.control(&c, l.setpoint.at(t, false));
             obs.observe(&self.sample(k, t, &[x[0], x[1]], &c, u));
             if k == steps {
                 break;
             }
-            x = step(self.scheme, &sys, t, &x, h, STAGES);
+            x = step(l.scheme, &sys, t, &x, h, STAGES);
             if !finite(&x) {
-                return Err(Self::diverged((k + 1) as f64 * h));
+                return Err(diverged((k + 1) as f64 * h));
             }
         }
         Ok(())
@@ -377,13 +409,14 @@ impl ClosedLoop {
 
     #[inline(always)]
     fn run_sampled<O: ControlObserver>(
-        &self,
+        self,
         h: f64,
         steps: usize,
         period_steps: usize,
         ctrl_scheme: Scheme,
         obs: &mut O,
     ) -> Result<(), SimError> {
+        let l = self.l;
         let ts = period_steps as f64 * h;
         let mut x = [0.0; 2];
         let mut c: ControllerState = [0.0; CONTROLLER_STATES];
@@ -396,13 +429,13 @@ impl ClosedLoop {
             next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
             if k % period_steps == 0 {
                 // Sample, compute and hold u, then advance the controller over Ts.
-                let r = self.setpoint.at(t, false);
-                let y = self.measure(t, x[0]);
+                let r = l.setpoint.at(t, false);
+                let y = l.measure(t, x[0]);
                 held = c;
-                (u, c) = self.controller.sample_step(&held, r, y, ts, ctrl_scheme);
+                (u, c) = l.controller.sample_step(&held, r, y, ts, ctrl_scheme);
                 obs.observe(&self.sample(k, t, &x, &held, u));
                 if !finite(&c) {
-                    return Err(Self::diverged(t + ts));
+                    return Err(diverged(t + ts));
                 }
             } else {
                 obs.observe(&self.sample(k, t, &x, &held, u));
@@ -410,9 +443,9 @@ impl ClosedLoop {
             if k == steps {
                 break;
             }
-            x = step(self.scheme, &Held(self, u), t, &x, h, STAGES);
+            x = step(l.scheme, &Held(self, u), t, &x, h, STAGES);
             if !finite(&x) {
-                return Err(Self::diverged((k + 1) as f64 * h));
+                return Err(diverged((k + 1) as f64 * h));
             }
         }
         Ok(())

@@ -4,7 +4,7 @@
 //! Pure library: no I/O, no threads, no command line. See `ARCHITECTURE.md`.
 #![warn(missing_docs)]
 // `unsafe` only where the CPU's SIMD or FMA is dispatched to, each place allowed by name:
-// lanes::x86, batch::sond's kernels, run::run_fma, ClosedLoop::run_fma.
+// lanes::x86, batch::sond's kernels, run::run_fma, closed_loop's run_fma.
 #![deny(unsafe_code)]
 
 pub mod adrc;

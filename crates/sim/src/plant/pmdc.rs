@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::{Plant, PlantInput};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sign;
 use crate::System;
@@ -75,17 +76,6 @@ pub enum DtlHandling {
     Ignore,
 }
 
-/// The input of the motor at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PmdcInput {
-    /// Armature voltage va in V.
-    pub va: f64,
-    /// External torque Text in N·m.
-    pub text: f64,
-    /// dText/dt in N·m/s (0 when the term is ignored).
-    pub dtext: f64,
-}
-
 /// A validated PMDC motor, in the paper's form
 ///
 /// ```text
@@ -95,8 +85,9 @@ pub struct PmdcInput {
 /// d  = (La/Kt)·dTL/dt + (Ra/Kt)·TL,  TL = Text + Fc·sgn(x1),  y = x1
 /// ```
 ///
-/// x1 is the shaft speed in rad/s and x2 its acceleration in rad/s². The sign of `d` is
-/// the paper's (+); a load that brakes the shaft is a negative `Text` in this convention.
+/// x1 is the shaft speed in rad/s and x2 its acceleration in rad/s²; va is the control u
+/// and Text the scenario's load ([`PlantInput`]). The sign of `d` is the paper's (+); a
+/// load that brakes the shaft is a negative `Text` in this convention.
 /// The derivative of the friction term Fc·sgn(x1) (an impulse at each reversal of the
 /// speed) is not included.
 ///
@@ -186,12 +177,40 @@ impl Pmdc {
 }
 
 impl System<2> for Pmdc {
-    type Input = PmdcInput;
+    type Input = PlantInput;
 
     #[inline]
-    fn deriv(&self, _t: f64, x: &[f64; 2], u: PmdcInput) -> [f64; 2] {
-        let d = self.disturbance(x[0], u.text, u.dtext);
-        [x[1], -self.a1 * x[0] - self.a0 * x[1] + self.b * (u.va + d)]
+    fn deriv(&self, _t: f64, x: &[f64; 2], u: PlantInput) -> [f64; 2] {
+        let d = self.disturbance(x[0], u.load, u.load_rate);
+        [x[1], -self.a1 * x[0] - self.a0 * x[1] + self.b * (u.u + d)]
+    }
+}
+
+impl Plant for Pmdc {
+    const NAME: &'static str = "PMDC motor";
+
+    /// The `(La/Kt)·dTL/dt` term of `d` (unless the scenario's `dtl_dt` is `ignore`).
+    const LOAD_RATE: bool = true;
+
+    fn input_gain(&self) -> f64 {
+        self.b
+    }
+
+    fn impulse_jump(&self, delta_torque: f64) -> f64 {
+        Pmdc::impulse_jump(self, delta_torque)
+    }
+
+    /// `f = −a1·y − a0·ẏ + b·d + (b − b0)·va`, term by term as the model reads (the
+    /// figures were made so: ÿ − b0·va rounds differently in the last bit).
+    #[inline]
+    fn total_disturbance(&self, _t: f64, x: &[f64; 2], input: PlantInput, b0: f64) -> f64 {
+        -self.a1 * x[0] - self.a0 * x[1]
+            + self.b * self.disturbance(x[0], input.load, input.load_rate)
+            + (self.b - b0) * input.u
+    }
+
+    fn coulomb_friction(&self) -> Option<f64> {
+        Some(self.params.fc)
     }
 }
 
@@ -214,10 +233,10 @@ mod tests {
             let s = zeta * wn;
             gain * (1.0 - (-s * t).exp() * ((wd * t).cos() + s / wd * (wd * t).sin()))
         };
-        let u = PmdcInput {
-            va: v,
-            text: 0.0,
-            dtext: 0.0,
+        let u = PlantInput {
+            u: v,
+            load: 0.0,
+            load_rate: 0.0,
         };
         let stages = StageInputs {
             start: u,
