@@ -3,7 +3,8 @@
 //! values, integer ranges. It reads the subset of JSON Schema that schemars emits for
 //! our types: `$ref` to `$defs`, `type`, `properties`, `required`,
 //! `additionalProperties: false`, `items`, `oneOf`/`anyOf` (a tagged enum picks its
-//! branch by the `kind` constant), `const`, `enum`, `minimum`, `maximum`.
+//! branch by the `kind` constant, or without `kind` the one branch that does not require
+//! it: a plant's default kind), `const`, `enum`, `minimum`, `maximum`.
 //! Paths are written as in the semantic problems: `methods[0].method.a`.
 
 use serde_json::Value;
@@ -76,6 +77,26 @@ fn branch_tag<'a>(root: &'a Value, branch: &'a Value) -> Option<&'a Value> {
             .filter(|e| e.len() == 1)
             .map(|e| &e[0])
     })
+}
+
+/// The one branch of a tagged enum whose `kind` may be left out (its default), if any.
+fn optional_tag<'a>(root: &'a Value, branches: &'a [Value]) -> Option<&'a Value> {
+    let optional: Vec<&Value> = branches
+        .iter()
+        .filter(|b| {
+            let b = match b.get("$ref").and_then(Value::as_str) {
+                Some(r) => resolve(root, r),
+                None => Some(*b),
+            };
+            b.and_then(|b| b.get("required"))
+                .and_then(Value::as_array)
+                .is_some_and(|r| !r.iter().any(|k| k == "kind"))
+        })
+        .collect();
+    match optional[..] {
+        [b] => Some(b),
+        _ => None,
+    }
 }
 
 fn walk(root: &Value, schema: &Value, v: &Value, path: &str, out: &mut Vec<Problem>) {
@@ -196,11 +217,15 @@ fn walk(root: &Value, schema: &Value, v: &Value, path: &str, out: &mut Vec<Probl
         let tags: Vec<Option<&Value>> = branches.iter().map(|b| branch_tag(root, b)).collect();
         if let (Value::Object(map), true) = (v, tags.iter().all(Option::is_some)) {
             match map.get("kind") {
-                None => fail(
-                    out,
-                    &join(path, "kind"),
-                    "missing field (required: it names the variant)".into(),
-                ),
+                // the one branch that does not require `kind` is the default (a plant)
+                None => match optional_tag(root, branches) {
+                    Some(b) => walk(root, b, v, path, out),
+                    None => fail(
+                        out,
+                        &join(path, "kind"),
+                        "missing field (required: it names the variant)".into(),
+                    ),
+                },
                 Some(k) => match tags.iter().position(|t| *t == Some(k)) {
                     Some(i) => walk(root, &branches[i], v, path, out),
                     None => {
@@ -320,5 +345,22 @@ mod tests {
         assert!(msg("m.kind").contains("\"x\", \"y\""), "{}", msg("m.kind"));
         assert!(msg("c").contains("\"p\", \"q\""), "{}", msg("c"));
         assert_eq!(paths(&schema, json!({})), ["m"]);
+    }
+
+    /// A tagged enum whose default branch does not require `kind` (the plant): without
+    /// `kind` that branch is checked; a branch that requires it still reports it missing.
+    #[test]
+    fn a_branch_without_a_required_kind_is_the_default() {
+        let schema = json!({ "oneOf": [
+            { "type": "object", "additionalProperties": false, "required": ["kind", "m"],
+              "properties": { "kind": { "const": "x" }, "m": { "type": "number" } } },
+            { "type": "object", "additionalProperties": false, "required": [],
+              "properties": { "kind": { "const": "d", "default": "d" }, "a": { "type": "number" } } }
+        ]});
+        assert!(paths(&schema, json!({ "a": 1 })).is_empty());
+        assert_eq!(paths(&schema, json!({ "b": 1 })), ["b"]);
+        assert_eq!(paths(&schema, json!({ "kind": "x", "a": 1 })), ["m", "a"]);
+        let strict = json!({ "oneOf": [schema["oneOf"][0].clone()] });
+        assert_eq!(paths(&strict, json!({ "m": 1 })), ["kind"]);
     }
 }

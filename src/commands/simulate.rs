@@ -32,7 +32,9 @@ struct Record<'a> {
     step: f64,
     horizon: f64,
     b0: f64,
-    fc: f64,
+    /// The plant's Coulomb friction, for a plant with such a term (the PMDC).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fc: Option<f64>,
     dtl_dt: &'static str,
     /// The figures at the configured step.
     metrics: Option<ControlMetrics>,
@@ -253,7 +255,7 @@ fn simulate(
         step: s.step,
         horizon: s.horizon(),
         b0: l.controller.b0,
-        fc: l.plant.params().fc,
+        fc: l.plant.coulomb_friction(),
         dtl_dt: match l.dtl {
             sim::plant::DtlHandling::Include => "include",
             sim::plant::DtlHandling::Ignore => "ignore",

@@ -10,7 +10,7 @@ use crate::adrc::{Controller, ControllerState, CONTROLLER_STATES};
 use crate::error::SimError;
 use crate::integrate::{step, Scheme, StageInputs};
 use crate::measurement::Measurement;
-use crate::plant::{DtlHandling, Plant, PlantInput, Pmdc, TorqueProfile};
+use crate::plant::{DtlHandling, OnPlant, Plant, PlantInput, Pmdc, TorqueProfile, WithPlant};
 use crate::run::DIVERGENCE_LIMIT;
 use crate::System;
 
@@ -134,7 +134,9 @@ impl ControlObserver for Trace {
 }
 
 /// A validated closed loop: plant, controller, inputs and mode. `P` is a [`Plant`]
-/// (the PMDC by default).
+/// (the PMDC by default) or the registry's [`crate::plant::AnyPlant`], as a validated
+/// scenario holds it ([`WithPlant`]: its run matches it once, then runs the concrete
+/// plant's loop).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClosedLoop<P = Pmdc> {
     /// The plant.
@@ -235,7 +237,7 @@ fn diverged(t: f64) -> SimError {
     }
 }
 
-impl<P: Plant> ClosedLoop<P> {
+impl<P: WithPlant> ClosedLoop<P> {
     /// Run `steps` steps of length `h` from rest, handing every sample to `obs`.
     ///
     /// In sampled mode `h` is the plant's step and Ts = `period_steps`·`h_base`, so
@@ -247,11 +249,29 @@ impl<P: Plant> ClosedLoop<P> {
         steps: usize,
         obs: &mut O,
     ) -> Result<(), SimError> {
-        On {
+        self.plant.with(Run {
             l: self,
-            plant: &self.plant,
-        }
-        .run(h, steps, obs)
+            h,
+            steps,
+            obs,
+        })
+    }
+}
+
+/// A run's arguments, waiting for the concrete plant ([`WithPlant::with`]).
+struct Run<'a, P, O> {
+    l: &'a ClosedLoop<P>,
+    h: f64,
+    steps: usize,
+    obs: &'a mut O,
+}
+
+impl<P, O: ControlObserver> OnPlant for Run<'_, P, O> {
+    type Out = Result<(), SimError>;
+
+    #[inline]
+    fn on<Q: Plant>(self, plant: &Q) -> Self::Out {
+        On { l: self.l, plant }.run(self.h, self.steps, self.obs)
     }
 }
 

@@ -3,6 +3,7 @@
 use crate::closed_loop::{ClosedLoop, Trace};
 use crate::control_metrics::{ControlAccumulator, ControlMetrics};
 use crate::error::SimError;
+use crate::plant::AnyPlant;
 use crate::refine::{refine, Refinement, RefinementSettings};
 
 /// A validated controller scenario (built by [`crate::control_spec::ControlScenarioSpec::validate`]).
@@ -14,8 +15,8 @@ pub struct ControlScenario {
     pub description: String,
     /// The controller's label.
     pub label: String,
-    /// Plant, controller, inputs and mode.
-    pub closed_loop: ClosedLoop,
+    /// Plant (any registered kind), controller, inputs and mode.
+    pub closed_loop: ClosedLoop<AnyPlant>,
     /// Base step h in s.
     pub step: f64,
     /// Number of steps of length `step`.

@@ -15,7 +15,7 @@ use crate::integrate::Scheme;
 use crate::limits::{self, Limits, RunSize};
 use crate::measurement::Measurement;
 use crate::noise::{Noise, SampleGrid};
-use crate::plant::{DtlHandling, Pmdc, PmdcParams, TorqueProfile, TorqueSpec};
+use crate::plant::{DtlHandling, PlantParams, TorqueProfile, TorqueSpec};
 use crate::refine::RefinementSettings;
 use crate::spec::{Problems, SCHEMA_VERSION};
 
@@ -31,15 +31,17 @@ pub struct ControlScenarioSpec {
     /// Free text.
     #[serde(default)]
     pub description: String,
-    /// The PMDC motor (default: the paper's values, Fc = 0).
+    /// The plant, tagged by `kind` (default `pmdc`: a `plant` without `kind` is the PMDC
+    /// motor); default: the paper's PMDC, Fc = 0.
     #[serde(default)]
-    pub plant: PmdcParams,
+    pub plant: PlantParams,
     /// The speed set-point step.
     pub setpoint: Setpoint,
-    /// The external load torque (default none).
+    /// The external load (a torque for the PMDC; default none).
     #[serde(default)]
     pub torque: TorqueSpec,
-    /// How the (La/Kt)·dTL/dt term enters (default `include`).
+    /// How the load's rate enters a plant whose dynamics see it, the PMDC's
+    /// (La/Kt)·dTL/dt (default `include`).
     #[serde(default)]
     pub dtl_dt: DtlHandling,
     /// Measurement noise added to y (default none).
@@ -101,10 +103,11 @@ pub struct ControllerSpec {
     pub law: LawSpec,
     /// The extended state observer.
     pub observer: ObserverSpec,
-    /// Input gain b0 in rad/(V·s³) (default: the plant's Kt/(n·La·Jeq)); > 0.
+    /// Input gain b0 (default: the plant's input gain b, the PMDC's Kt/(n·La·Jeq) in
+    /// rad/(V·s³)); > 0.
     #[serde(default)]
     pub b0: Option<f64>,
-    /// Actuator limit |u| ≤ u_max in V (default: none); > 0.
+    /// Actuator limit |u| ≤ u_max, in the unit of u (V for the PMDC; default: none); > 0.
     #[serde(default)]
     pub u_max: Option<f64>,
 }
@@ -195,7 +198,7 @@ impl ControlScenarioSpec {
     pub fn validate_within(&self, limits: &Limits) -> Result<ControlScenario, Problems> {
         let mut c = Checker::default();
         c.header(self.schema_version, &self.name);
-        c.params("plant", Pmdc::problems(&self.plant));
+        c.params("plant", self.plant.problems());
         let sp = self.setpoint;
         c.number(
             "setpoint.value",
@@ -264,7 +267,9 @@ impl ControlScenarioSpec {
                     .unwrap_or(1);
                 every_f = (self.output_interval / h).round().max(1.0);
             }
-            if let (Some(p), DtlHandling::Include) = (&torque, self.dtl_dt) {
+            if let (Some(p), DtlHandling::Include, true) =
+                (&torque, self.dtl_dt, self.plant.load_rate())
+            {
                 for (tj, _) in p.jumps() {
                     if (tj / h - (tj / h).round()).abs() > 1e-9 * (tj / h).max(1.0) {
                         c.fail(
@@ -346,7 +351,7 @@ impl ControlScenarioSpec {
         );
 
         let ctrl = self.controller(&mut c);
-        let plant = Pmdc::new(self.plant).ok();
+        let plant = self.plant.build().ok();
         if !c.0.is_empty() {
             return Err(Problems(c.0));
         }
@@ -356,7 +361,7 @@ impl ControlScenarioSpec {
             tracking,
             law,
             observer,
-            b0: self.controller.b0.unwrap_or(plant.b()),
+            b0: self.controller.b0.unwrap_or(plant.input_gain()),
             u_max: self.controller.u_max,
         };
         Ok(ControlScenario {

@@ -9,7 +9,16 @@
 //! and asks it the few things the controller's figures need: the input gain `b` (the
 //! default `b0`), the total disturbance `f = ÿ − b0·u` the observer should estimate, and
 //! the jump of `ẏ` at a jump of the load if its dynamics see the load's rate.
+//!
+//! A new plant goes in its own file here: a plain serde parameter struct (each field's
+//! unit, default and valid range in its doc table, `deny_unknown_fields`), a validated
+//! model built from it (`new(params)`, and `problems(&params)` listing every broken rule),
+//! its pure dynamics (`System<2>` with `Input = PlantInput`) and a [`Plant`] impl; then its
+//! `mod`/`pub use` lines below and one line in the registry (`plants!` below), from which
+//! the config's choice [`PlantParams`] (and so the config schema), the validated
+//! [`AnyPlant`] and the dispatch of a run to the concrete plant's loop follow.
 
+mod choice;
 mod pmdc;
 mod torque;
 
@@ -17,6 +26,53 @@ pub use pmdc::{DtlHandling, Pmdc, PmdcParams};
 pub use torque::{TorqueProfile, TorqueSpec};
 
 use crate::System;
+
+// The registry of plants, the one list of them: each line a variant of `PlantParams` (its
+// doc comment is the config schema's description of the kind) and of `AnyPlant`, its
+// config `kind`, its model and its parameter type (in this module). What it derives is in
+// `choice.rs`.
+choice::plants! {
+    /// The paper's PMDC motor (Section VI): y is the shaft speed in rad/s, u the armature
+    /// voltage in V, the load a torque in N·m.
+    Pmdc => "pmdc", Pmdc, PmdcParams;
+}
+
+/// The kind of a `plant` without `kind`: every config written before plants were a choice
+/// holds a PMDC so. A plant of this kind is also written without `kind`, so that those
+/// configs' canonical form (and the config hash of their runs) stays what it was.
+pub const DEFAULT_KIND: &str = "pmdc";
+
+impl Default for PlantParams {
+    /// The paper's PMDC motor.
+    fn default() -> Self {
+        PlantParams::Pmdc(PmdcParams::PAPER)
+    }
+}
+
+/// Something done with a plant, whatever its type: [`WithPlant::with`] calls it with the
+/// concrete plant (as `integrate::OnTableau` is called with a scheme's tableau).
+pub trait OnPlant {
+    /// What it gives.
+    type Out;
+    /// Do it with `plant`.
+    fn on<P: Plant>(self, plant: &P) -> Self::Out;
+}
+
+/// A plant, or the registry's choice of one ([`AnyPlant`]): what a
+/// [`crate::closed_loop::ClosedLoop`] holds. `with(f)` calls `f` with the concrete plant:
+/// directly for a plant, after one `match` for an [`AnyPlant`], so that a run dispatches
+/// once and every step after is compiled for the plant.
+pub trait WithPlant {
+    /// `f` applied to the concrete plant.
+    fn with<F: OnPlant>(&self, f: F) -> F::Out;
+}
+
+impl<P: Plant> WithPlant for P {
+    #[inline(always)]
+    fn with<F: OnPlant>(&self, f: F) -> F::Out {
+        f.on(self)
+    }
+}
 
 /// What drives a plant at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]

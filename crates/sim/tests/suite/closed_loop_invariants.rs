@@ -1,6 +1,7 @@
 //! Invariants of the closed loop that do not depend on the paper's figures.
 
 use sim::control_spec::ControlScenarioSpec;
+use sim::plant::{PlantParams, PmdcParams};
 
 fn spec(config: &str) -> ControlScenarioSpec {
     let path = format!("{}/../../configs/{config}", env!("CARGO_MANIFEST_DIR"));
@@ -17,7 +18,11 @@ fn total_disturbance_is_the_acceleration_not_explained_by_b0_u() {
     let mut sp = spec(PAPER);
     sp.step = 1e-4;
     sp.output_interval = 1e-4;
-    sp.plant.fc = 0.3;
+    assert_eq!(sp.plant, PlantParams::default(), "the paper's motor");
+    sp.plant = PlantParams::Pmdc(PmdcParams {
+        fc: 0.3,
+        ..PmdcParams::PAPER
+    });
     sp.controller.b0 = Some(2.5);
     sp.torque = serde_json::from_str(
         r#"{ "kind": "piecewise_linear", "points": [[2, 0], [3, 2], [4, 1]] }"#,

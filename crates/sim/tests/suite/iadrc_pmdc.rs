@@ -3,6 +3,7 @@
 use sim::closed_loop::ControlSample;
 use sim::control_scenario::ControlScenario;
 use sim::control_spec::ControlScenarioSpec;
+use sim::plant::{AnyPlant, PlantParams, Pmdc, PmdcParams};
 use sim::SimError;
 
 fn spec(config: &str) -> ControlScenarioSpec {
@@ -65,7 +66,8 @@ fn the_observer_follows_the_plant_once_converged() {
     }
     // …and the actual total disturbance is the plant model's: at rest on the set-point
     // before the torque, f = −a1·y + (b − b0)·u = −a1 (b0 = b).
-    let p = &s.closed_loop.plant;
+    let p = Pmdc::new(PmdcParams::PAPER).unwrap();
+    assert_eq!(s.closed_loop.plant, AnyPlant::Pmdc(p));
     assert!((q[4900].total_disturbance + p.a1()).abs() < 1e-3);
 }
 
@@ -134,7 +136,10 @@ fn sampled_controller_with_zero_order_hold_also_works() {
 #[test]
 fn invalid_parameters_are_all_named() {
     let mut sp = spec(PAPER);
-    sp.plant.ra = -1.0;
+    sp.plant = PlantParams::Pmdc(PmdcParams {
+        ra: -1.0,
+        ..PmdcParams::PAPER
+    });
     sp.step = 0.003; // 10 s is not a multiple
     sp.controller.b0 = Some(0.0);
     sp.controller.observer = serde_json::from_str(
