@@ -202,8 +202,10 @@ fn plot(path: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
                 }
             }
             let all: Vec<(&str, &[_])> = runs.iter().map(|(l, t)| (*l, &t[..])).collect();
-            if all.len() > 1 {
-                written.extend(super::control_figures::write_overlay(&all, dir)?);
+            // the tuned and the reference set run on the record's one plant
+            if let (true, Some(s)) = (all.len() > 1, scenarios.first()) {
+                let sig = s.closed_loop.plant.signals();
+                written.extend(super::control_figures::write_overlay(&all, &sig, dir)?);
             }
         }
     }

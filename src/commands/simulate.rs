@@ -10,6 +10,7 @@ use sim::closed_loop::{ControlSample, Mode};
 use sim::control_metrics::ControlMetrics;
 use sim::control_scenario::ControlScenario;
 use sim::control_spec::ControlScenarioSpec;
+use sim::plant::Signals;
 use sim::refine::Refinement;
 
 use super::control_figures;
@@ -130,6 +131,7 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
         .into_iter()
         .flatten()
         .collect::<Vec<_>>();
+    let signals = common_signals(&scenarios)?;
     ensure_dir(&args.out)?;
     let mut outcomes = Vec::new();
     let mut traces = Vec::new();
@@ -152,18 +154,49 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
             .filter_map(|((_, s), t)| t.as_ref().map(|t| (s.label.as_str(), &t[..])))
             .collect();
         if all.len() > 1 {
-            for f in control_figures::write_overlay(&all, dir)? {
+            for f in control_figures::write_overlay(&all, &signals, dir)? {
                 eprintln!("wrote {}", f.display());
             }
         }
     }
-    print!("{}", table(&outcomes, args.markdown));
+    print!("{}", table(&outcomes, &signals, args.markdown));
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     if failed > 0 {
         eprintln!("Error: {failed} config(s) could not be completed (see the table)");
         return Ok(ExitCode::FAILURE);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The signals of the configs' plants, which must be the same: one table and one overlay
+/// label every config's figures with them.
+fn common_signals(scenarios: &[(&Path, ControlScenario)]) -> Result<Signals> {
+    let Some(((first, s0), rest)) = scenarios.split_first() else {
+        bail!("no controller config given");
+    };
+    let plant = &s0.closed_loop.plant;
+    for (path, s) in rest {
+        let other = &s.closed_loop.plant;
+        if other.signals() != plant.signals() {
+            let (a, b) = (plant.signals(), other.signals());
+            bail!(
+                "{}: its plant (`{}`: y is a {} in {}, u in {}) does not have the signals of {}'s \
+                 (`{}`: a {} in {}, u in {}): one table and one overlay show every config in one \
+                 set of units, so simulate them separately",
+                path.display(),
+                other.kind(),
+                b.output,
+                b.output_unit,
+                b.control_unit,
+                first.display(),
+                plant.kind(),
+                a.output,
+                a.output_unit,
+                a.control_unit
+            );
+        }
+    }
+    Ok(plant.signals())
 }
 
 fn mode_name(s: &ControlScenario) -> String {
@@ -334,27 +367,30 @@ fn num(v: Option<f64>) -> String {
 /// Reads one figure of a run.
 type Figure = fn(&ControlMetrics) -> Option<f64>;
 
-/// The figures of every config side by side.
-fn table(outcomes: &[Outcome], markdown: bool) -> String {
-    let rows: [(&str, Figure); 9] = [
-        ("ITAE [rad·s]", |m| Some(m.itae)),
-        ("IAE [rad]", |m| Some(m.iae)),
-        ("ISE [rad²/s]", |m| Some(m.ise)),
-        ("ISU [V²·s]", |m| Some(m.isu)),
-        ("max abs(u) [V]", |m| Some(m.max_abs_u)),
-        ("overshoot [%]", |m| Some(m.overshoot_percent)),
-        ("2 % settling time [s]", |m| m.settling_time),
-        ("disturbance peak abs(r − y) [rad/s]", |m| {
-            m.disturbance_peak
+/// The figures of every config side by side, in the units of the plants' signals `sig`.
+fn table(outcomes: &[Outcome], sig: &Signals, markdown: bool) -> String {
+    let rows: [(String, Figure); 9] = [
+        (format!("ITAE [{}]", sig.itae_unit), |m| Some(m.itae)),
+        (format!("IAE [{}]", sig.iae_unit), |m| Some(m.iae)),
+        (format!("ISE [{}]", sig.ise_unit), |m| Some(m.ise)),
+        (format!("ISU [{}]", sig.isu_unit), |m| Some(m.isu)),
+        (format!("max abs(u) [{}]", sig.control_unit), |m| {
+            Some(m.max_abs_u)
         }),
-        ("2 % recovery time [s]", |m| m.recovery_time),
+        ("overshoot [%]".into(), |m| Some(m.overshoot_percent)),
+        ("2 % settling time [s]".into(), |m| m.settling_time),
+        (
+            format!("disturbance peak abs(r − y) [{}]", sig.output_unit),
+            |m| m.disturbance_peak,
+        ),
+        ("2 % recovery time [s]".into(), |m| m.recovery_time),
     ];
     let mut grid: Vec<Vec<String>> = Vec::new();
     let mut head = vec!["figure".to_string()];
     head.extend(outcomes.iter().map(|o| o.label.clone()));
     grid.push(head);
     for (i, (name, f)) in rows.iter().enumerate() {
-        let mut row = vec![name.to_string()];
+        let mut row = vec![name.clone()];
         for o in outcomes {
             row.push(match (&o.metrics, &o.error) {
                 (Some(m), _) => num(f(m)),

@@ -6,7 +6,7 @@
 use std::fmt::Write;
 
 use super::code::{code, helper, Block, Code};
-use super::ControllerSet;
+use super::{ascii, ControllerSet};
 use crate::export::c::stmts;
 use crate::export::law_code::locals;
 use crate::export::law_code::Dialect;
@@ -289,13 +289,15 @@ pub fn render(set: &ControllerSet) -> String {
         -ffp-contract=off (GCC's default under -std=c99; clang's default is on) to keep the \
         order of operations. Float: the same operations in single \
         precision (its drift from double: docs/export.md, `sond export`).";
+    let sig = &set.signals;
+    let (y, what, u) = (ascii(sig.output_unit), sig.output, ascii(sig.control_unit));
     let _ = writeln!(
         o,
         "/* {}\n *\n{}\n *\n\
          \x20* Use (double; the float variant adds _f to every name):\n\
          \x20*   {id}_state s; {id}_init(&s);\n\
          \x20*   every Ts: u = {id}_step(&s, r, y);\n\
-         \x20* r: set-point, y: measured output (rad/s for the speed loop), u: control (V).\n\
+         \x20* r: set-point, y: measured output ({y} for the {what} loop), u: control ({u}).\n\
          \x20*\n{}\n *\n\
          \x20* Tuned parameters (config path = value, unit):",
         wrap(&intro, 90, " * ").trim_start_matches(" * "),

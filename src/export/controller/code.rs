@@ -496,6 +496,7 @@ mod tests {
         PdParams, Smeso, SmesoParams,
     };
     use sim::differentiator::{Sond, SondParams};
+    use sim::plant::{Plant, Pmdc};
     use sim::Scheme;
 
     fn set(controller: Controller) -> ControllerSet {
@@ -506,6 +507,7 @@ mod tests {
             params: vec![],
             controller,
             b0_from: "controller.b0".into(),
+            signals: <Pmdc as Plant>::SIGNALS,
             ts: 1e-3,
             ts_from: "--ts",
             scheme: Scheme::Rk4,

@@ -17,6 +17,7 @@ use anyhow::{anyhow, bail, Result};
 use serde_json::Value;
 use sim::adrc::{Controller, Law, Observer, Tracking};
 use sim::control_spec::{ControlScenarioSpec, ModeSpec};
+use sim::plant::Signals;
 use sim::Scheme;
 use tune::objectives::controller::set_path;
 use tune::spec::ObjectiveSpec;
@@ -34,8 +35,8 @@ pub struct Param {
     pub path: String,
     /// Its value.
     pub value: f64,
-    /// Its unit (`-` where dimensionless or unstated).
-    pub unit: &'static str,
+    /// Its unit in ASCII (`rad/s^3`; `-` where dimensionless or unstated).
+    pub unit: String,
 }
 
 /// A tuned controller set, ready to export.
@@ -52,8 +53,11 @@ pub struct ControllerSet {
     pub params: Vec<Param>,
     /// The validated controller with the tuned parameters.
     pub controller: Controller,
-    /// Where b0 comes from: `controller.b0`, or the plant's Kt/(n·La·Jeq).
+    /// Where b0 comes from: `controller.b0`, or the plant's input gain (the PMDC's
+    /// Kt/(n·La·Jeq)).
     pub b0_from: String,
+    /// The plant's signals: the units of y, of u and of the parameters that carry them.
+    pub signals: Signals,
     /// Sample period in s.
     pub ts: f64,
     /// Where it comes from: `--ts` or [`TS_FROM_MODE`].
@@ -89,14 +93,28 @@ pub fn kinds(c: &Controller) -> [&'static str; 3] {
     ]
 }
 
-/// Every parameter of `c` by config path and unit, block by block.
-fn parameters(c: &Controller) -> Vec<Param> {
+/// A unit as the docs write it (`rad/(V·s³)`) in ASCII, as code comments and CSV cells
+/// write it (`rad/(V*s^3)`).
+pub fn ascii(unit: &str) -> String {
+    unit.replace('·', "*").replace('²', "^2").replace('³', "^3")
+}
+
+/// Every parameter of `c` by config path and unit, block by block; a unit that is the
+/// plant's comes from its signals `sig` (y's for the TD's `c` and the NLSEF's δ, ÿ's for
+/// Han's r and the INLSEF's δ, b's for b0, u's for u_max).
+fn parameters(c: &Controller, sig: &Signals) -> Vec<Param> {
+    let (y, accel, gain, u) = (
+        ascii(sig.output_unit),
+        ascii(sig.accel_unit),
+        ascii(sig.gain_unit),
+        ascii(sig.control_unit),
+    );
     let mut out = Vec::new();
-    let mut push = |block: &str, name: &str, value: f64, unit: &'static str| {
+    let mut push = |block: &str, name: &str, value: f64, unit: &str| {
         out.push(Param {
             path: format!("controller.{block}{name}"),
             value,
-            unit,
+            unit: unit.to_string(),
         })
     };
     match c.tracking {
@@ -104,11 +122,11 @@ fn parameters(c: &Controller) -> Vec<Param> {
             let p = s.params();
             push("tracking.", "a", p.a, "-");
             push("tracking.", "b", p.b, "-");
-            push("tracking.", "c", p.c, "rad/s");
+            push("tracking.", "c", p.c, &y);
             push("tracking.", "rho", p.rho, "rad/s");
         }
         Tracking::Han(p) => {
-            push("tracking.", "r", p.r, "rad/s^3");
+            push("tracking.", "r", p.r, &accel);
             push("tracking.", "h0", p.h0, "s");
         }
         Tracking::None => {}
@@ -125,7 +143,7 @@ fn parameters(c: &Controller) -> Vec<Param> {
             ] {
                 push("law.", n, v, "-");
             }
-            push("law.", "delta", p.delta, "rad/s^3");
+            push("law.", "delta", p.delta, &accel);
             for (n, v) in [
                 ("mu1", p.mu1),
                 ("mu2", p.mu2),
@@ -143,7 +161,7 @@ fn parameters(c: &Controller) -> Vec<Param> {
             push("law.", "beta2", p.beta2, "1/s");
             push("law.", "alpha1", p.alpha1, "-");
             push("law.", "alpha2", p.alpha2, "-");
-            push("law.", "delta", p.delta, "rad/s");
+            push("law.", "delta", p.delta, &y);
         }
         Law::Pd(p) => push("law.", "omega_c", p.omega_c, "rad/s"),
     }
@@ -160,9 +178,9 @@ fn parameters(c: &Controller) -> Vec<Param> {
         }
         Observer::Leso(o) => push("observer.", "omega_o", o.params().omega_o, "rad/s"),
     }
-    push("", "b0", c.b0, "rad/(V*s^3)");
+    push("", "b0", c.b0, &gain);
     if let Some(m) = c.u_max {
-        push("", "u_max", m, "V");
+        push("", "u_max", m, &u);
     }
     out
 }
@@ -240,17 +258,22 @@ impl ControllerSet {
         };
         super::code_text("config.objective.scenario.controller.label", &valid.label)?;
         let controller = valid.closed_loop.controller;
+        let signals = valid.closed_loop.plant.signals();
         let b0_from = match spec.controller.b0 {
             Some(_) => "controller.b0".to_string(),
-            None => "the plant, Kt/(n*La*Jeq): controller.b0 is not set".to_string(),
+            None => format!(
+                "the plant, {}: controller.b0 is not set",
+                ascii(signals.gain)
+            ),
         };
         let set = Self {
             name: record.name.clone(),
             kind: kinds(&controller).join("+"),
             label: valid.label,
-            params: parameters(&controller),
+            params: parameters(&controller, &signals),
             controller,
             b0_from,
+            signals,
             ts,
             ts_from,
             scheme,
@@ -317,7 +340,7 @@ impl ControllerSet {
         let units: serde_json::Map<String, Value> = self
             .params
             .iter()
-            .map(|p| (p.path.clone(), p.unit.into()))
+            .map(|p| (p.path.clone(), p.unit.clone().into()))
             .collect();
         let constants: serde_json::Map<String, Value> = code::code(self)
             .constants

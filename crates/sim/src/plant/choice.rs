@@ -125,6 +125,13 @@ macro_rules! plants {
                 }
             }
 
+            /// Its signals' names and units ([`Plant::SIGNALS`]).
+            pub fn signals(&self) -> Signals {
+                match self {
+                    $( AnyPlant::$variant(_) => <$model as Plant>::SIGNALS, )+
+                }
+            }
+
             /// The input gain b ([`Plant::input_gain`]).
             pub fn input_gain(&self) -> f64 {
                 match self {

@@ -85,11 +85,46 @@ pub struct PlantInput {
     pub load_rate: f64,
 }
 
+/// What a plant's signals are, for the tables, figures and exported code that show them:
+/// names, and units written as in the docs (`rad/s²`, `N·m`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Signals {
+    /// What y is, e.g. `speed`.
+    pub output: &'static str,
+    /// Unit of y (and of r, v1, z1 and the errors r − y, e0), e.g. `rad/s`.
+    pub output_unit: &'static str,
+    /// What ẏ is, e.g. `acceleration`.
+    pub rate: &'static str,
+    /// Unit of ẏ (and of v2, z2, e1), e.g. `rad/s²`.
+    pub rate_unit: &'static str,
+    /// Unit of ÿ (and of the total disturbance f, z3 and u0), e.g. `rad/s³`.
+    pub accel_unit: &'static str,
+    /// What u is, e.g. `armature voltage`.
+    pub control: &'static str,
+    /// Unit of u, e.g. `V`.
+    pub control_unit: &'static str,
+    /// The input gain b in the parameters' symbols, e.g. `Kt/(n·La·Jeq)`.
+    pub gain: &'static str,
+    /// Unit of b and b0, e.g. `rad/(V·s³)`.
+    pub gain_unit: &'static str,
+    /// Unit of ITAE = ∫t·|r − y|dt, e.g. `rad·s`.
+    pub itae_unit: &'static str,
+    /// Unit of IAE = ∫|r − y|dt, e.g. `rad`.
+    pub iae_unit: &'static str,
+    /// Unit of ISE = ∫(r − y)²dt, e.g. `rad²/s`.
+    pub ise_unit: &'static str,
+    /// Unit of ISU = ∫u²dt, e.g. `V²·s`.
+    pub isu_unit: &'static str,
+}
+
 /// A validated plant: pure second-order dynamics on the state `[y, ẏ]`, driven by the
 /// control and the external load ([`PlantInput`]).
 pub trait Plant: System<2, Input = PlantInput> {
     /// Display name.
     const NAME: &'static str;
+
+    /// Its signals' names and units.
+    const SIGNALS: Signals;
 
     /// Whether the dynamics see the load's rate (the PMDC's `(La/Kt)·dTL/dt`): a jump of
     /// the load is then an impulse, applied by the loop as a jump of `ẏ`

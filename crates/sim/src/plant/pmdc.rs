@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Plant, PlantInput};
+use super::{Plant, PlantInput, Signals};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sign;
 use crate::System;
@@ -188,6 +188,22 @@ impl System<2> for Pmdc {
 
 impl Plant for Pmdc {
     const NAME: &'static str = "PMDC motor";
+
+    const SIGNALS: Signals = Signals {
+        output: "speed",
+        output_unit: "rad/s",
+        rate: "acceleration",
+        rate_unit: "rad/s²",
+        accel_unit: "rad/s³",
+        control: "armature voltage",
+        control_unit: "V",
+        gain: "Kt/(n·La·Jeq)",
+        gain_unit: "rad/(V·s³)",
+        itae_unit: "rad·s",
+        iae_unit: "rad",
+        ise_unit: "rad²/s",
+        isu_unit: "V²·s",
+    };
 
     /// The `(La/Kt)·dTL/dt` term of `d` (unless the scenario's `dtl_dt` is `ignore`).
     const LOAD_RATE: bool = true;
