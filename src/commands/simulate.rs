@@ -36,7 +36,9 @@ struct Record<'a> {
     /// The plant's Coulomb friction, for a plant with such a term (the PMDC).
     #[serde(skip_serializing_if = "Option::is_none")]
     fc: Option<f64>,
-    dtl_dt: &'static str,
+    /// How the load's rate entered, for a plant whose dynamics see it (the PMDC).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    dtl_dt: Option<&'static str>,
     /// The figures at the configured step.
     metrics: Option<ControlMetrics>,
     converged: Option<bool>,
@@ -289,10 +291,10 @@ fn simulate(
         horizon: s.horizon(),
         b0: l.controller.b0,
         fc: l.plant.coulomb_friction(),
-        dtl_dt: match l.dtl {
+        dtl_dt: l.plant.load_rate().then_some(match l.dtl {
             sim::plant::DtlHandling::Include => "include",
             sim::plant::DtlHandling::Ignore => "ignore",
-        },
+        }),
         metrics,
         converged,
         verdict: verdict_text.clone(),

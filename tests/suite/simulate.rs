@@ -209,3 +209,48 @@ fn a_tuned_controller_record_runs_with_its_reference_beside_it() {
         text(&o.stderr)
     );
 }
+
+/// A config on the second plant (the mass–spring–damper) runs with its own units in the
+/// table and the metrics record states no PMDC fields; configs on plants with other
+/// signals are refused together, naming both files, before anything is written.
+#[test]
+fn a_second_plant_is_labelled_in_its_units_and_not_mixed_with_the_pmdc() {
+    let msd = "configs/iadrc/mass_spring_damper.json";
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = sond(&["simulate", msd, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let table = text(&o.stdout);
+    for label in [
+        "ITAE [m·s²]",
+        "ISU [N²·s]",
+        "max abs(u) [N]",
+        "disturbance peak abs(r − y) [m]",
+    ] {
+        assert!(table.contains(label), "{label} in\n{table}");
+    }
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("iadrc-mass-spring-damper.metrics.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(json["converged"], true);
+    assert_eq!(json["b0"], 1.0);
+    assert!(
+        json.get("fc").is_none() && json.get("dtl_dt").is_none(),
+        "{json}"
+    );
+
+    let mixed = dir.path().join("mixed");
+    let o = sond(&[
+        "simulate",
+        BUNDLED[0],
+        msd,
+        "--out",
+        mixed.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = text(&o.stderr);
+    assert!(e.contains(msd) && e.contains(BUNDLED[0]), "{e}");
+    assert!(e.contains("simulate them separately"), "{e}");
+    assert!(!mixed.exists(), "nothing written");
+}

@@ -125,6 +125,13 @@ macro_rules! plants {
                 }
             }
 
+            /// Whether its dynamics see the load's rate ([`Plant::LOAD_RATE`]).
+            pub fn load_rate(&self) -> bool {
+                match self {
+                    $( AnyPlant::$variant(_) => <$model as Plant>::LOAD_RATE, )+
+                }
+            }
+
             /// Its signals' names and units ([`Plant::SIGNALS`]).
             pub fn signals(&self) -> Signals {
                 match self {

@@ -1,5 +1,5 @@
-//! Plants driven by the controllers, all behind [`Plant`]: the paper's PMDC motor, and
-//! the load profile a controller scenario applies to its plant.
+//! Plants driven by the controllers, all behind [`Plant`]: the paper's PMDC motor and a
+//! mass–spring–damper, and the load profile a controller scenario applies to its plant.
 //!
 //! A plant is a second-order system in the form an ADRC assumes: its state is `[y, ẏ]`
 //! (the output and its rate), its dynamics `ÿ = φ(t, y, ẏ, load) + b·u` are pure
@@ -19,9 +19,11 @@
 //! [`AnyPlant`] and the dispatch of a run to the concrete plant's loop follow.
 
 mod choice;
+mod mass_spring_damper;
 mod pmdc;
 mod torque;
 
+pub use mass_spring_damper::{MassSpringDamper, MassSpringDamperParams};
 pub use pmdc::{DtlHandling, Pmdc, PmdcParams};
 pub use torque::{TorqueProfile, TorqueSpec};
 
@@ -35,6 +37,9 @@ choice::plants! {
     /// The paper's PMDC motor (Section VI): y is the shaft speed in rad/s, u the armature
     /// voltage in V, the load a torque in N·m.
     Pmdc => "pmdc", Pmdc, PmdcParams;
+    /// A mass–spring–damper: y is the position in m, u the actuator's force in N, the load
+    /// a force in N.
+    MassSpringDamper => "mass_spring_damper", MassSpringDamper, MassSpringDamperParams;
 }
 
 /// The kind of a `plant` without `kind`: every config written before plants were a choice

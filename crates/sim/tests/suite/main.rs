@@ -5,6 +5,7 @@ mod alloc_count;
 mod closed_loop_invariants;
 mod control_no_alloc;
 mod iadrc_pmdc;
+mod mass_spring_damper;
 mod no_alloc;
 mod paper_tables;
 mod sampled_data;
