@@ -5,7 +5,7 @@
 #![warn(missing_docs)]
 // `unsafe` only where the CPU's SIMD or FMA is used, each place allowed by name:
 // lanes::x86 (the intrinsics, and the switches avx2/avx512 the batch kernels run in),
-// run::run_fma and ClosedLoop::run_fma (FMA for a function with explicit parameters: a
+// run::run_fma and closed_loop's run_fma (FMA for a function with explicit parameters: a
 // closure through a switch loses their noalias, measured 0.6 M more instructions in
 // 12 M on a scalar SOND run).
 #![deny(unsafe_code)]

@@ -5,7 +5,7 @@
 //! The methods are safe to call only on a CPU with the features named on each type: the
 //! types are crate-private and built only inside the batch kernels, which run inside
 //! [`avx2`] or [`avx512`] (the CPU checked first, the kernel compiled with the features).
-//! With `run::run_fma` and `ClosedLoop::run_fma` (FMA switched on for one function with
+//! With `run::run_fma` and `closed_loop`'s `run_fma` (FMA switched on for one function with
 //! explicit parameters, whose `noalias` a closure through [`avx2`]'s kind of switch
 //! would lose), this module is the crate's only `unsafe` code: the intrinsics and the
 //! switches [`avx2`] and [`avx512`].
