@@ -433,8 +433,8 @@ pub struct ExportArgs {
     #[arg(value_name = "TUNED")]
     pub record: PathBuf,
     /// Output format.
-    #[arg(long, value_enum)]
-    pub format: crate::export::Format,
+    #[arg(long, value_parser = format_parser())]
+    pub format: export::Format,
     /// Sample period of the generated update in s. Default: a differentiator set's
     /// scenario step; a controller set's `mode.period` if it was tuned sampled (a
     /// continuous-time controller has no period: --ts is then required).
@@ -448,6 +448,17 @@ pub struct ExportArgs {
     /// Write to this file (atomically) instead of standard output.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+}
+
+/// An export format on the command line, by its name (`export::Format`).
+fn format_parser() -> impl clap::builder::TypedValueParser<Value = export::Format> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        export::Format::ALL
+            .iter()
+            .map(|f| PossibleValue::new(f.name()).help(f.title())),
+    )
+    .map(|name| export::Format::from_name(&name).expect("the parser admits only listed names"))
 }
 
 /// An integration scheme on the command line, by its config name, from the registry

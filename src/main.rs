@@ -5,7 +5,6 @@ mod cli;
 mod commands;
 mod config;
 mod exit;
-mod export;
 mod fsutil;
 mod plot;
 mod records;

@@ -1,4 +1,4 @@
-//! `sond export`: a tuned record in another tool's format (see [`crate::export`]).
+//! `sond export`: a tuned record in another tool's format (see the `export` crate).
 
 use std::process::ExitCode;
 
@@ -6,8 +6,8 @@ use anyhow::Result;
 use tune::TunedRecord;
 
 use crate::cli::ExportArgs;
-use crate::export::Export;
 use crate::fsutil::write_atomic;
+use export::Export;
 
 /// Run `sond export`.
 pub fn run(args: &ExportArgs) -> Result<ExitCode> {

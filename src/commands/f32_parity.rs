@@ -16,7 +16,7 @@ use tune::TunedRecord;
 use super::eval::load_record;
 use crate::cli::EvalArgs;
 use crate::config::invalid;
-use crate::export::ExportSet;
+use export::ExportSet;
 
 /// One index in both precisions.
 #[derive(Debug, Clone, Serialize)]

@@ -8,10 +8,10 @@ use std::fmt::Write;
 
 use super::code::{code, helper, Block, Code};
 use super::ControllerSet;
-use crate::export::law_code::Dialect;
-use crate::export::matlab::{built_once, stmts};
-use crate::export::step_plan::{described, StepPlan};
-use crate::export::{lit, wrap};
+use crate::law_code::Dialect;
+use crate::matlab::{built_once, stmts};
+use crate::step_plan::{described, StepPlan};
+use crate::{lit, wrap};
 
 fn dialect(id: &str) -> Dialect {
     let mut calls: Vec<(&'static str, String)> = ["sig(", "sign(", "fal(", "sat(", "fhan("]

@@ -1,7 +1,7 @@
 //! The blocks of a sampled ADRC controller as small statement lists that each code
 //! generator prints in its own syntax. The statements are traced from the Rust blocks'
 //! own generic definitions (`sim::adrc::inlsef_u0`, `smeso_deriv`, … and the SOND's
-//! `sim::sampled::Law`) run on the tracing number ([`crate::export::trace`]), so they are
+//! `sim::sampled::Law`) run on the tracing number ([`crate::trace`]), so they are
 //! the Rust operations in their order and double precision repeats Rust's arithmetic;
 //! what is written here is each block's interface, its constants and their comments.
 //!
@@ -18,8 +18,8 @@ use sim::sampled;
 use sim::spec::MethodParams;
 
 use super::ControllerSet;
-use crate::export::law_code::Stmt;
-use crate::export::trace::{record_with, Traced};
+use crate::law_code::Stmt;
+use crate::trace::{record_with, Traced};
 use sim::num::Num;
 
 /// One named constant of the generated code.
@@ -200,7 +200,7 @@ pub fn helper(name: &str) -> Option<Helper> {
     match name {
         "fal" => Some(Helper {
             params: &["e", "alpha", "delta"],
-            stmts: crate::export::trace::record(["y"], || {
+            stmts: crate::trace::record(["y"], || {
                 let [e, alpha, delta] = vars(["e", "alpha", "delta"]);
                 [sim::nonlinear::fal_body(e, alpha, delta)]
             }),
@@ -209,7 +209,7 @@ pub fn helper(name: &str) -> Option<Helper> {
         }),
         "fhan" => Some(Helper {
             params: &["x1", "x2", "r", "h0"],
-            stmts: crate::export::trace::record(["fh"], || {
+            stmts: crate::trace::record(["fh"], || {
                 let [x1, x2, r, h0] = vars(["x1", "x2", "r", "h0"]);
                 [sim::nonlinear::fhan_body(x1, x2, r, h0)]
             }),

@@ -1,27 +1,6 @@
-//! `sond export`: a tuned record's parameters in other tools' formats, and its
-//! sampled-data implementation as code (C, Python, MATLAB/Octave): the update of a
-//! tuned differentiator ([`ExportSet`]) or the sampled ADRC controller of a tuned
-//! controller set ([`controller::ControllerSet`]).
-//!
-//! Every generator writes the step of the Rust reference ([`sim::sampled::Law`] and
-//! [`sim::sampled::sampled_step`] for differentiators,
-//! [`sim::adrc::Controller::sample_step`] for controllers) with the same operations in
-//! the same order and its constants derived in Rust and printed in shortest round-trip
-//! form, so that the double-precision code reproduces Rust bit for bit where the C
-//! library's `tanh`, `exp` and `pow` are the ones Rust calls, and to ~1e-12 where Rust
-//! uses its own tanh and fused multiply-adds (the SOND's `sim::fast_tanh`, within 8 ulp
-//! of libm's) (tested:
-//! tests/suite/export.rs, tests/suite/export_controller.rs).
-
-mod c;
-pub mod controller;
-mod csv;
-pub mod filter;
-mod law_code;
-mod matlab;
-mod python;
-mod step_plan;
-mod trace;
+//! A tuned record, ready to export ([`Export`]: a differentiator, controller or filter set)
+//! and the formats it is rendered in ([`Format`]); the checks every exported record passes
+//! and the literals every printer writes ([`lit`], [`lit32`], [`wrap`]).
 
 use std::collections::BTreeMap;
 
@@ -32,10 +11,11 @@ use sim::Scheme;
 use tune::spec::ObjectiveSpec;
 use tune::TunedRecord;
 
-use controller::ControllerSet;
+use crate::controller::ControllerSet;
+use crate::{c, csv, filter, matlab, python};
 
 /// Output formats of `sond export`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// The tuned parameters and the derived constants of the update as JSON.
     Json,
@@ -47,6 +27,48 @@ pub enum Format {
     C,
     /// One row per parameter: name, value, unit.
     Csv,
+}
+
+impl Format {
+    /// Every format, in the order `sond export --help` lists them.
+    pub const ALL: [Format; 5] = [
+        Format::Json,
+        Format::Matlab,
+        Format::Python,
+        Format::C,
+        Format::Csv,
+    ];
+
+    /// Name on the command line (`--format json`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Json => "json",
+            Format::Matlab => "matlab",
+            Format::Python => "python",
+            Format::C => "c",
+            Format::Csv => "csv",
+        }
+    }
+
+    /// What the format holds, in words (the command line's help).
+    pub fn title(self) -> &'static str {
+        match self {
+            Format::Json => "The tuned parameters and the derived constants of the update as JSON",
+            Format::Matlab => {
+                "A MATLAB/Octave function file that builds a struct (once) and steps the update"
+            }
+            Format::Python => {
+                "A Python module: `PARAMS` and `update(state, u, ts)` (a controller: `step(state, r, y)`)"
+            }
+            Format::C => "A header-only C implementation, double and float",
+            Format::Csv => "One row per parameter: name, value, unit",
+        }
+    }
+
+    /// The format by its name on the command line.
+    pub fn from_name(name: &str) -> Option<Format> {
+        Format::ALL.into_iter().find(|f| f.name() == name)
+    }
 }
 
 /// What an export needs from a tuned record.
@@ -377,4 +399,19 @@ pub fn wrap(text: &str, width: usize, prefix: &str) -> String {
 /// The same for a float constant, rounded to `f32` first (C: append `f`).
 pub fn lit32(v: f64) -> String {
     format!("{:e}", v as f32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_format_is_found_by_its_name_and_no_other() {
+        for f in Format::ALL {
+            assert_eq!(Format::from_name(f.name()), Some(f));
+            assert!(!f.title().ends_with('.'), "clap's help drops the period");
+        }
+        assert_eq!(Format::from_name("JSON"), None);
+        assert_eq!(Format::from_name(""), None);
+    }
 }

@@ -7,11 +7,11 @@ use std::fmt::Write;
 
 use super::code::{code, helper, Block, Code};
 use super::ControllerSet;
-use crate::export::c::stmts;
-use crate::export::law_code::locals;
-use crate::export::law_code::Dialect;
-use crate::export::step_plan::{described, StepPlan};
-use crate::export::{lit, lit32, wrap};
+use crate::c::stmts;
+use crate::law_code::locals;
+use crate::law_code::Dialect;
+use crate::step_plan::{described, StepPlan};
+use crate::{lit, lit32, wrap};
 
 /// The state's fields, in the order of `sim::adrc::ControllerState`.
 pub const FIELDS: [&str; 6] = ["td1", "td2", "z1", "z2", "z3", "integral"];

@@ -7,10 +7,10 @@ use std::fmt::Write;
 use super::c::FIELDS;
 use super::code::{code, helper, Block, Code};
 use super::ControllerSet;
-use crate::export::law_code::Dialect;
-use crate::export::python::stmts;
-use crate::export::step_plan::{described, StepPlan};
-use crate::export::{lit, wrap};
+use crate::law_code::Dialect;
+use crate::python::stmts;
+use crate::step_plan::{described, StepPlan};
+use crate::{lit, wrap};
 
 fn dialect() -> Dialect {
     Dialect {
