@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::Override;
+use app::config::Override;
 
 /// Simulate and compare nonlinear tracking differentiators (the SOND and its rivals).
 #[derive(Debug, Parser)]

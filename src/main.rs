@@ -3,19 +3,12 @@
 
 mod cli;
 mod commands;
-mod config;
-mod exit;
-mod fsutil;
 mod plot;
-mod records;
-mod runner;
-mod schema;
-mod schema_check;
 mod serve;
-mod strict_json;
 
 use std::process::ExitCode;
 
+use app::exit;
 use clap::Parser;
 
 fn main() -> ExitCode {

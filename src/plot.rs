@@ -9,7 +9,7 @@ use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::fsutil::{ensure_dir, temp_path, write_atomic};
+use app::fsutil::{ensure_dir, temp_path, write_atomic};
 
 /// One line on a panel.
 #[derive(Debug, Clone)]

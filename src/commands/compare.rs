@@ -13,7 +13,7 @@ use sim::{Metrics, PaperFigures, Scenario};
 
 use super::{figures, markdown, table};
 use crate::cli::CompareArgs;
-use crate::config::load_scenario;
+use app::config::load_scenario;
 
 /// The whole report, as printed by `--json`.
 #[derive(Debug, Serialize)]

@@ -16,11 +16,11 @@ use tune::spec::ObjectiveSpec;
 use tune::{Flow, LogRecord, TuneSpec, TunedRecord};
 
 use crate::cli::DesignArgs;
-use crate::config::invalid;
-use crate::exit::INTERRUPTED;
-use crate::fsutil::{ensure_dir, read_input, write_atomic};
 use crate::plot::{self, Figure, Panel, Series};
-use crate::runner::{run_job, stop_on_ctrl_c, threads};
+use app::config::invalid;
+use app::exit::INTERRUPTED;
+use app::fsutil::{ensure_dir, read_input, write_atomic};
+use app::runner::{run_job, stop_on_ctrl_c, threads};
 
 /// Version of the `<name>.design.json` summary.
 const SUMMARY_VERSION: u32 = 1;

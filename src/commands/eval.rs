@@ -11,7 +11,7 @@ use tune::verdicts::Verdict;
 use tune::{Assessment, HeldOut, TunedRecord};
 
 use crate::cli::EvalArgs;
-use crate::config::invalid;
+use app::config::invalid;
 
 /// The objective of a record, in words: `1·ITAE`, the scenario's step and name.
 fn objective_text(r: &TunedRecord) -> (String, f64, String) {
@@ -183,12 +183,12 @@ fn render(
 
 /// The figures of a record's tuned set beside its reference, in `dir`.
 fn plot(path: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
-    crate::fsutil::ensure_dir(dir)?;
+    app::fsutil::ensure_dir(dir)?;
     let r = load_record(path)?;
     let mut written = Vec::new();
     match &r.config.objective {
         ObjectiveSpec::Differentiator { .. } => {
-            let s = crate::config::load_scenario(path, &[], true)?;
+            let s = app::config::load_scenario(path, &[], true)?;
             let traces: Vec<_> = super::figures::traces(&s).into_iter().flatten().collect();
             written.extend(super::figures::write(&s, &traces, dir)?);
         }
@@ -257,9 +257,9 @@ fn markdown(rows: &[Row]) -> String {
 /// Read a tuned record (through the input size limit and the strict JSON reader:
 /// a repeated key is refused with its path, as in every config).
 pub fn load_record(path: &Path) -> Result<TunedRecord> {
-    let mut r: TunedRecord = crate::config::load_json(path, &[])?;
+    let mut r: TunedRecord = app::config::load_json(path, &[])?;
     let name = path.display().to_string();
-    crate::records::attach_tune(&mut r.config, &crate::records::base_of(path), &name)?;
+    app::records::attach_tune(&mut r.config, &app::records::base_of(path), &name)?;
     Ok(r)
 }
 

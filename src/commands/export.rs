@@ -6,7 +6,7 @@ use anyhow::Result;
 use tune::TunedRecord;
 
 use crate::cli::ExportArgs;
-use crate::fsutil::write_atomic;
+use app::fsutil::write_atomic;
 use export::Export;
 
 /// Run `sond export`.

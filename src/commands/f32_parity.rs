@@ -15,7 +15,7 @@ use tune::TunedRecord;
 
 use super::eval::load_record;
 use crate::cli::EvalArgs;
-use crate::config::invalid;
+use app::config::invalid;
 use export::ExportSet;
 
 /// One index in both precisions.

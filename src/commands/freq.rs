@@ -12,9 +12,9 @@ use sim::frequency::{self, EmpiricalPoint, SineStream};
 use sim::linearised::SecondOrder;
 
 use crate::cli::FreqArgs;
-use crate::config::load_scenario;
-use crate::fsutil::{ensure_dir, write_atomic};
 use crate::plot::{self, Figure, Panel, Series};
+use app::config::load_scenario;
+use app::fsutil::{ensure_dir, write_atomic};
 
 #[derive(Debug, Serialize)]
 struct Report {
@@ -300,7 +300,7 @@ fn admit(s: &sim::Scenario, args: &FreqArgs) -> Result<()> {
     if problems.is_empty() {
         return Ok(());
     }
-    Err(crate::config::invalid(
+    Err(app::config::invalid(
         &args.config.display().to_string(),
         &sim::spec::Problems(problems),
     ))

@@ -16,11 +16,11 @@ use tune::spec::ObjectiveSpec;
 use tune::{Flow, LogRecord, TunedRecord};
 
 use crate::cli::FrontArgs;
-use crate::config::invalid;
-use crate::exit::INTERRUPTED;
-use crate::fsutil::{ensure_dir, write_atomic};
 use crate::plot::{self, Figure, Panel, Series};
-use crate::runner::{run_job, stop_on_ctrl_c, threads};
+use app::config::invalid;
+use app::exit::INTERRUPTED;
+use app::fsutil::{ensure_dir, write_atomic};
+use app::runner::{run_job, stop_on_ctrl_c, threads};
 
 /// The families `sond front` draws by default: the linear and nonlinear second-order
 /// filters and the three discrete-time baselines.

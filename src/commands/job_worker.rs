@@ -1,10 +1,11 @@
 //! `sond __job` (hidden): one job of `sond serve`, run in a worker process of its own so
 //! that a job that aborts, runs out of memory or CPU time, or never ends takes only
 //! itself down. It limits itself first (memory, CPU), dies with the server, then runs
-//! the job in its directory exactly as `sond tune` would ([`crate::runner::run_job`]:
+//! the job in its directory exactly as `sond tune` would ([`app::runner::run_job`]:
 //! the same log, checkpoints and record, resumed from the checkpoint if there is one),
 //! printing a [`Line`] per iteration on stdout. SIGINT stops it at the end of the
-//! iteration with the best so far written, marked interrupted. Exit codes: src/exit.rs.
+//! iteration with the best so far written, marked interrupted. Exit codes:
+//! crates/app/src/exit.rs.
 
 use std::fmt;
 use std::io::Write;
@@ -16,10 +17,10 @@ use anyhow::{Context, Result};
 use tune::{Flow, LogRecord, TuneSpec};
 
 use crate::cli::JobArgs;
-use crate::config::invalid;
-use crate::exit;
-use crate::runner::{read_checkpoint, run_job};
 use crate::serve::{job_files, limit_worker, Line};
+use app::config::invalid;
+use app::exit;
+use app::runner::{read_checkpoint, run_job};
 
 /// Run the job; every failure is reported on stderr and by the exit code.
 pub fn run(args: &JobArgs) -> Result<ExitCode> {

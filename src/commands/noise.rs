@@ -12,8 +12,8 @@ use sim::analysis::{fit, NoiseAnalysis, NoiseFitSettings, WelchSettings};
 use sim::record::{parse_csv, RecordLimits};
 
 use crate::cli::NoiseArgs;
-use crate::fsutil::{ensure_dir, write_atomic};
 use crate::plot::{self, Figure, Panel, Series};
+use app::fsutil::{ensure_dir, write_atomic};
 
 /// Read a record from `path` (streamed line by line, its size bounded by `limits`).
 pub fn read_record(

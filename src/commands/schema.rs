@@ -5,8 +5,8 @@ use std::process::ExitCode;
 use anyhow::Result;
 
 use crate::cli::SchemaArgs;
-use crate::fsutil::{ensure_dir, write_atomic};
-use crate::schema::{describe, file_name, text, KINDS};
+use app::fsutil::{ensure_dir, write_atomic};
+use app::schema::{describe, file_name, text, KINDS};
 
 /// Run `sond schema`.
 pub fn run(args: &SchemaArgs) -> Result<ExitCode> {

@@ -13,8 +13,8 @@ use tune::spec::ObjectiveSpec;
 use tune::{FreeParam, TuneSpec};
 
 use crate::cli::{SensitivityArgs, SensitivityPoint};
-use crate::config::invalid;
-use crate::fsutil::read_input;
+use app::config::invalid;
+use app::fsutil::read_input;
 
 /// The most parameters a sensitivity varies: 12 give 289 evaluations per step, at most 1,156.
 const MAX_PARAMETERS: usize = 12;
@@ -143,7 +143,7 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode> {
     } else {
         job.reference.clone()
     };
-    let threads = crate::runner::threads(args.threads);
+    let threads = app::runner::threads(args.threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -14,8 +14,8 @@ use sim::refine::Refinement;
 
 use super::control_figures;
 use crate::cli::SimulateArgs;
-use crate::config::{load_json, Override};
-use crate::fsutil::{ensure_dir, write_atomic};
+use app::config::{load_json, Override};
+use app::fsutil::{ensure_dir, write_atomic};
 
 /// The metrics record written beside each time series.
 #[derive(Debug, Serialize)]
@@ -62,12 +62,12 @@ pub fn load_all(
     reference: bool,
 ) -> Result<Vec<ControlScenario>> {
     let name = file.display().to_string();
-    let text = crate::fsutil::read_input(file)?;
-    let doc: serde_json::Value = crate::config::parse_json(&name, &text, &[])?;
+    let text = app::fsutil::read_input(file)?;
+    let doc: serde_json::Value = app::config::parse_json(&name, &text, &[])?;
     if !(doc.get("tuned").is_some() && doc.get("config").is_some()) {
         return Ok(vec![load(file, overrides)?]);
     }
-    let r: tune::TunedRecord = crate::config::parse_json(&name, &text, &[])?;
+    let r: tune::TunedRecord = app::config::parse_json(&name, &text, &[])?;
     let tune::spec::ObjectiveSpec::Controller { scenario, .. } = &r.config.objective else {
         bail!("{name}: this record tunes a differentiator: `sond compare` and `sond freq` run it");
     };
@@ -89,7 +89,7 @@ pub fn load_all(
             // the record's name too: two records of one scenario do not overwrite each other
             doc["name"] = format!("{}_{}_{which}", scenario.name, r.name).into();
             let text = doc.to_string();
-            let spec: ControlScenarioSpec = crate::config::parse_json(&name, &text, overrides)?;
+            let spec: ControlScenarioSpec = app::config::parse_json(&name, &text, overrides)?;
             validated(file, &spec)
         })
         .collect()

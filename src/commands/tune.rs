@@ -14,10 +14,10 @@ use tune::{Checkpoint, Flow, Job, LogRecord, TuneSpec};
 
 use super::eval::print_record;
 use crate::cli::TuneArgs;
-use crate::config::{invalid, parse_json_as, tune_spec, Override};
-use crate::exit::INTERRUPTED;
-use crate::fsutil::{ensure_dir, read_input};
-use crate::runner::{budget, read_checkpoint, run_job, stop_on_ctrl_c, threads, JobFiles};
+use app::config::{invalid, parse_json_as, tune_spec, Override};
+use app::exit::INTERRUPTED;
+use app::fsutil::{ensure_dir, read_input};
+use app::runner::{budget, read_checkpoint, run_job, stop_on_ctrl_c, threads, JobFiles};
 
 /// The tuning config `sond tune` runs when it is given none.
 pub const DEFAULT_CONFIG: (&str, &str) = (
@@ -44,7 +44,7 @@ pub(crate) fn load_spec(file: &Path, overrides: &[Override]) -> Result<(String, 
     let name = file.display().to_string();
     let text = read_input(file)?;
     let mut spec = parse_json_as(&name, &text, overrides, tune_spec)?;
-    crate::records::attach_tune(&mut spec, &crate::records::base_of(file), &name)?;
+    app::records::attach_tune(&mut spec, &app::records::base_of(file), &name)?;
     Ok((name, spec))
 }
 
@@ -52,7 +52,7 @@ pub(crate) fn load_spec(file: &Path, overrides: &[Override]) -> Result<(String, 
 /// `.log.ndjson`, `.checkpoint.json`.
 pub(crate) fn files(dir: &Path, name: &str, config: Option<&Path>) -> JobFiles {
     JobFiles {
-        records_from: config.map(crate::records::base_of),
+        records_from: config.map(app::records::base_of),
         record: dir.join(format!("{name}.json")),
         log: dir.join(format!("{name}.log.ndjson")),
         checkpoint: dir.join(format!("{name}.checkpoint.json")),

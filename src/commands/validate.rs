@@ -10,9 +10,9 @@ use serde_json::Value;
 use sim::spec::{Problem, Problems};
 
 use crate::cli::ValidateArgs;
-use crate::config::{parse_json, Override};
-use crate::schema::{describe, schema};
-use crate::schema_check::check;
+use app::config::{parse_json, Override};
+use app::schema::{describe, schema};
+use app::schema_check::check;
 
 /// The kind of a config or record, told by its top-level fields.
 pub fn kind_of(doc: &Value) -> Option<&'static str> {
@@ -92,32 +92,31 @@ pub fn validate_text(
             message: format!("{e:#}"),
         }]))
     };
-    let problems =
-        match kind {
-            "scenario" => semantic::<sim::spec::ScenarioSpec, _>(name, text, o, |s| {
-                match crate::records::attach_scenario(s, base, name) {
-                    Err(e) => read(e),
-                    Ok(()) => s.validate().err(),
-                }
-            }),
-            "controller" => {
-                semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, o, |s| {
-                    s.validate().err()
-                })
+    let problems = match kind {
+        "scenario" => semantic::<sim::spec::ScenarioSpec, _>(name, text, o, |s| {
+            match app::records::attach_scenario(s, base, name) {
+                Err(e) => read(e),
+                Ok(()) => s.validate().err(),
             }
-            "tune" => semantic::<tune::spec::TuneSpec, _>(name, text, o, |s| {
-                match crate::records::attach_tune(s, base, name) {
-                    Err(e) => read(e),
-                    Ok(()) => s.validate().err(),
-                }
-            }),
-            _ => semantic::<tune::TunedRecord, _>(name, text, o, |r| {
-                match crate::records::attach_tune(&mut r.config, base, name) {
-                    Err(e) => read(e),
-                    Ok(()) => record_problems(r),
-                }
-            }),
-        };
+        }),
+        "controller" => semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, o, |s| {
+            s.validate().err()
+        }),
+        "tune" => {
+            semantic::<tune::spec::TuneSpec, _>(name, text, o, |s| match app::records::attach_tune(
+                s, base, name,
+            ) {
+                Err(e) => read(e),
+                Ok(()) => s.validate().err(),
+            })
+        }
+        _ => semantic::<tune::TunedRecord, _>(name, text, o, |r| {
+            match app::records::attach_tune(&mut r.config, base, name) {
+                Err(e) => read(e),
+                Ok(()) => record_problems(r),
+            }
+        }),
+    };
     (Some(kind), problems)
 }
 
@@ -171,7 +170,7 @@ pub fn admit_record(name: &str, r: &tune::TunedRecord, ts: Option<f64>) -> anyho
                 "max_steps",
             );
             if problems.len() > before {
-                return Err(crate::config::invalid(name, &Problems(problems)));
+                return Err(app::config::invalid(name, &Problems(problems)));
             }
             let terms = sim::limits::noise_terms(noise);
             sim::limits::at_most(
@@ -191,7 +190,7 @@ pub fn admit_record(name: &str, r: &tune::TunedRecord, ts: Option<f64>) -> anyho
     if problems.is_empty() {
         Ok(())
     } else {
-        Err(crate::config::invalid(name, &Problems(problems)))
+        Err(app::config::invalid(name, &Problems(problems)))
     }
 }
 
@@ -270,12 +269,12 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
     let mut bad = 0;
     for file in &args.files {
         let name = file.display().to_string();
-        let (kind, problems) = match crate::fsutil::read_input(file) {
+        let (kind, problems) = match app::fsutil::read_input(file) {
             Ok(text) => validate_text(
                 &name,
                 &text,
                 &args.config.overrides,
-                &crate::records::base_of(file),
+                &app::records::base_of(file),
             ),
             Err(e) => (
                 None,

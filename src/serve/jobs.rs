@@ -1,6 +1,6 @@
 //! The job table, the queue and the workers. A worker thread takes a queued job and runs
 //! it in a worker process ([`super::worker`]: `sond __job`, which runs it through
-//! [`crate::runner::run_job`] exactly as `sond tune` does), following its progress;
+//! [`app::runner::run_job`] exactly as `sond tune` does), following its progress;
 //! whatever ends the process (an error, an abort, a signal, a limit) makes the job
 //! `failed` with its cause, never the server. Each start is counted in `state.json`
 //! before it happens: a job not ended after [`MAX_STARTS`] starts is quarantined.
@@ -18,8 +18,8 @@ use tune::{TuneSpec, TunedRecord};
 use super::status::{Progress, State, Status, MAX_STARTS};
 use super::store::Store;
 use super::worker::{self, Ending, Line, Stop, WorkerLimits};
-use crate::exit;
-use crate::runner::budget;
+use app::exit;
+use app::runner::budget;
 
 /// How long past its `stop.wall_time_s` a job may go before the server asks its worker
 /// to stop (the run itself stops at the first iteration's end past it).

@@ -7,7 +7,7 @@ use super::jobs::{Jobs, Refusal};
 use super::reply::{FieldProblem, Reply};
 use super::status::State;
 use super::{Body, Server};
-use crate::config::parse_tune;
+use app::config::parse_tune;
 
 /// What a route does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

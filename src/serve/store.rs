@@ -13,8 +13,8 @@ use anyhow::{bail, Context, Result};
 use tune::TuneSpec;
 
 use super::status::Status;
-use crate::fsutil::{ensure_dir, write_atomic};
-use crate::runner::JobFiles;
+use app::fsutil::{ensure_dir, write_atomic};
+use app::runner::JobFiles;
 
 /// The job directories under `<data>/jobs`.
 #[derive(Debug, Clone)]

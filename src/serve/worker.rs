@@ -1,6 +1,6 @@
 //! A job's worker process, seen from the server: `sond __job` (the same binary, a hidden
 //! subcommand: src/commands/job_worker.rs) runs the job in its directory through
-//! [`crate::runner::run_job`] under the memory and CPU limits it is given, and reports
+//! [`app::runner::run_job`] under the memory and CPU limits it is given, and reports
 //! each iteration as a [`Line`] on its stdout. [`run`] starts one, follows it, asks it to
 //! stop (SIGINT: it writes its best so far) when the job is cancelled or out of wall
 //! time, kills it if it has not stopped after the grace, and tells how it ended.
@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
 use super::os;
-use crate::exit;
+use app::exit;
 
 /// The hidden subcommand a worker runs.
 pub const SUBCOMMAND: &str = "__job";
@@ -89,8 +89,8 @@ pub struct Finished {
 }
 
 impl Finished {
-    /// The cause of a failed job, by src/exit.rs's table or the signal's name, with the
-    /// worker's last words.
+    /// The cause of a failed job, by crates/app/src/exit.rs's table or the signal's name,
+    /// with the worker's last words.
     pub fn cause(&self) -> String {
         let what = match &self.ending {
             Ending::Exited(code) => {

@@ -475,7 +475,7 @@ mod tests {
         assert_eq!(e.field.as_deref(), Some("inner.n"));
         assert!(e.message.contains("appears twice"), "{}", e.message);
         // the tuning config parser (the server's POST body) and parse_json (every command)
-        let text = include_str!("../configs/tune/sond_paper_case1.json")
+        let text = include_str!("../../../configs/tune/sond_paper_case1.json")
             .replace(r#""itae": 1.0"#, r#""itae": 1.0, "itae": 0.0"#);
         let e = parse_tune(&text).unwrap_err();
         assert_eq!(e.field.as_deref(), Some("objective.weights.itae"));
@@ -490,7 +490,8 @@ mod tests {
     #[test]
     fn tune_config_errors_name_the_field_inside_tagged_enums() {
         let good: Value =
-            serde_json::from_str(include_str!("../configs/tune/sond_paper_case1.json")).unwrap();
+            serde_json::from_str(include_str!("../../../configs/tune/sond_paper_case1.json"))
+                .unwrap();
         let field = |path: &[&str], value: Value| {
             let mut doc = good.clone();
             let mut node = &mut doc;
