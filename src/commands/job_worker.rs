@@ -17,10 +17,10 @@ use anyhow::{Context, Result};
 use tune::{Flow, LogRecord, TuneSpec};
 
 use crate::cli::JobArgs;
-use crate::serve::{job_files, limit_worker, Line};
 use app::config::invalid;
 use app::exit;
 use app::runner::{read_checkpoint, run_job};
+use serve::{job_files, limit_worker, Line};
 
 /// Run the job; every failure is reported on stderr and by the exit code.
 pub fn run(args: &JobArgs) -> Result<ExitCode> {

@@ -15,6 +15,7 @@ mod noise;
 mod plot_log;
 mod schema;
 mod sensitivity;
+mod serve;
 mod simulate;
 mod table;
 mod tune;
@@ -40,7 +41,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Validate(args) => validate::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Schema(args) => schema::run(&args),
-        Command::Serve(args) => crate::serve::run(&args),
+        Command::Serve(args) => serve::run(&args),
         Command::Freq(args) => freq::run(&args),
         Command::Noise(args) => noise::run(&args),
         Command::Job(args) => job_worker::run(&args),

@@ -5,8 +5,8 @@ use tune::TuneSpec;
 
 use super::jobs::{Jobs, Refusal};
 use super::reply::{FieldProblem, Reply};
+use super::server::{Body, Server};
 use super::status::State;
-use super::{Body, Server};
 use app::config::parse_tune;
 
 /// What a route does.
@@ -266,7 +266,7 @@ mod tests {
     #[test]
     fn every_route_is_in_the_openapi_description_and_no_other() {
         let doc: serde_json::Value =
-            serde_json::from_str(include_str!("../../docs/openapi.json")).unwrap();
+            serde_json::from_str(include_str!("../../../docs/openapi.json")).unwrap();
         let mut documented: Vec<(String, String)> = Vec::new();
         for (path, item) in doc["paths"].as_object().unwrap() {
             for method in item.as_object().unwrap().keys() {

@@ -49,12 +49,21 @@ pub struct WorkerLimits {
 #[serde(rename_all = "snake_case")]
 pub enum Line {
     /// The run starts from this iteration and evaluation count (a checkpoint's, or 0).
-    Start { iteration: u64, evaluations: u64 },
+    Start {
+        /// The iteration it starts from.
+        iteration: u64,
+        /// The evaluations done before it.
+        evaluations: u64,
+    },
     /// An iteration ended (its line of the log is written).
     Tick {
+        /// The iteration that ended.
         iteration: u64,
+        /// The evaluations done so far.
         evaluations: u64,
+        /// The best cost so far.
         best_cost: f64,
+        /// Wall time of the run so far, in s (its log record's `elapsed_s`).
         elapsed_s: f64,
     },
 }

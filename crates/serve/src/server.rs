@@ -1,40 +1,28 @@
-//! `sond serve`: tuning jobs over HTTP (JSON), kept under `--data` so that nothing is
-//! lost across restarts. The HTTP side is axum on a small tokio runtime (the handlers'
-//! file I/O runs on its blocking threads); every job runs in a worker process of its own
-//! (`sond __job`, under memory and CPU limits), followed by a worker thread.
-
-mod auth;
-mod conn;
-mod jobs;
-mod os;
-mod reply;
-mod routes;
-mod status;
-mod store;
-mod worker;
-
-pub use self::store::job_files;
-pub use self::worker::Line;
+//! The server: its [`Options`] and [`Limits`], its start-up ([`run`]: the store, the job
+//! table and its worker threads, the tokio runtime, the listener) and the one handler that
+//! answers every request (`answer`: token, body, route, reply).
 
 use std::io::Write;
+use std::net::SocketAddr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use axum::extract::State;
 use axum::http::header::{AUTHORIZATION, CONTENT_LENGTH, CONTENT_TYPE};
 use axum::http::HeaderMap;
 use serde::Serialize;
 
-use self::auth::Auth;
-use self::conn::ConnLimits;
-use self::jobs::Jobs;
-use self::reply::Reply;
-use self::store::Store;
-use self::worker::WorkerLimits;
-use crate::cli::ServeArgs;
+use crate::auth::Auth;
+use crate::conn::{self, ConnLimits};
+use crate::jobs::Jobs;
+use crate::reply::Reply;
+use crate::store::Store;
+use crate::worker::WorkerLimits;
+use crate::{os, routes};
 
 /// Executor threads of the HTTP side (each answer takes microseconds; jobs run elsewhere).
 const HTTP_THREADS: usize = 2;
@@ -64,18 +52,92 @@ pub struct Limits {
 
 /// What the handlers share.
 pub struct Server {
-    jobs: Arc<Jobs>,
-    limits: Limits,
+    pub(crate) jobs: Arc<Jobs>,
+    pub(crate) limits: Limits,
     auth: Auth,
 }
 
-/// Run `sond serve` until the process is stopped.
-pub fn run(args: &ServeArgs) -> Result<ExitCode> {
-    let token = args
-        .token
-        .clone()
-        .or_else(|| std::env::var("SOND_TOKEN").ok());
-    let auth = Auth::new(&args.addr, token)?;
+/// What the server is started with (`sond serve`'s flags, docs/guide.md; the binary
+/// converts its command line to this). [`run`] refuses a value out of its range.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Address to listen on (port 0: any free port, printed on stdout). Anything but
+    /// loopback requires a token.
+    pub addr: SocketAddr,
+    /// Directory the jobs are kept in: per job its config, state, log, checkpoint, result.
+    pub data: PathBuf,
+    /// Jobs run at once (1 to 256).
+    pub workers: u16,
+    /// Worker threads per job (1 to 1024; none: the cores divided by `workers`, at least 1).
+    pub threads: Option<u16>,
+    /// Bearer token every request must carry (none: no token is asked for).
+    pub token: Option<String>,
+    /// Jobs waiting at most (≥ 1); past it a submission gets 503.
+    pub queue: u32,
+    /// Largest request body, in bytes (≥ 1); past it 413.
+    pub max_body: u64,
+    /// Largest `stop.max_evaluations` a job may set (≥ 1; past it 400), and the value
+    /// given to jobs that set none.
+    pub max_evaluations: u64,
+    /// Most steps one simulation of a job may take at its finest refinement level (≥ 1).
+    pub max_steps: u64,
+    /// Most work a job may ask for, in input samples (≥ 1).
+    pub max_work: u64,
+    /// Most memory a job's largest allocations may take, in bytes (≥ 1).
+    pub max_memory: u64,
+    /// Memory each job's worker process may use, in MiB (0: no limit).
+    pub worker_memory_mib: u64,
+    /// CPU time each start of a job's worker process may use, in s (0: no limit).
+    pub worker_cpu_s: u64,
+    /// Time a job has to stop before its worker is killed, in s (1 to 3600).
+    pub stop_grace_s: u64,
+    /// Connections served at once (≥ 1; none: what the open-file limit leaves, at most 4096).
+    pub max_connections: Option<u64>,
+    /// Time a request's head may take to arrive, in s (1 to 3600).
+    pub header_timeout_s: u64,
+    /// Time a request's body may take to arrive, in s (1 to 3600).
+    pub body_timeout_s: u64,
+    /// Time a connection may pass without a byte read or written, in s (1 to 3600).
+    pub idle_timeout_s: u64,
+}
+
+impl Options {
+    /// The first value out of its range, named by its flag (the command line admits
+    /// the same ranges, so only another caller can meet this).
+    fn check(&self) -> Result<()> {
+        let within = |flag: &str, v: u64, lo: u64, hi: u64| {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else if hi == u64::MAX {
+                bail!("--{flag} {v}: must be at least {lo}")
+            } else {
+                bail!("--{flag} {v}: must be {lo} to {hi}")
+            }
+        };
+        within("workers", self.workers.into(), 1, 256)?;
+        if let Some(t) = self.threads {
+            within("threads", t.into(), 1, 1024)?;
+        }
+        within("queue", self.queue.into(), 1, u64::MAX)?;
+        within("max-body", self.max_body, 1, u64::MAX)?;
+        within("max-evaluations", self.max_evaluations, 1, u64::MAX)?;
+        within("max-steps", self.max_steps, 1, u64::MAX)?;
+        within("max-work", self.max_work, 1, u64::MAX)?;
+        within("max-memory", self.max_memory, 1, u64::MAX)?;
+        within("stop-grace-s", self.stop_grace_s, 1, 3600)?;
+        if let Some(n) = self.max_connections {
+            within("max-connections", n, 1, u64::MAX)?;
+        }
+        within("header-timeout-s", self.header_timeout_s, 1, 3600)?;
+        within("body-timeout-s", self.body_timeout_s, 1, 3600)?;
+        within("idle-timeout-s", self.idle_timeout_s, 1, 3600)
+    }
+}
+
+/// Run the server until the process is stopped.
+pub fn run(args: &Options) -> Result<ExitCode> {
+    args.check()?;
+    let auth = Auth::new(&args.addr, args.token.clone())?;
     let workers = usize::from(args.workers);
     let threads_per_job = args.threads.map_or_else(
         || {
@@ -267,4 +329,75 @@ fn response(reply: Reply) -> axum::response::Response {
             *r.status_mut() = axum::http::StatusCode::INTERNAL_SERVER_ERROR;
             r
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sond serve`'s defaults.
+    fn options() -> Options {
+        Options {
+            addr: "127.0.0.1:8700".parse().unwrap(),
+            data: PathBuf::from("data"),
+            workers: 1,
+            threads: None,
+            token: None,
+            queue: 64,
+            max_body: 1 << 20,
+            max_evaluations: 1_000_000,
+            max_steps: sim::limits::Limits::CLI.max_steps,
+            max_work: sim::limits::Limits::CLI.max_job_work,
+            max_memory: 1 << 30,
+            worker_memory_mib: 4096,
+            worker_cpu_s: 86_400,
+            stop_grace_s: 5,
+            max_connections: None,
+            header_timeout_s: 10,
+            body_timeout_s: 30,
+            idle_timeout_s: 60,
+        }
+    }
+
+    #[test]
+    fn options_out_of_range_are_refused_by_their_flag_not_a_panic() {
+        assert!(options().check().is_ok());
+        let e = |o: Options| o.check().unwrap_err().to_string();
+        assert_eq!(
+            e(Options {
+                workers: 0,
+                ..options()
+            }),
+            "--workers 0: must be 1 to 256"
+        );
+        assert_eq!(
+            e(Options {
+                threads: Some(0),
+                ..options()
+            }),
+            "--threads 0: must be 1 to 1024"
+        );
+        assert_eq!(
+            e(Options {
+                queue: 0,
+                ..options()
+            }),
+            "--queue 0: must be at least 1"
+        );
+        assert_eq!(
+            e(Options {
+                idle_timeout_s: 3601,
+                ..options()
+            }),
+            "--idle-timeout-s 3601: must be 1 to 3600"
+        );
+        // Zero is "no limit" for the worker's memory and CPU.
+        assert!(Options {
+            worker_memory_mib: 0,
+            worker_cpu_s: 0,
+            ..options()
+        }
+        .check()
+        .is_ok());
+    }
 }
