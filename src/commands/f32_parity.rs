@@ -15,8 +15,8 @@ use tune::TunedRecord;
 
 use super::eval::load_record;
 use crate::cli::EvalArgs;
-use crate::config::invalid;
-use crate::export::ExportSet;
+use app::config::invalid;
+use export::ExportSet;
 
 /// One index in both precisions.
 #[derive(Debug, Clone, Serialize)]
