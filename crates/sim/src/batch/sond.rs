@@ -160,11 +160,14 @@ mod x86 {
             };
             match r {
                 // a kernel fills its `width ≥ piece.len()` lanes
-                Some(r) => out.extend(r.into_iter().take(piece.len()).flatten()),
+                Some(r) => out.extend(
+                    r.into_iter()
+                        .take(piece.len())
+                        .map(|m| m.expect("a kernel fills each of its lanes")),
+                ),
                 None => out.extend(piece.iter().map(|s| Method::Sond(*s).evaluate(grid, w))),
             }
         }
-        debug_assert_eq!(out.len(), sonds.len());
         out
     }
 }

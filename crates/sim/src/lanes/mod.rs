@@ -1,6 +1,7 @@
 //! Lanes: a [`Real`] held in SIMD registers, one `f64` per lane (the batch path, x86-64
 //! only, chosen at run time), or one `f64` (the scalar path). [`Real`] is the one number
-//! trait every model and integrator is written in; a [`Lane`] adds what the batch kernels
+//! trait every model is written in (an integrator needs only its arithmetic, `Num`); a
+//! [`Lane`] adds what the batch kernels
 //! and the vectorised math ([`crate::fast_tanh`]) need beyond it: loading and storing
 //! lanes, per-lane selection, and the bit tricks of a vector `2^k`.
 //!

@@ -4,7 +4,8 @@
 //!
 //! The methods are safe to call only on a CPU with the features named on each type: the
 //! types are crate-private and built only inside the batch kernels, which run inside
-//! [`avx2`] or [`avx512`] (the CPU checked first, the kernel compiled with the features).
+//! [`avx2`] or [`avx512`] (the CPU checked first, the kernel compiled with the features),
+//! and in the tests after a check of the CPU.
 //! With `run::run_fma` and `closed_loop`'s `run_fma` (FMA switched on for one function with
 //! explicit parameters, whose `noalias` a closure through [`avx2`]'s kind of switch
 //! would lose), this module is the crate's only `unsafe` code: the intrinsics and the
