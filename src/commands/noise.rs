@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::json;
-use sim::analysis::{fit, NoiseAnalysis, NoiseFitSettings, WelchSettings};
+use sim::noise_analysis::{fit, NoiseAnalysis, NoiseFitSettings, WelchSettings};
 use sim::record::{parse_csv, RecordLimits};
 
 use crate::cli::NoiseArgs;

@@ -10,42 +10,27 @@
 // 12 M on a scalar SOND run).
 #![deny(unsafe_code)]
 
-pub mod adrc;
-pub mod analysis;
-pub mod batch;
-pub mod checker;
-pub mod closed_loop;
-pub mod control_metrics;
-pub mod control_scenario;
-pub mod control_spec;
-pub mod differentiator;
-pub mod discrete_response;
-pub mod error;
-pub mod fast_tanh;
-pub mod frequency;
-pub mod input;
-pub mod integrate;
-pub mod lanes;
-pub mod limits;
-pub mod linearised;
-pub mod measurement;
-pub mod metrics;
-pub mod noise;
-pub mod nonlinear;
-pub mod num;
-mod params;
-pub mod plant;
-pub mod record;
-pub mod refine;
-pub mod rng;
-pub mod run;
-pub mod sampled;
-pub mod scenario;
-pub mod signal;
-pub mod spec;
-pub mod stepping;
-mod system;
-pub mod tradeoff;
+// The source is grouped by concern (one folder each); the modules keep their flat
+// public paths (`sim::plant`, `sim::metrics`, …), re-exported here.
+mod analysis;
+mod config;
+mod models;
+mod numeric;
+mod scenarios;
+mod signals;
+mod simulation;
+
+pub use analysis::{
+    control_metrics, discrete_response, frequency, linearised, metrics, noise_analysis, refine,
+    tradeoff,
+};
+pub use config::{checker, control_spec, error, limits, spec};
+use models::system;
+pub use models::{adrc, differentiator, nonlinear, plant};
+pub use numeric::{fast_tanh, lanes, num};
+pub use scenarios::{control_scenario, scenario};
+pub use signals::{measurement, noise, record, rng, signal};
+pub use simulation::{batch, closed_loop, input, integrate, run, sampled, stepping};
 
 pub use differentiator::{
     Butterworth, ButterworthParams, Differentiator, HanTd, HanTdParams, Hcnd, HcndParams, Hgtd,

@@ -1,16 +1,14 @@
-//! Analysis of measured noise: what a record's noise is, as a model `sond` can simulate.
-//!
-//! [`welch`] estimates the one-sided PSD; [`tones`] finds the lines that stand out of the
-//! background; [`quantisation`] finds the step of a quantised record; [`noise_fit`] turns
-//! the three into scenario noise components (a `coloured` PSD table, `tone`s and a
-//! `quantisation` step) and checks the model's band powers against the record's.
+//! Analysis of what a run gives: the error indices ([`metrics`]) and the control figures
+//! ([`control_metrics`]) accumulated while it runs, step-halving convergence ([`refine`]),
+//! the frequency response of the continuous models ([`frequency`], [`linearised`]) and of
+//! the sampled update ([`discrete_response`]), the lag/noise split ([`tradeoff`]), and the
+//! analysis of measured noise ([`noise_analysis`]).
 
-pub mod noise_fit;
-pub mod quantisation;
-pub mod tones;
-pub mod welch;
-
-pub use noise_fit::{fit, BandCheck, NoiseAnalysis, NoiseFitSettings};
-pub use quantisation::quantisation_step;
-pub use tones::{find_tones, Tone};
-pub use welch::{welch, Psd, WelchSettings};
+pub mod control_metrics;
+pub mod discrete_response;
+pub mod frequency;
+pub mod linearised;
+pub mod metrics;
+pub mod noise_analysis;
+pub mod refine;
+pub mod tradeoff;

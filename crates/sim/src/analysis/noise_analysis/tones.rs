@@ -89,7 +89,7 @@ pub fn find_tones(psd: &Psd, threshold: f64) -> (Vec<Tone>, Vec<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::welch::{welch, WelchSettings};
+    use crate::noise_analysis::welch::{welch, WelchSettings};
     use crate::rng::SplitMix64;
     use std::f64::consts::TAU;
 

@@ -204,7 +204,7 @@ mod tests {
             format!("{{\"kind\": \"{kind}\", {}}}", body.join(", "))
         };
         let all: Vec<MethodParams> =
-            serde_json::from_str(include_str!("../../../configs/paper/case1.json"))
+            serde_json::from_str(include_str!("../../../../configs/paper/case1.json"))
                 .map(|v: serde_json::Value| {
                     v["methods"]
                         .as_array()
