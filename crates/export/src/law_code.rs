@@ -33,7 +33,7 @@ use Stmt::{If, Let};
 /// The right-hand side `(d0, d1)` of the ODE at `(t, x0, x1)` with input `u`, or for
 /// a discrete method (Han TD) its whole update `(n0, n1)` with period `ts`.
 pub fn body<T: Copy>(law: &Law<T>) -> Vec<Stmt> {
-    let discrete = matches!(law, Law::HanTd { .. });
+    let discrete = law.is_discrete();
     let outs = if discrete { ["n0", "n1"] } else { ["d0", "d1"] };
     record(outs, || {
         let law = law.map(|name, _| Traced::var(name));

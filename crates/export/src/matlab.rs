@@ -105,9 +105,9 @@ pub fn render(set: &ExportSet) -> String {
     for (n, v) in law.constants() {
         let _ = writeln!(b, "P.const.{n} = {};", lit(v));
     }
-    let scale = match law {
-        sim::sampled::Law::Sond { scale, .. } => lit(*scale),
-        _ => "1".into(),
+    let scale = match law.scale() {
+        Some(scale) => lit(scale),
+        None => "1".into(),
     };
     let _ = writeln!(b, "P.out_scale = {scale};");
     built_once(&mut o, &b);

@@ -155,7 +155,7 @@ pub fn render(set: &ExportSet) -> String {
             next(1)
         );
     }
-    let scale = if matches!(law, sim::sampled::Law::Sond { .. }) {
+    let scale = if law.scale().is_some() {
         "CONSTANTS[\"scale\"] * "
     } else {
         ""

@@ -137,7 +137,7 @@ pub struct MethodSpec {
 /// `MethodParams` from the registry ([`crate::differentiator`]'s table).
 macro_rules! params_enum {
     ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident,
-        [$($field:ident),+] $(, $at:ident)? ;)+) => {
+        [$($field:ident),+] , $shape:ident $(($law:ident))? ;)+) => {
         /// A method and its parameters, tagged by `kind`.
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
         #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]

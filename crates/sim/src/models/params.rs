@@ -11,12 +11,12 @@ use crate::spec::MethodParams;
 /// Named access and the builders, from the registry ([`crate::differentiator`]'s table).
 macro_rules! named_params {
     ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident,
-        [$($field:ident),+] $(, $at:ident)? ;)+) => {
+        [$($field:ident),+] , $shape:ident $(($law:ident))? ;)+) => {
         impl MethodParams {
             /// Every kind in the registry with its parameter names, in config order, and
             /// whether it is a discrete-time filter run in sampled-data mode only.
             pub const KINDS: &'static [(&'static str, &'static [&'static str], bool)] =
-                &[$( ($kind, &[$(stringify!($field)),+], named_params!(@at $($at)?)), )+];
+                &[$( ($kind, &[$(stringify!($field)),+], named_params!(@at $shape)), )+];
 
             /// The method's kind, as written in configs (`"sond"`).
             pub fn kind(&self) -> &'static str {
@@ -60,7 +60,7 @@ macro_rules! named_params {
             pub fn build_at(&self, ts: Option<f64>) -> Result<Method, ParamError> {
                 match self {
                     $( MethodParams::$variant(p) => {
-                        named_params!(@new $model, p, ts $(, $at)?).map(Method::$variant)
+                        named_params!(@new $model, p, ts , $shape).map(Method::$variant)
                     } )+
                 }
             }
@@ -69,31 +69,31 @@ macro_rules! named_params {
             /// [`MethodParams::build_at`] succeeds).
             pub fn problems_at(&self, ts: Option<f64>) -> Vec<ParamError> {
                 match self {
-                    $( MethodParams::$variant(p) => named_params!(@problems $model, p, ts $(, $at)?), )+
+                    $( MethodParams::$variant(p) => named_params!(@problems $model, p, ts , $shape), )+
                 }
             }
 
             /// Whether the method is a discrete-time filter designed for one sample period.
             pub fn needs_sample_period(&self) -> bool {
-                match self { $( MethodParams::$variant(_) => named_params!(@at $($at)?), )+ }
+                match self { $( MethodParams::$variant(_) => named_params!(@at $shape), )+ }
             }
         }
     };
-    (@new $model:ident, $p:ident, $ts:ident) => { $model::new(*$p) };
+    (@new $model:ident, $p:ident, $ts:ident, law) => { $model::new(*$p) };
     (@new $model:ident, $p:ident, $ts:ident, ts) => {
         match $ts {
             Some(ts) => $model::new(*$p, ts),
             None => Err(NEEDS_SAMPLED),
         }
     };
-    (@problems $model:ident, $p:ident, $ts:ident) => { $model::problems($p) };
+    (@problems $model:ident, $p:ident, $ts:ident, law) => { $model::problems($p) };
     (@problems $model:ident, $p:ident, $ts:ident, ts) => {
         match $ts {
             Some(ts) => $model::problems($p, ts),
             None => vec![NEEDS_SAMPLED],
         }
     };
-    (@at) => { false };
+    (@at law) => { false };
     (@at ts) => { true };
 }
 

@@ -19,7 +19,7 @@ use crate::stepping::{Mode, StepChoice};
 /// `Method` and `with_method!` from the registry ([`crate::differentiator`]'s table).
 macro_rules! method_enum {
     ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident,
-        [$($field:ident),+] $(, $at:ident)? ;)+) => {
+        [$($field:ident),+] , $shape:ident $(($law:ident))? ;)+) => {
         /// A validated differentiator, ready to run.
         #[derive(Debug, Clone, PartialEq)]
         pub enum Method {
@@ -40,21 +40,21 @@ macro_rules! method_enum {
             /// a discrete-time filter, whose state is its delay line).
             pub fn estimate(&self, x: &[f64; 2]) -> Option<f64> {
                 match self {
-                    $( Method::$variant(_d) => method_enum!(@estimate _d, x $(, $at)?), )+
+                    $( Method::$variant(_d) => method_enum!(@estimate _d, x , $shape), )+
                 }
             }
 
             /// The designed filter of a discrete-time baseline (`None` for the other methods).
             pub fn filter(&self) -> Option<&LinearFilter> {
                 match self {
-                    $( Method::$variant(_d) => method_enum!(@filter _d $(, $at)?), )+
+                    $( Method::$variant(_d) => method_enum!(@filter _d , $shape), )+
                 }
             }
         }
     };
-    (@estimate $m:ident, $x:ident) => { Some($m.derivative_estimate($x)) };
+    (@estimate $m:ident, $x:ident, law) => { Some($m.derivative_estimate($x)) };
     (@estimate $m:ident, $x:ident, ts) => { None };
-    (@filter $m:ident) => { None };
+    (@filter $m:ident, law) => { None };
     (@filter $m:ident, ts) => { Some($m.filter()) };
 }
 crate::differentiator::differentiators!(method_enum $);

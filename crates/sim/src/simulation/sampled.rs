@@ -11,9 +11,7 @@
 //! are what `sond export` bakes into the C, Python and MATLAB code, which repeat its
 //! operations in the same order.
 
-use crate::differentiator::sond::SondConstants;
 use crate::differentiator::Differentiator;
-use crate::differentiator::{han_td, hcnd, hgtd, linear_td, rcnd, red, reucaod};
 use crate::error::ParamError;
 use crate::integrate::{self, Scheme, StageInputs};
 use crate::scenario::Method;
@@ -37,225 +35,121 @@ pub fn sampled_step(
     /// method advances, a filter has no two-number step.
     macro_rules! step_arms {
         ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident,
-            $params:ident, [$($field:ident),+] $(, $at:ident)? ;)+) => {
+            $params:ident, [$($field:ident),+] , $shape:ident $(($law:ident))? ;)+) => {
             match method {
-                $( Method::$variant(_d) => step_arms!(@arm _d $(, $at)?), )+
+                $( Method::$variant(_d) => step_arms!(@arm _d, $shape), )+
             }
         };
-        (@arm $m:ident) => { $m.advance(scheme, t, &mut y, ts, u) };
+        (@arm $m:ident, law) => { $m.advance(scheme, t, &mut y, ts, u) };
         (@arm $m:ident, ts) => { return None };
     }
     crate::differentiator::differentiators!(step_arms $);
     Some(y)
 }
 
+pub use crate::differentiator::law::TwoNumberLaw;
 pub use crate::num::{Float, Real};
 
-/// A method's sampled step with its constants derived exactly as the Rust model
-/// derives them (in `f64`, then rounded to `T`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Law<T> {
-    /// SOND: `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2` (as `Sond::deriv` computes it,
-    /// with two fused multiply-adds), estimate `scale·x2`.
-    Sond {
-        /// `b`.
-        b: T,
-        /// `1 − a`.
-        one_minus_a: T,
-        /// `1/c`.
-        inv_c: T,
-        /// `ρ²`.
-        rho2: T,
-        /// `ρ`.
-        rho: T,
-        /// `b/(1 − a)`.
-        scale: T,
-    },
-    /// HGTD: `x1' = x2 − g1·e`, `x2' = −g2·e`.
-    Hgtd {
-        /// `a1/τ`.
-        g1: T,
-        /// `a2/τ`.
-        g2: T,
-    },
-    /// RED: `x1' = x2 − λ1·sig(e, ½)`, `x2' = −λ2·sign(e)`.
-    Red {
-        /// `λ1`.
-        lambda1: T,
-        /// `λ2`.
-        lambda2: T,
-    },
-    /// HCND (approximation): generalised super-twisting.
-    Hcnd {
-        /// `k1`.
-        k1: T,
-        /// `k2`.
-        k2: T,
-        /// `k3`.
-        k3: T,
-        /// `k4`.
-        k4: T,
-        /// `α`.
-        alpha: T,
-        /// `2α − 1`.
-        beta: T,
-    },
-    /// RCND (approximation): singular perturbation form.
-    Rcnd {
-        /// `ε`.
-        epsilon: T,
-        /// `α`.
-        alpha: T,
-        /// `a10`.
-        a10: T,
-        /// `a11`.
-        a11: T,
-        /// `a20`.
-        a20: T,
-        /// `a21`.
-        a21: T,
-        /// `α/(2 − α)`.
-        p: T,
-        /// `1/ε²`.
-        inv_eps2: T,
-    },
-    /// REUCAOD (approximation): switched at `t = Tu`.
-    Reucaod {
-        /// `Tu`.
-        tu: T,
-        /// `κ1`.
-        kappa1: T,
-        /// `κ2`.
-        kappa2: T,
-        /// `1/(1 − α)`.
-        p1: T,
-        /// `(1 + α)/(1 − α)`.
-        p2: T,
-        /// `k1·√c2`.
-        lambda1: T,
-        /// `k2`.
-        k2: T,
-    },
-    /// Han TD: the discrete update with fhan.
-    HanTd {
-        /// Speed factor `r`.
-        r: T,
-        /// Filter factor `h0`.
-        h0: T,
-    },
-    /// Linear TD: `x2' = ωn²·(r − x1) − 2ζωn·x2`.
-    LinearTd {
-        /// `ωn²`.
-        wn2: T,
-        /// `2ζωn`.
-        two_zeta_wn: T,
-    },
-}
-
-impl Law<f64> {
-    /// Validate the parameters (the model's rules) and derive the constants.
-    pub fn new(params: &MethodParams) -> Result<Self, ParamError> {
-        if params.needs_sample_period() {
-            return Err(ParamError {
-                name: "kind",
-                value: f64::NAN,
-                rule: "is a discrete-time filter: its code is its taps or state-space \
-                       matrices, not a two-state law",
-            });
+/// `Law` from the registry ([`crate::differentiator`]'s table): a variant for each
+/// method with a `law(…)` (its law's type, in its own file), none for a discrete-time
+/// filter (`ts`). A muncher keeps the two-number lines, then writes the enum and its
+/// dispatch.
+macro_rules! law_enum {
+    ($d:tt $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident,
+        $params:ident, [$($field:ident),+], $shape:ident $(($law:ident))? ;)+) => {
+        law_enum!(@keep [] $( [$(#[$attr])* $variant $kind $shape $(($law))?] )+);
+    };
+    (@keep [$($done:tt)*] [$(#[$attr:meta])* $variant:ident $kind:literal ts] $($rest:tt)*) => {
+        law_enum!(@keep [$($done)*] $($rest)*);
+    };
+    (@keep [$($done:tt)*] [$(#[$attr:meta])* $variant:ident $kind:literal law($law:ident)]
+        $($rest:tt)*) => {
+        law_enum!(@keep [$($done)* [$(#[$attr])* $variant $kind $law]] $($rest)*);
+    };
+    (@keep [$([$(#[$attr:meta])* $variant:ident $kind:literal $law:ident])+]) => {
+        /// A two-number method's sampled step with its constants derived exactly as the
+        /// Rust model derives them (in `f64`, then rounded to `T`): each variant is the
+        /// method's own law (`crate::differentiator::<Method>Law`, in the method's file),
+        /// whose step is the model's generic `ode`.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum Law<T> {
+            $( $(#[$attr])* $variant(crate::differentiator::$law<T>), )+
         }
-        params.build()?;
-        Ok(match *params {
-            MethodParams::Sond(p) => {
-                // the model's constants, the signs taken out for the exported names
-                let k = SondConstants::of(&p);
-                Law::Sond {
-                    b: k.b,
-                    one_minus_a: -k.neg_g,
-                    inv_c: k.inv_c,
-                    rho2: -k.neg_rho2,
-                    rho: -k.neg_rho,
-                    scale: p.b / (1.0 - p.a),
+
+        impl Law<f64> {
+            /// Validate the parameters (the model's rules) and derive the constants.
+            pub fn new(params: &MethodParams) -> Result<Self, ParamError> {
+                if params.needs_sample_period() {
+                    return Err(ParamError {
+                        name: "kind",
+                        value: f64::NAN,
+                        rule: "is a discrete-time filter: its code is its taps or \
+                               state-space matrices, not a two-state law",
+                    });
+                }
+                params.build()?;
+                Ok(match params {
+                    $( MethodParams::$variant(p) => Law::$variant(crate::differentiator::$law::of(p)), )+
+                    _ => unreachable!("refused above: a filter has no two-state law"),
+                })
+            }
+        }
+
+        impl<T: Copy> Law<T> {
+            /// The same law with each constant replaced by `f(name, value)`, in the order
+            /// the method's law lists them (the names the exported code uses):
+            /// [`Law::cast`] rounds them, a code generator replaces them by their names.
+            pub fn map<U>(&self, f: impl FnMut(&'static str, T) -> U) -> Law<U> {
+                match self { $( Law::$variant(l) => Law::$variant(l.map(f)), )+ }
+            }
+
+            /// Whether the step is a discrete algorithm (Han TD) rather than an ODE step.
+            pub fn is_discrete(&self) -> bool {
+                match self {
+                    $( Law::$variant(_) => <crate::differentiator::$law<f64> as TwoNumberLaw<f64>>::DISCRETE, )+
                 }
             }
-            MethodParams::Hgtd(p) => Law::Hgtd {
-                g1: p.a1 / p.tau,
-                g2: p.a2 / p.tau,
-            },
-            MethodParams::Red(p) => Law::Red {
-                lambda1: p.lambda1,
-                lambda2: p.lambda2,
-            },
-            MethodParams::Hcnd(p) => Law::Hcnd {
-                k1: p.k1,
-                k2: p.k2,
-                k3: p.k3,
-                k4: p.k4,
-                alpha: p.alpha,
-                beta: 2.0 * p.alpha - 1.0,
-            },
-            MethodParams::Rcnd(p) => Law::Rcnd {
-                epsilon: p.epsilon,
-                alpha: p.alpha,
-                a10: p.a10,
-                a11: p.a11,
-                a20: p.a20,
-                a21: p.a21,
-                p: p.alpha / (2.0 - p.alpha),
-                inv_eps2: 1.0 / (p.epsilon * p.epsilon),
-            },
-            MethodParams::Reucaod(p) => Law::Reucaod {
-                tu: p.tu,
-                kappa1: p.kappa1,
-                kappa2: p.kappa2,
-                p1: 1.0 / (1.0 - p.alpha),
-                p2: (1.0 + p.alpha) / (1.0 - p.alpha),
-                lambda1: p.k1 * p.c2.sqrt(),
-                k2: p.k2,
-            },
-            MethodParams::HanTd(p) => Law::HanTd { r: p.r, h0: p.h0 },
-            MethodParams::LinearTd(p) => Law::LinearTd {
-                wn2: p.wn * p.wn,
-                two_zeta_wn: 2.0 * p.zeta * p.wn,
-            },
-            MethodParams::Savgol(_) | MethodParams::Butterworth(_) | MethodParams::Kalman(_) => {
-                unreachable!("refused above: a filter has no two-state law")
-            }
-        })
-    }
+        }
 
+        impl<T: Real> Law<T> {
+            /// The method's kind, as written in configs.
+            pub fn kind(&self) -> &'static str {
+                match self { $( Law::$variant(_) => $kind, )+ }
+            }
+
+            /// The output scale that turns the state into the tracked signal and the
+            /// estimate, if it is not 1 (the SOND's `b/(1 − a)`).
+            #[inline]
+            pub fn scale(&self) -> Option<T> {
+                match self { $( Law::$variant(l) => l.scale(), )+ }
+            }
+
+            /// The ODE's right-hand side at `(t, x)` with input `r` (not for Han TD, whose
+            /// step is [`Law::step`]'s discrete update; it returns zeros).
+            #[inline]
+            pub fn deriv(&self, t: T, x: &[T; 2], r: T) -> [T; 2] {
+                match self { $( Law::$variant(l) => l.deriv(t, x, r), )+ }
+            }
+
+            /// A discrete algorithm's own update (`None` for an ODE).
+            #[inline]
+            fn update(&self, x: &[T; 2], r: T, ts: T) -> Option<[T; 2]> {
+                match self { $( Law::$variant(l) => l.update(x, r, ts), )+ }
+            }
+        }
+    };
+}
+crate::differentiator::differentiators!(law_enum $);
+
+impl Law<f64> {
     /// The same law with every constant rounded to `T`.
     pub fn cast<T: Real>(&self) -> Law<T> {
         self.map(|_, v| T::of(v))
     }
 }
 
-/// `Law::map`'s arms: each variant rebuilt field by field, in the variant's order.
-macro_rules! map_arms {
-    ($law:expr, $f:ident; $( $v:ident { $($field:ident),+ } ),+ $(,)?) => {
-        match $law {
-            $( Law::$v { $($field),+ } => Law::$v { $( $field: $f(stringify!($field), $field) ),+ }, )+
-        }
-    };
-}
-
 impl<T: Copy> Law<T> {
-    /// The same law with each constant replaced by `f(name, value)`, in the order the
-    /// variant lists them (the names the exported code uses): [`Law::cast`] rounds them,
-    /// a code generator replaces them by their names.
-    pub fn map<U>(&self, mut f: impl FnMut(&'static str, T) -> U) -> Law<U> {
-        map_arms!(*self, f;
-            Sond { b, one_minus_a, inv_c, rho2, rho, scale },
-            Hgtd { g1, g2 },
-            Red { lambda1, lambda2 },
-            Hcnd { k1, k2, k3, k4, alpha, beta },
-            Rcnd { epsilon, alpha, a10, a11, a20, a21, p, inv_eps2 },
-            Reucaod { tu, kappa1, kappa2, p1, p2, lambda1, k2 },
-            HanTd { r, h0 },
-            LinearTd { wn2, two_zeta_wn },
-        )
-    }
-
-    /// Every constant by name, in the order the variant lists them (the names the
+    /// Every constant by name, in the order the method's law lists them (the names the
     /// exported code uses).
     pub fn constants(&self) -> Vec<(&'static str, T)> {
         let mut out = Vec::new();
@@ -265,84 +159,11 @@ impl<T: Copy> Law<T> {
 }
 
 impl<T: Real> Law<T> {
-    /// The method's kind, as written in configs.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Law::Sond { .. } => "sond",
-            Law::Hgtd { .. } => "hgtd",
-            Law::Red { .. } => "red",
-            Law::Hcnd { .. } => "hcnd",
-            Law::Rcnd { .. } => "rcnd",
-            Law::Reucaod { .. } => "reucaod",
-            Law::HanTd { .. } => "han_td",
-            Law::LinearTd { .. } => "linear_td",
-        }
-    }
-
-    /// Whether the step is a discrete algorithm (Han TD) rather than an ODE step.
-    pub fn is_discrete(&self) -> bool {
-        matches!(self, Law::HanTd { .. })
-    }
-
-    /// The ODE's right-hand side at `(t, x)` with input `r` (not for Han TD, whose
-    /// step is [`Law::step`]'s discrete update; it returns zeros).
-    #[inline]
-    pub fn deriv(&self, t: T, x: &[T; 2], r: T) -> [T; 2] {
-        match *self {
-            Law::Sond {
-                b,
-                one_minus_a,
-                inv_c,
-                rho2,
-                rho,
-                ..
-            } => SondConstants {
-                b,
-                neg_g: -one_minus_a,
-                inv_c,
-                neg_rho2: -rho2,
-                neg_rho: -rho,
-            }
-            .ode(x, r),
-            Law::Hgtd { g1, g2 } => hgtd::ode(g1, g2, x, r),
-            Law::Red { lambda1, lambda2 } => red::ode(lambda1, lambda2, x, r),
-            Law::Hcnd {
-                k1,
-                k2,
-                k3,
-                k4,
-                alpha,
-                beta,
-            } => hcnd::ode([k1, k2, k3, k4], alpha, beta, x, r),
-            Law::Rcnd {
-                epsilon,
-                alpha,
-                a10,
-                a11,
-                a20,
-                a21,
-                p,
-                inv_eps2,
-            } => rcnd::ode(epsilon, alpha, [a10, a11, a20, a21], p, inv_eps2, x, r),
-            Law::Reucaod {
-                tu,
-                kappa1,
-                kappa2,
-                p1,
-                p2,
-                lambda1,
-                k2,
-            } => reucaod::ode(tu, [kappa1, kappa2, p1, p2], lambda1, k2, t, x, r),
-            Law::HanTd { .. } => [T::of(0.0); 2],
-            Law::LinearTd { wn2, two_zeta_wn } => linear_td::ode(wn2, two_zeta_wn, x, r),
-        }
-    }
-
     /// One sampled step from `x` at time `t` with the input `r` held over `ts`.
     #[inline]
     pub fn step(&self, scheme: Scheme, t: T, x: &[T; 2], r: T, ts: T) -> [T; 2] {
-        if let Law::HanTd { r: speed, h0 } = *self {
-            return han_td::update(speed, h0, x, r, ts);
+        if let Some(next) = self.update(x, r, ts) {
+            return next;
         }
         integrate::step(scheme, self, t, x, ts, StageInputs::held(r))
     }
@@ -350,18 +171,18 @@ impl<T: Real> Law<T> {
     /// The derivative estimate held in `x`.
     #[inline]
     pub fn estimate(&self, x: &[T; 2]) -> T {
-        match *self {
-            Law::Sond { scale, .. } => scale * x[1],
-            _ => x[1],
+        match self.scale() {
+            Some(scale) => scale * x[1],
+            None => x[1],
         }
     }
 
     /// The tracked signal held in `x`.
     #[inline]
     pub fn tracked(&self, x: &[T; 2]) -> T {
-        match *self {
-            Law::Sond { scale, .. } => scale * x[0],
-            _ => x[0],
+        match self.scale() {
+            Some(scale) => scale * x[0],
+            None => x[0],
         }
     }
 }

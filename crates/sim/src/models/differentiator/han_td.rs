@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::integrate::{Scheme, StageInputs};
@@ -93,6 +94,35 @@ impl HanTd {
 pub(crate) fn update<T: Real>(r: T, h0: T, v: &[T; 2], r_k: T, h: T) -> [T; 2] {
     let fh = fhan((v[0] - r_k).named("z"), v[1], r, h0);
     [v[0] + h * v[1], v[1] + h * fh]
+}
+
+law_constants! {
+    /// Han's TD as a sampled law: its own discrete update with `fhan`.
+    HanTdLaw {
+        /// Speed factor `r`.
+        r,
+        /// Filter factor `h0`.
+        h0,
+    }
+}
+
+impl HanTdLaw<f64> {
+    /// The constants of `p`'s update.
+    pub fn of(p: &HanTdParams) -> Self {
+        HanTdLaw { r: p.r, h0: p.h0 }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for HanTdLaw<T> {
+    const DISCRETE: bool = true;
+    #[inline]
+    fn deriv(&self, _t: T, _x: &[T; 2], _r: T) -> [T; 2] {
+        [T::of(0.0); 2]
+    }
+    #[inline]
+    fn update(&self, x: &[T; 2], r: T, ts: T) -> Option<[T; 2]> {
+        Some(update(self.r, self.h0, x, r, ts))
+    }
 }
 
 impl Differentiator for HanTd {

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sig;
@@ -110,6 +111,51 @@ pub(crate) fn ode<T: Real>(k: [T; 4], alpha: T, beta: T, x: &[T; 2], r: T) -> [T
         x[1] - k1 * sig(e, alpha) - k2 * e,
         -k3 * sig(e, beta) - k4 * e,
     ]
+}
+
+law_constants! {
+    /// HCND's sampled law (approximation): generalised super-twisting.
+    HcndLaw {
+        /// `k1`.
+        k1,
+        /// `k2`.
+        k2,
+        /// `k3`.
+        k3,
+        /// `k4`.
+        k4,
+        /// `α`.
+        alpha,
+        /// `2α − 1`.
+        beta,
+    }
+}
+
+impl HcndLaw<f64> {
+    /// The constants of `p`'s ODE.
+    pub fn of(p: &HcndParams) -> Self {
+        HcndLaw {
+            k1: p.k1,
+            k2: p.k2,
+            k3: p.k3,
+            k4: p.k4,
+            alpha: p.alpha,
+            beta: 2.0 * p.alpha - 1.0,
+        }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for HcndLaw<T> {
+    #[inline]
+    fn deriv(&self, _t: T, x: &[T; 2], r: T) -> [T; 2] {
+        ode(
+            [self.k1, self.k2, self.k3, self.k4],
+            self.alpha,
+            self.beta,
+            x,
+            r,
+        )
+    }
 }
 
 impl System<2> for Hcnd {

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::linearised::SecondOrder;
@@ -94,6 +95,33 @@ impl Hgtd {
 pub(crate) fn ode<T: Real>(g1: T, g2: T, x: &[T; 2], r: T) -> [T; 2] {
     let e = (x[0] - r).named("e");
     [x[1] - g1 * e, -g2 * e]
+}
+
+law_constants! {
+    /// HGTD's sampled law: `x1' = x2 − g1·e`, `x2' = −g2·e`.
+    HgtdLaw {
+        /// `a1/τ`.
+        g1,
+        /// `a2/τ`.
+        g2,
+    }
+}
+
+impl HgtdLaw<f64> {
+    /// The constants of `p`'s ODE.
+    pub fn of(p: &HgtdParams) -> Self {
+        HgtdLaw {
+            g1: p.a1 / p.tau,
+            g2: p.a2 / p.tau,
+        }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for HgtdLaw<T> {
+    #[inline]
+    fn deriv(&self, _t: T, x: &[T; 2], r: T) -> [T; 2] {
+        ode(self.g1, self.g2, x, r)
+    }
 }
 
 impl System<2> for Hgtd {

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::linearised::SecondOrder;
@@ -85,6 +86,33 @@ impl LinearTd {
 #[inline]
 pub(crate) fn ode<T: Real>(wn2: T, two_zeta_wn: T, x: &[T; 2], r: T) -> [T; 2] {
     [x[1], wn2 * (r - x[0]) - two_zeta_wn * x[1]]
+}
+
+law_constants! {
+    /// The linear TD's sampled law: `x2' = ωn²·(r − x1) − 2ζωn·x2`.
+    LinearTdLaw {
+        /// `ωn²`.
+        wn2,
+        /// `2ζωn`.
+        two_zeta_wn,
+    }
+}
+
+impl LinearTdLaw<f64> {
+    /// The constants of `p`'s ODE.
+    pub fn of(p: &LinearTdParams) -> Self {
+        LinearTdLaw {
+            wn2: p.wn * p.wn,
+            two_zeta_wn: 2.0 * p.zeta * p.wn,
+        }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for LinearTdLaw<T> {
+    #[inline]
+    fn deriv(&self, _t: T, x: &[T; 2], r: T) -> [T; 2] {
+        ode(self.wn2, self.two_zeta_wn, x, r)
+    }
 }
 
 impl System<2> for LinearTd {

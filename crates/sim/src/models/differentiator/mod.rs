@@ -16,6 +16,7 @@ pub mod filters;
 pub(crate) mod han_td;
 pub(crate) mod hcnd;
 pub(crate) mod hgtd;
+pub(crate) mod law;
 pub(crate) mod linear_td;
 pub(crate) mod rcnd;
 pub(crate) mod red;
@@ -23,14 +24,14 @@ pub(crate) mod reucaod;
 pub(crate) mod sond;
 
 pub use filters::{Butterworth, ButterworthParams, Kalman, KalmanParams, Savgol, SavgolParams};
-pub use han_td::{HanTd, HanTdParams};
-pub use hcnd::{Hcnd, HcndParams};
-pub use hgtd::{Hgtd, HgtdParams};
-pub use linear_td::{LinearTd, LinearTdParams};
-pub use rcnd::{Rcnd, RcndParams};
-pub use red::{Red, RedParams};
-pub use reucaod::{Reucaod, ReucaodParams};
-pub use sond::{Sond, SondParams};
+pub use han_td::{HanTd, HanTdLaw, HanTdParams};
+pub use hcnd::{Hcnd, HcndLaw, HcndParams};
+pub use hgtd::{Hgtd, HgtdLaw, HgtdParams};
+pub use linear_td::{LinearTd, LinearTdLaw, LinearTdParams};
+pub use rcnd::{Rcnd, RcndLaw, RcndParams};
+pub use red::{Red, RedLaw, RedParams};
+pub use reucaod::{Reucaod, ReucaodLaw, ReucaodParams};
+pub use sond::{Sond, SondLaw, SondParams};
 
 use crate::integrate::{Scheme, StageInputs};
 
@@ -51,21 +52,21 @@ macro_rules! differentiators {
     ($consumer:ident $d:tt) => {
         $consumer! { $d
             /// The SOND (eq. 1).
-            Sond => "sond", Sond, SondParams, [a, b, c, rho];
+            Sond => "sond", Sond, SondParams, [a, b, c, rho], law(SondLaw);
             /// Linear high-gain differentiator.
-            Hgtd => "hgtd", Hgtd, HgtdParams, [a1, a2, tau];
+            Hgtd => "hgtd", Hgtd, HgtdParams, [a1, a2, tau], law(HgtdLaw);
             /// Levant's robust exact differentiator.
-            Red => "red", Red, RedParams, [c2, lambda1, lambda2];
+            Red => "red", Red, RedParams, [c2, lambda1, lambda2], law(RedLaw);
             /// Hybrid continuous nonlinear differentiator (approximation).
-            Hcnd => "hcnd", Hcnd, HcndParams, [k1, k2, k3, k4, alpha];
+            Hcnd => "hcnd", Hcnd, HcndParams, [k1, k2, k3, k4, alpha], law(HcndLaw);
             /// Rapid-convergent nonlinear differentiator (approximation).
-            Rcnd => "rcnd", Rcnd, RcndParams, [epsilon, alpha, a10, a11, a20, a21];
+            Rcnd => "rcnd", Rcnd, RcndParams, [epsilon, alpha, a10, a11, a20, a21], law(RcndLaw);
             /// Robust exact uniformly convergent differentiator (approximation).
-            Reucaod => "reucaod", Reucaod, ReucaodParams, [c2, k1, k2, kappa1, kappa2, alpha, tu];
+            Reucaod => "reucaod", Reucaod, ReucaodParams, [c2, k1, k2, kappa1, kappa2, alpha, tu], law(ReucaodLaw);
             /// Han's discrete tracking differentiator.
-            HanTd => "han_td", HanTd, HanTdParams, [r, h0];
+            HanTd => "han_td", HanTd, HanTdParams, [r, h0], law(HanTdLaw);
             /// Linear second-order tracking differentiator.
-            LinearTd => "linear_td", LinearTd, LinearTdParams, [wn, zeta];
+            LinearTd => "linear_td", LinearTd, LinearTdParams, [wn, zeta], law(LinearTdLaw);
             /// Causal Savitzky–Golay FIR differentiator (sampled-data mode only).
             Savgol => "savgol", Savgol, SavgolParams, [window, order, delay], ts;
             /// Butterworth low-pass and backward difference (sampled-data mode only).

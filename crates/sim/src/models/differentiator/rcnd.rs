@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sig;
@@ -126,6 +127,52 @@ pub(crate) fn ode<T: Real>(
     let v = (epsilon * x[1]).named("v");
     let f = (a10 * e + a11 * sig(e, p) + a20 * v + a21 * sig(v, alpha)).named("f");
     [x[1], -inv_eps2 * f]
+}
+
+law_constants! {
+    /// RCND's sampled law (approximation): singular perturbation form.
+    RcndLaw {
+        /// `ε`.
+        epsilon,
+        /// `α`.
+        alpha,
+        /// `a10`.
+        a10,
+        /// `a11`.
+        a11,
+        /// `a20`.
+        a20,
+        /// `a21`.
+        a21,
+        /// `α/(2 − α)`.
+        p,
+        /// `1/ε²`.
+        inv_eps2,
+    }
+}
+
+impl RcndLaw<f64> {
+    /// The constants of `p`'s ODE.
+    pub fn of(q: &RcndParams) -> Self {
+        RcndLaw {
+            epsilon: q.epsilon,
+            alpha: q.alpha,
+            a10: q.a10,
+            a11: q.a11,
+            a20: q.a20,
+            a21: q.a21,
+            p: q.alpha / (2.0 - q.alpha),
+            inv_eps2: 1.0 / (q.epsilon * q.epsilon),
+        }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for RcndLaw<T> {
+    #[inline]
+    fn deriv(&self, _t: T, x: &[T; 2], r: T) -> [T; 2] {
+        let a = [self.a10, self.a11, self.a20, self.a21];
+        ode(self.epsilon, self.alpha, a, self.p, self.inv_eps2, x, r)
+    }
 }
 
 impl System<2> for Rcnd {

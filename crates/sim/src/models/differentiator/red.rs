@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sign;
@@ -104,6 +105,33 @@ pub(crate) fn ode<T: Real>(lambda1: T, lambda2: T, x: &[T; 2], r: T) -> [T; 2] {
         x[1] - lambda1 * (sign(e) * e.abs().sqrt()),
         -lambda2 * sign(e),
     ]
+}
+
+law_constants! {
+    /// RED's sampled law: `x1' = x2 − λ1·sig(e, ½)`, `x2' = −λ2·sign(e)`.
+    RedLaw {
+        /// `λ1`.
+        lambda1,
+        /// `λ2`.
+        lambda2,
+    }
+}
+
+impl RedLaw<f64> {
+    /// The constants of `p`'s ODE.
+    pub fn of(p: &RedParams) -> Self {
+        RedLaw {
+            lambda1: p.lambda1,
+            lambda2: p.lambda2,
+        }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for RedLaw<T> {
+    #[inline]
+    fn deriv(&self, _t: T, x: &[T; 2], r: T) -> [T; 2] {
+        ode(self.lambda1, self.lambda2, x, r)
+    }
 }
 
 impl System<2> for Red {

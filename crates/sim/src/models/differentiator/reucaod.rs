@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::{sig, sign};
@@ -150,6 +151,49 @@ pub(crate) fn ode<T: Real>(
         || [x[1] - kappa1 * sig(e, p1), -kappa2 * sig(e, p2)],
         || [x[1] - lambda1 * (sign(e) * e.abs().sqrt()), -k2 * sign(e)],
     )
+}
+
+law_constants! {
+    /// REUCAOD's sampled law (approximation): switched at `t = Tu`.
+    ReucaodLaw {
+        /// `Tu`.
+        tu,
+        /// `κ1`.
+        kappa1,
+        /// `κ2`.
+        kappa2,
+        /// `1/(1 − α)`.
+        p1,
+        /// `(1 + α)/(1 − α)`.
+        p2,
+        /// `k1·√c2`.
+        lambda1,
+        /// `k2`.
+        k2,
+    }
+}
+
+impl ReucaodLaw<f64> {
+    /// The constants of `p`'s ODE.
+    pub fn of(p: &ReucaodParams) -> Self {
+        ReucaodLaw {
+            tu: p.tu,
+            kappa1: p.kappa1,
+            kappa2: p.kappa2,
+            p1: 1.0 / (1.0 - p.alpha),
+            p2: (1.0 + p.alpha) / (1.0 - p.alpha),
+            lambda1: p.k1 * p.c2.sqrt(),
+            k2: p.k2,
+        }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for ReucaodLaw<T> {
+    #[inline]
+    fn deriv(&self, t: T, x: &[T; 2], r: T) -> [T; 2] {
+        let before = [self.kappa1, self.kappa2, self.p1, self.p2];
+        ode(self.tu, before, self.lambda1, self.k2, t, x, r)
+    }
 }
 
 impl System<2> for Reucaod {

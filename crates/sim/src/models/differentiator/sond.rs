@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{law_constants, TwoNumberLaw};
 use super::{continuous_advance, Differentiator, Provenance};
 use crate::error::{broken, check, first, ParamError};
 use crate::lanes::Lane;
@@ -147,6 +148,59 @@ impl<T: Real> SondConstants<T> {
             x[1],
             self.neg_rho2.mul_add(s.fast_tanh(), self.neg_rho * x[1]),
         ]
+    }
+}
+
+law_constants! {
+    /// The SOND's sampled law: `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2` (as
+    /// [`SondConstants::ode`] computes it, with two fused multiply-adds), estimate
+    /// `scale·x2`. The exported names carry the signs the model folds in.
+    SondLaw {
+        /// `b`.
+        b,
+        /// `1 − a`.
+        one_minus_a,
+        /// `1/c`.
+        inv_c,
+        /// `ρ²`.
+        rho2,
+        /// `ρ`.
+        rho,
+        /// `b/(1 − a)`.
+        scale,
+    }
+}
+
+impl SondLaw<f64> {
+    /// The model's constants, the signs taken out for the exported names.
+    pub fn of(p: &SondParams) -> Self {
+        let k = SondConstants::of(p);
+        SondLaw {
+            b: k.b,
+            one_minus_a: -k.neg_g,
+            inv_c: k.inv_c,
+            rho2: -k.neg_rho2,
+            rho: -k.neg_rho,
+            scale: p.b / (1.0 - p.a),
+        }
+    }
+}
+
+impl<T: Real> TwoNumberLaw<T> for SondLaw<T> {
+    #[inline]
+    fn deriv(&self, _t: T, x: &[T; 2], r: T) -> [T; 2] {
+        SondConstants {
+            b: self.b,
+            neg_g: -self.one_minus_a,
+            inv_c: self.inv_c,
+            neg_rho2: -self.rho2,
+            neg_rho: -self.rho,
+        }
+        .ode(x, r)
+    }
+    #[inline]
+    fn scale(&self) -> Option<T> {
+        Some(self.scale)
     }
 }
 
