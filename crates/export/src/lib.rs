@@ -16,16 +16,14 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
-mod c;
 pub mod controller;
-mod csv;
 pub mod filter;
+mod format;
 mod law_code;
-mod matlab;
-mod python;
 mod set;
 mod step_plan;
 mod trace;
 
+pub use format::Format;
 use set::{check_record, code_text, ident_of, printable_constants};
-pub use set::{lit, lit32, wrap, Export, ExportSet, Format, EXPORT_VERSION};
+pub use set::{lit, lit32, wrap, Export, ExportSet, EXPORT_VERSION};

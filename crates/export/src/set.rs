@@ -1,8 +1,6 @@
-//! A tuned record, ready to export ([`Export`]: a differentiator, controller or filter set)
-//! and the formats it is rendered in ([`Format`]); the checks every exported record passes
-//! and the literals every printer writes ([`lit`], [`lit32`], [`wrap`]).
-
-use std::collections::BTreeMap;
+//! A tuned record, ready to export ([`Export`]: a differentiator, controller or filter set,
+//! rendered in a [`Format`]); the checks every exported record passes and the literals
+//! every printer writes ([`lit`], [`lit32`], [`wrap`]).
 
 use anyhow::{anyhow, bail, Result};
 use sim::sampled::Law;
@@ -12,64 +10,7 @@ use tune::spec::ObjectiveSpec;
 use tune::TunedRecord;
 
 use crate::controller::ControllerSet;
-use crate::{c, csv, filter, matlab, python};
-
-/// Output formats of `sond export`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Format {
-    /// The tuned parameters and the derived constants of the update as JSON.
-    Json,
-    /// A MATLAB/Octave function file that builds a struct (once) and steps the update.
-    Matlab,
-    /// A Python module: `PARAMS` and `update(state, u, ts)` (a controller: `step(state, r, y)`).
-    Python,
-    /// A header-only C implementation, double and float.
-    C,
-    /// One row per parameter: name, value, unit.
-    Csv,
-}
-
-impl Format {
-    /// Every format, in the order `sond export --help` lists them.
-    pub const ALL: [Format; 5] = [
-        Format::Json,
-        Format::Matlab,
-        Format::Python,
-        Format::C,
-        Format::Csv,
-    ];
-
-    /// Name on the command line (`--format json`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Json => "json",
-            Format::Matlab => "matlab",
-            Format::Python => "python",
-            Format::C => "c",
-            Format::Csv => "csv",
-        }
-    }
-
-    /// What the format holds, in words (the command line's help).
-    pub fn title(self) -> &'static str {
-        match self {
-            Format::Json => "The tuned parameters and the derived constants of the update as JSON",
-            Format::Matlab => {
-                "A MATLAB/Octave function file that builds a struct (once) and steps the update"
-            }
-            Format::Python => {
-                "A Python module: `PARAMS` and `update(state, u, ts)` (a controller: `step(state, r, y)`)"
-            }
-            Format::C => "A header-only C implementation, double and float",
-            Format::Csv => "One row per parameter: name, value, unit",
-        }
-    }
-
-    /// The format by its name on the command line.
-    pub fn from_name(name: &str) -> Option<Format> {
-        Format::ALL.into_iter().find(|f| f.name() == name)
-    }
-}
+use crate::{filter, Format};
 
 /// What an export needs from a tuned record.
 #[derive(Debug, Clone)]
@@ -126,16 +67,11 @@ impl Export {
 
     /// The export in `format`.
     pub fn render(&self, format: Format) -> String {
+        let f = format.exporter();
         match self {
-            Export::Differentiator(s) => s.render(format),
-            Export::Controller(s) => s.render(format),
-            Export::Filter(s) => match format {
-                Format::Json => s.json(),
-                Format::Matlab => s.matlab(),
-                Format::Python => s.python(),
-                Format::C => s.c(),
-                Format::Csv => csv::render(&s.kind, &s.params, s.filter.ts),
-            },
+            Export::Differentiator(s) => f.differentiator(s),
+            Export::Controller(s) => f.controller(s),
+            Export::Filter(s) => f.filter(s),
         }
     }
 }
@@ -329,39 +265,13 @@ impl ExportSet {
         }
     }
 
-    /// The export in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Json => self.json(),
-            Format::Matlab => matlab::render(self),
-            Format::Python => python::render(self),
-            Format::C => c::render(self),
-            Format::Csv => csv::render(&self.kind, &self.params, self.ts),
+    /// The scheme's name in the exports: `discrete` for Han TD's discrete update.
+    pub fn scheme_name(&self) -> &'static str {
+        if self.law.is_discrete() {
+            "discrete"
+        } else {
+            self.scheme.name()
         }
-    }
-
-    fn json(&self) -> String {
-        let params: BTreeMap<&str, f64> = self.params.iter().copied().collect();
-        let constants: serde_json::Map<String, serde_json::Value> = self
-            .law
-            .constants()
-            .into_iter()
-            .map(|(n, v)| (n.to_string(), v.into()))
-            .collect();
-        let v = serde_json::json!({
-            "schema_version": EXPORT_VERSION,
-            "name": self.name,
-            "method": self.kind,
-            "parameters": params,
-            "sample_period_s": self.ts,
-            "scheme": if self.law.is_discrete() { "discrete" } else { self.scheme.name() },
-            "update_constants": constants,
-            "source": {
-                "record_schema_version": self.schema_version,
-                "tool_version": self.tool_version,
-            },
-        });
-        serde_json::to_string_pretty(&v).expect("a JSON value serialises") + "\n"
     }
 }
 
@@ -399,19 +309,4 @@ pub fn wrap(text: &str, width: usize, prefix: &str) -> String {
 /// The same for a float constant, rounded to `f32` first (C: append `f`).
 pub fn lit32(v: f64) -> String {
     format!("{:e}", v as f32)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_format_is_found_by_its_name_and_no_other() {
-        for f in Format::ALL {
-            assert_eq!(Format::from_name(f.name()), Some(f));
-            assert!(!f.title().ends_with('.'), "clap's help drops the period");
-        }
-        assert_eq!(Format::from_name("JSON"), None);
-        assert_eq!(Format::from_name(""), None);
-    }
 }

@@ -8,13 +8,9 @@
 //! (`control`), then one step of the scheme (RK4, Euler, Heun) of the controller's ODE over Ts with r, y
 //! and u held. The generated code repeats its operations in the same order.
 
-mod c;
 pub mod code;
-mod matlab;
-mod python;
 
 use anyhow::{anyhow, bail, Result};
-use serde_json::Value;
 use sim::adrc::{Controller, Law, Observer, Tracking};
 use sim::control_spec::{ControlScenarioSpec, ModeSpec};
 use sim::plant::Signals;
@@ -23,7 +19,8 @@ use tune::objectives::controller::set_path;
 use tune::spec::ObjectiveSpec;
 use tune::TunedRecord;
 
-use super::{lit, Format};
+/// The state's fields, in the order of `sim::adrc::ControllerState`.
+pub const FIELDS: [&str; 6] = ["td1", "td2", "z1", "z2", "z3", "integral"];
 
 /// Where the sample period comes from when `--ts` is not given.
 pub const TS_FROM_MODE: &str = "config.objective.scenario.mode.period";
@@ -318,67 +315,5 @@ impl ControllerSet {
              step of its ODE over Ts with r, y and u held",
             self.scheme.title()
         )
-    }
-
-    /// The export in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Json => self.json(),
-            Format::Csv => self.csv(),
-            Format::C => c::render(self),
-            Format::Python => python::render(self),
-            Format::Matlab => matlab::render(self),
-        }
-    }
-
-    fn json(&self) -> String {
-        let params: serde_json::Map<String, Value> = self
-            .params
-            .iter()
-            .map(|p| (p.path.clone(), p.value.into()))
-            .collect();
-        let units: serde_json::Map<String, Value> = self
-            .params
-            .iter()
-            .map(|p| (p.path.clone(), p.unit.clone().into()))
-            .collect();
-        let constants: serde_json::Map<String, Value> = code::code(self)
-            .constants
-            .into_iter()
-            .map(|c| (c.name.to_string(), c.value.into()))
-            .collect();
-        let [tracking, law, observer] = kinds(&self.controller);
-        let v = serde_json::json!({
-            "schema_version": super::EXPORT_VERSION,
-            "name": self.name,
-            "set": "controller",
-            "method": self.kind,
-            "label": self.label,
-            "blocks": { "tracking": tracking, "law": law, "observer": observer },
-            "parameters": params,
-            "units": units,
-            "b0_from": self.b0_from,
-            "sample_period_s": self.ts,
-            "sample_period_from": self.ts_from,
-            "scheme": self.scheme.name(),
-            "scheme_from": self.scheme_from,
-            "state": ["td1", "td2", "z1", "z2", "z3", "integral"],
-            "update_constants": constants,
-            "source": {
-                "record_schema_version": self.schema_version,
-                "tool_version": self.tool_version,
-            },
-        });
-        serde_json::to_string_pretty(&v).expect("a JSON value serialises") + "\n"
-    }
-
-    fn csv(&self) -> String {
-        use std::fmt::Write;
-        let mut o = String::from("name,value,unit\n");
-        for p in &self.params {
-            let _ = writeln!(o, "{},{},{}", p.path, lit(p.value), p.unit);
-        }
-        let _ = writeln!(o, "ts,{},s", lit(self.ts));
-        o
     }
 }
