@@ -1,6 +1,7 @@
 //! The integration tests of the `sond` binary, one test binary (a module per area), so that
 //! the suite links once: see ARCHITECTURE.md.
 
+mod architecture;
 mod cli_compare;
 mod cli_freq;
 mod cli_tune;

@@ -32,11 +32,9 @@ pub use scenarios::{control_scenario, scenario};
 pub use signals::{measurement, noise, record, rng, signal};
 pub use simulation::{batch, closed_loop, input, integrate, run, sampled, stepping};
 
-pub use differentiator::{
-    Butterworth, ButterworthParams, Differentiator, HanTd, HanTdParams, Hcnd, HcndParams, Hgtd,
-    HgtdParams, Kalman, KalmanParams, LinearTd, LinearTdParams, Provenance, Rcnd, RcndParams, Red,
-    RedParams, Reucaod, ReucaodParams, Savgol, SavgolParams, Sond, SondParams,
-};
+// every differentiator, its parameters and its law at the root (`sim::Sond`), as the
+// registry's modules declare them
+pub use differentiator::*;
 pub use error::{ParamError, SimError};
 pub use input::InputGrid;
 pub use integrate::Scheme;

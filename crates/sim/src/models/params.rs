@@ -1,9 +1,6 @@
 //! Named access to a method's parameters, for tuning: which parameters a method has,
 //! read one by name, set one by name, and build the validated method.
 
-use crate::differentiator::{
-    Butterworth, HanTd, Hcnd, Hgtd, Kalman, LinearTd, Rcnd, Red, Reucaod, Savgol, Sond,
-};
 use crate::error::ParamError;
 use crate::scenario::Method;
 use crate::spec::MethodParams;
@@ -26,7 +23,7 @@ macro_rules! named_params {
             /// The method's display name, as in tables (`"SOND"`).
             pub fn name(&self) -> &'static str {
                 match self {
-                    $( MethodParams::$variant(_) => <$model as crate::Differentiator>::NAME, )+
+                    $( MethodParams::$variant(_) => <crate::differentiator::$model as crate::Differentiator>::NAME, )+
                 }
             }
 
@@ -60,7 +57,7 @@ macro_rules! named_params {
             pub fn build_at(&self, ts: Option<f64>) -> Result<Method, ParamError> {
                 match self {
                     $( MethodParams::$variant(p) => {
-                        named_params!(@new $model, p, ts , $shape).map(Method::$variant)
+                        named_params!(@new $model, p, ts, $shape).map(Method::$variant)
                     } )+
                 }
             }
@@ -69,7 +66,7 @@ macro_rules! named_params {
             /// [`MethodParams::build_at`] succeeds).
             pub fn problems_at(&self, ts: Option<f64>) -> Vec<ParamError> {
                 match self {
-                    $( MethodParams::$variant(p) => named_params!(@problems $model, p, ts , $shape), )+
+                    $( MethodParams::$variant(p) => named_params!(@problems $model, p, ts, $shape), )+
                 }
             }
 
@@ -79,17 +76,17 @@ macro_rules! named_params {
             }
         }
     };
-    (@new $model:ident, $p:ident, $ts:ident, law) => { $model::new(*$p) };
+    (@new $model:ident, $p:ident, $ts:ident, law) => { crate::differentiator::$model::new(*$p) };
     (@new $model:ident, $p:ident, $ts:ident, ts) => {
         match $ts {
-            Some(ts) => $model::new(*$p, ts),
+            Some(ts) => crate::differentiator::$model::new(*$p, ts),
             None => Err(NEEDS_SAMPLED),
         }
     };
-    (@problems $model:ident, $p:ident, $ts:ident, law) => { $model::problems($p) };
+    (@problems $model:ident, $p:ident, $ts:ident, law) => { crate::differentiator::$model::problems($p) };
     (@problems $model:ident, $p:ident, $ts:ident, ts) => {
         match $ts {
-            Some(ts) => $model::problems($p, ts),
+            Some(ts) => crate::differentiator::$model::problems($p, ts),
             None => vec![NEEDS_SAMPLED],
         }
     };
