@@ -10,7 +10,7 @@ use serde_json::Value;
 use sim::spec::{Problem, Problems};
 
 use crate::cli::ValidateArgs;
-use app::config::{parse_json, Override};
+use app::config::{parse_json, parse_json_as, Override};
 use app::schema::{describe, schema};
 use app::schema_check::check;
 
@@ -102,14 +102,14 @@ pub fn validate_text(
         "controller" => semantic::<sim::control_spec::ControlScenarioSpec, _>(name, text, o, |s| {
             s.validate().err()
         }),
-        "tune" => {
-            semantic::<tune::spec::TuneSpec, _>(name, text, o, |s| match app::records::attach_tune(
-                s, base, name,
-            ) {
+        // decoded as `sond tune` decodes it: a problem inside the solver or the objective
+        // is named at its field, not at the tagged enum that holds it
+        "tune" => typed_then(parse_json_as(name, text, o, app::config::tune_spec), |s| {
+            match app::records::attach_tune(s, base, name) {
                 Err(e) => read(e),
                 Ok(()) => s.validate().err(),
-            })
-        }
+            }
+        }),
         _ => semantic::<tune::TunedRecord, _>(name, text, o, |r| {
             match app::records::attach_tune(&mut r.config, base, name) {
                 Err(e) => read(e),
@@ -126,7 +126,15 @@ fn semantic<T: serde::de::DeserializeOwned, F: FnOnce(&mut T) -> Option<Problems
     overrides: &[Override],
     rules: F,
 ) -> Vec<Problem> {
-    match parse_json::<T>(name, text, overrides) {
+    typed_then(parse_json::<T>(name, text, overrides), rules)
+}
+
+/// The typed parse's error as a problem, or the rules' problems of what it gave.
+fn typed_then<T, F: FnOnce(&mut T) -> Option<Problems>>(
+    parsed: anyhow::Result<T>,
+    rules: F,
+) -> Vec<Problem> {
+    match parsed {
         Err(e) => vec![Problem {
             path: "(typed parse)".into(),
             message: format!("{e:#}"),

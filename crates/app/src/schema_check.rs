@@ -1,35 +1,58 @@
-//! A structural check of a JSON document against one of our schemas that lists every
-//! problem (serde stops at the first): types, unknown fields, missing fields, enum
-//! values, integer ranges. It reads the subset of JSON Schema that schemars emits for
-//! our types: `$ref` to `$defs`, `type`, `properties`, `required`,
-//! `additionalProperties: false`, `items`, `oneOf`/`anyOf` (a tagged enum picks its
-//! branch by the `kind` constant, or without `kind` the one branch that does not require
-//! it: a plant's default kind), `const`, `enum`, `minimum`, `maximum`.
-//! Paths are written as in the semantic problems: `methods[0].method.a`.
+//! The structural check of a JSON document against one of our schemas, listing every
+//! problem (serde stops at the first). The JSON Schema semantics are the `jsonschema`
+//! crate's; what stays ours is how its errors are told:
+//! - paths in the syntax of `--set` and the semantic problems (`methods[0].method.a`,
+//!   `(top level)`), messages in the words of the typed parse (`missing field`,
+//!   `unknown field … expected one of: …`);
+//! - a `oneOf`/`anyOf` that fails is replaced by the problems of the branch the user
+//!   meant, read from the crate's per-branch errors: a tagged enum's branch is the one
+//!   whose `kind` constant matches (or, without `kind`, the one branch that does not
+//!   require it: a plant's default kind); a choice of constants names them all; otherwise
+//!   (an `Option<T>`: `anyOf [T, null]`) the closest branch, one whose type fits, with the
+//!   fewest problems;
+//! - a value of the wrong type reports that alone, not also the constants it misses.
 
+use jsonschema::error::{TypeKind, ValidationErrorKind};
+use jsonschema::paths::{Location, LocationSegment};
+use jsonschema::ValidationError;
 use serde_json::Value;
 use sim::spec::Problem;
 
 /// Every structural problem of `doc` under `schema`.
 pub fn check(schema: &Value, doc: &Value) -> Vec<Problem> {
+    let validator = match jsonschema::validator_for(schema) {
+        Ok(v) => v,
+        Err(e) => {
+            return vec![Problem {
+                path: "(schema)".into(),
+                message: format!("the schema does not compile: {e}"),
+            }]
+        }
+    };
+    let errors: Vec<ValidationError> = validator.iter_errors(doc).collect();
     let mut out = Vec::new();
-    walk(schema, schema, doc, "", &mut out);
+    tell_all(schema, &errors, &mut out);
     out
 }
 
-fn join(path: &str, field: &str) -> String {
-    if path.is_empty() {
-        field.to_string()
-    } else {
-        format!("{path}.{field}")
+/// `l` in our field-path syntax: `methods[0].method.a`, `(top level)` for the root.
+fn field_path(l: &Location) -> String {
+    let mut s = String::new();
+    for seg in l.segments() {
+        match seg {
+            LocationSegment::Property(p) => {
+                if !s.is_empty() {
+                    s.push('.');
+                }
+                s.push_str(&p);
+            }
+            LocationSegment::Index(i) => s.push_str(&format!("[{i}]")),
+        }
     }
-}
-
-fn at(path: &str) -> String {
-    if path.is_empty() {
+    if s.is_empty() {
         "(top level)".into()
     } else {
-        path.to_string()
+        s
     }
 }
 
@@ -45,16 +68,6 @@ fn type_of(v: &Value) -> &'static str {
     }
 }
 
-fn type_matches(want: &str, v: &Value) -> bool {
-    let got = type_of(v);
-    got == want || (want == "number" && got == "integer")
-}
-
-fn resolve<'a>(root: &'a Value, reference: &str) -> Option<&'a Value> {
-    let pointer = reference.strip_prefix('#')?;
-    root.pointer(pointer)
-}
-
 fn short(v: &Value) -> String {
     let s = v.to_string();
     if s.chars().count() > 40 {
@@ -64,237 +77,219 @@ fn short(v: &Value) -> String {
     }
 }
 
-/// The `kind` constant a tagged-enum branch requires, if any.
-fn branch_tag<'a>(root: &'a Value, branch: &'a Value) -> Option<&'a Value> {
-    let b = match branch.get("$ref").and_then(Value::as_str) {
-        Some(r) => resolve(root, r)?,
-        None => branch,
-    };
-    let kind = b.get("properties")?.get("kind")?;
-    kind.get("const").or_else(|| {
-        kind.get("enum")
-            .and_then(|e| e.as_array())
-            .filter(|e| e.len() == 1)
-            .map(|e| &e[0])
-    })
+/// A number as the rules print it (`-4`, `0.5`).
+fn figure(v: &Value) -> String {
+    v.as_f64().map_or_else(|| short(v), |x| x.to_string())
 }
 
-/// The one branch of a tagged enum whose `kind` may be left out (its default), if any.
-fn optional_tag<'a>(root: &'a Value, branches: &'a [Value]) -> Option<&'a Value> {
-    let optional: Vec<&Value> = branches
-        .iter()
-        .filter(|b| {
-            let b = match b.get("$ref").and_then(Value::as_str) {
-                Some(r) => resolve(root, r),
-                None => Some(*b),
-            };
-            b.and_then(|b| b.get("required"))
-                .and_then(Value::as_array)
-                .is_some_and(|r| !r.iter().any(|k| k == "kind"))
-        })
-        .collect();
-    match optional[..] {
-        [b] => Some(b),
+fn listed(values: &[Value]) -> String {
+    let list: Vec<String> = values.iter().map(Value::to_string).collect();
+    list.join(", ")
+}
+
+/// The constants a `const` or `enum` error admits.
+fn admitted(kind: &ValidationErrorKind) -> Option<Vec<Value>> {
+    match kind {
+        ValidationErrorKind::Constant { expected_value } => Some(vec![(**expected_value).clone()]),
+        ValidationErrorKind::Enum { options } => options.as_array().cloned(),
         _ => None,
     }
 }
 
-fn walk(root: &Value, schema: &Value, v: &Value, path: &str, out: &mut Vec<Problem>) {
-    let fail = |out: &mut Vec<Problem>, p: &str, m: String| {
+/// The fields the object schema of an `additionalProperties` error names.
+fn known_fields(root: &Value, keyword: &Location) -> Option<Vec<String>> {
+    let object = keyword.as_str().strip_suffix("/additionalProperties")?;
+    let props = root.pointer(object)?.get("properties")?.as_object()?;
+    Some(props.keys().cloned().collect())
+}
+
+/// Every error of `errors` told as problems; a value of the wrong type reports that alone.
+fn tell_all(root: &Value, errors: &[ValidationError], out: &mut Vec<Problem>) {
+    let mistyped: Vec<&Location> = errors
+        .iter()
+        .filter(|e| matches!(e.kind(), ValidationErrorKind::Type { .. }))
+        .map(ValidationError::instance_path)
+        .collect();
+    for e in errors {
+        let is_type = matches!(e.kind(), ValidationErrorKind::Type { .. });
+        if is_type || !mistyped.contains(&e.instance_path()) {
+            tell(root, e, out);
+        }
+    }
+}
+
+fn tell(root: &Value, e: &ValidationError, out: &mut Vec<Problem>) {
+    let at = e.instance_path();
+    let v: &Value = e.instance();
+    let mut push = |l: &Location, message: String| {
         out.push(Problem {
-            path: at(p),
-            message: m,
+            path: field_path(l),
+            message,
         })
     };
-    let Some(s) = schema.as_object() else {
-        if schema == &Value::Bool(false) {
-            fail(out, path, "not allowed here".into());
+    match e.kind() {
+        ValidationErrorKind::Type { kind } => {
+            let wants: Vec<&str> = match kind {
+                TypeKind::Single(t) => vec![t.as_str()],
+                TypeKind::Multiple(ts) => ts.iter().map(|t| t.as_str()).collect(),
+            };
+            // `null` last, as schemars writes an `Option<T>`'s types
+            let mut wants = wants;
+            wants.sort_by_key(|t| *t == "null");
+            let found = format!("found {} {}", type_of(v), short(v));
+            push(at, format!("expected {}, {found}", wants.join(" or ")));
         }
-        return;
-    };
-    if let Some(r) = s.get("$ref").and_then(Value::as_str) {
-        match resolve(root, r) {
-            Some(target) => walk(root, target, v, path, out),
-            None => fail(out, path, format!("schema error: unresolved {r}")),
+        ValidationErrorKind::Constant { expected_value } => {
+            push(at, format!("must be {expected_value}, found {}", short(v)))
         }
-    }
-    if let Some(t) = s.get("type") {
-        let wants: Vec<&str> = match t {
-            Value::String(w) => vec![w.as_str()],
-            Value::Array(ws) => ws.iter().filter_map(Value::as_str).collect(),
-            _ => vec![],
-        };
-        if !wants.is_empty() && !wants.iter().any(|w| type_matches(w, v)) {
-            fail(
-                out,
-                path,
-                format!(
-                    "expected {}, found {} {}",
-                    wants.join(" or "),
-                    type_of(v),
-                    short(v)
-                ),
-            );
-            return;
+        ValidationErrorKind::Enum { options } => {
+            let options = options.as_array().map_or_else(Vec::new, Clone::clone);
+            push(
+                at,
+                format!("{} is not one of {}", short(v), listed(&options)),
+            )
         }
-    }
-    if let Some(c) = s.get("const") {
-        if c != v {
-            fail(out, path, format!("must be {c}, found {}", short(v)));
+        ValidationErrorKind::Minimum { limit } => {
+            push(at, format!("{}: must be ≥ {}", figure(v), figure(limit)))
         }
-    }
-    if let Some(Value::Array(options)) = s.get("enum") {
-        if !options.contains(v) {
-            let list: Vec<String> = options.iter().map(|o| o.to_string()).collect();
-            fail(
-                out,
-                path,
-                format!("{} is not one of {}", short(v), list.join(", ")),
-            );
+        ValidationErrorKind::Maximum { limit } => {
+            push(at, format!("{}: must be ≤ {}", figure(v), figure(limit)))
         }
-    }
-    if let Some(x) = v.as_f64() {
-        if let Some(min) = s.get("minimum").and_then(Value::as_f64) {
-            if x < min {
-                fail(out, path, format!("{x}: must be ≥ {min}"));
-            }
+        ValidationErrorKind::ExclusiveMinimum { limit } => {
+            push(at, format!("{}: must be > {}", figure(v), figure(limit)))
         }
-        if let Some(max) = s.get("maximum").and_then(Value::as_f64) {
-            if x > max {
-                fail(out, path, format!("{x}: must be ≤ {max}"));
-            }
+        ValidationErrorKind::ExclusiveMaximum { limit } => {
+            push(at, format!("{}: must be < {}", figure(v), figure(limit)))
         }
-    }
-    if let Value::Object(map) = v {
-        let props = s.get("properties").and_then(Value::as_object);
-        if let Some(Value::Array(req)) = s.get("required") {
-            for r in req.iter().filter_map(Value::as_str) {
-                if !map.contains_key(r) {
-                    fail(out, &join(path, r), "missing field (required)".into());
-                }
-            }
+        ValidationErrorKind::Required { property } => {
+            let field = property
+                .as_str()
+                .map_or_else(|| property.to_string(), String::from);
+            push(&at.join(field.as_str()), "missing field (required)".into())
         }
-        if let Some(props) = props {
-            for (k, sub) in props {
-                if let Some(x) = map.get(k) {
-                    walk(root, sub, x, &join(path, k), out);
-                }
-            }
-        }
-        if s.get("additionalProperties") == Some(&Value::Bool(false)) {
-            let known: Vec<&str> = props
-                .map(|p| p.keys().map(String::as_str).collect())
-                .unwrap_or_default();
-            for k in map.keys() {
-                if !known.contains(&k.as_str()) {
-                    fail(
-                        out,
-                        &join(path, k),
-                        format!(
-                            "unknown field (deny_unknown_fields); expected one of: {}",
-                            known.join(", ")
-                        ),
-                    );
-                }
-            }
-        }
-    }
-    if let (Value::Array(items), Some(item)) = (v, s.get("items")) {
-        for (i, x) in items.iter().enumerate() {
-            walk(root, item, x, &format!("{path}[{i}]"), out);
-        }
-    }
-    if let Some(Value::Array(all)) = s.get("allOf") {
-        for b in all {
-            walk(root, b, v, path, out);
-        }
-    }
-    for key in ["oneOf", "anyOf"] {
-        let Some(Value::Array(branches)) = s.get(key) else {
-            continue;
-        };
-        // A tagged enum: the branch is the one whose `kind` matches.
-        let tags: Vec<Option<&Value>> = branches.iter().map(|b| branch_tag(root, b)).collect();
-        if let (Value::Object(map), true) = (v, tags.iter().all(Option::is_some)) {
-            match map.get("kind") {
-                // the one branch that does not require `kind` is the default (a plant)
-                None => match optional_tag(root, branches) {
-                    Some(b) => walk(root, b, v, path, out),
-                    None => fail(
-                        out,
-                        &join(path, "kind"),
-                        "missing field (required: it names the variant)".into(),
-                    ),
-                },
-                Some(k) => match tags.iter().position(|t| *t == Some(k)) {
-                    Some(i) => walk(root, &branches[i], v, path, out),
-                    None => {
-                        let list: Vec<String> =
-                            tags.iter().flatten().map(|t| t.to_string()).collect();
-                        fail(
-                            out,
-                            &join(path, "kind"),
-                            format!("{} is not one of {}", short(k), list.join(", ")),
-                        );
-                    }
-                },
-            }
-            continue;
-        }
-        // A choice of constants (a unit enum with documented variants): name them all.
-        let consts: Vec<&Value> = branches
-            .iter()
-            .filter_map(|b| {
-                let b = match b.get("$ref").and_then(Value::as_str) {
-                    Some(r) => resolve(root, r)?,
-                    None => b,
-                };
-                b.get("const").or_else(|| {
-                    b.get("enum")
-                        .and_then(Value::as_array)
-                        .filter(|e| e.len() == 1)
-                        .map(|e| &e[0])
-                })
-            })
-            .collect();
-        if consts.len() == branches.len() {
-            if !consts.contains(&v) {
-                let list: Vec<String> = consts.iter().map(|c| c.to_string()).collect();
-                fail(
-                    out,
-                    path,
-                    format!("{} is not one of {}", short(v), list.join(", ")),
+        ValidationErrorKind::AdditionalProperties { unexpected } => {
+            let expected = known_fields(root, e.schema_path()).map_or_else(String::new, |k| {
+                format!("; expected one of: {}", k.join(", "))
+            });
+            for k in unexpected {
+                push(
+                    &at.join(k.as_str()),
+                    format!("unknown field (deny_unknown_fields){expected}"),
                 );
             }
-            continue;
         }
-        // Otherwise: fine if one branch fits, else the problems of the closest branch:
-        // one whose type fits (`Option<T>` is `anyOf [T, null]`), with the fewest problems.
-        let here = at(path);
-        let mut best: Option<(bool, Vec<Problem>)> = None;
-        for b in branches {
-            let mut trial = Vec::new();
-            walk(root, b, v, path, &mut trial);
-            if trial.is_empty() {
-                best = None;
-                break;
-            }
-            let wrong_type = trial
-                .iter()
-                .any(|p| p.path == here && p.message.starts_with("expected "));
-            let better = match &best {
-                None => true,
-                Some((bw, bp)) => (wrong_type, trial.len()) < (*bw, bp.len()),
-            };
-            if better {
-                best = Some((wrong_type, trial));
-            }
+        ValidationErrorKind::FalseSchema => push(at, "not allowed here".into()),
+        ValidationErrorKind::AnyOf { context } | ValidationErrorKind::OneOfNotValid { context } => {
+            out.extend(meant_branch(root, at, v, context))
         }
-        let best = best.map(|(_, p)| p);
-        if let Some(p) = best {
-            out.extend(p);
+        // The crate's own words for the rest (array lengths, patterns, …).
+        _ => push(at, e.to_string()),
+    }
+}
+
+/// The problems of the branch of a failed `oneOf`/`anyOf` at `at` that the user meant,
+/// from the crate's errors of every branch (`context`).
+fn meant_branch(
+    root: &Value,
+    at: &Location,
+    v: &Value,
+    context: &[Vec<ValidationError<'static>>],
+) -> Vec<Problem> {
+    let told: Vec<Vec<Problem>> = context
+        .iter()
+        .map(|errors| {
+            let mut o = Vec::new();
+            tell_all(root, errors, &mut o);
+            o
+        })
+        .collect();
+    let problem = |l: &Location, message: String| {
+        vec![Problem {
+            path: field_path(l),
+            message,
+        }]
+    };
+    let only = |picked: Vec<usize>| match picked[..] {
+        [i] => Some(i),
+        _ => None,
+    };
+    // A tagged enum: the branch is the one whose `kind` constant the value's matches.
+    let kind_at = at.join("kind");
+    if let Value::Object(map) = v {
+        match map.get("kind") {
+            Some(k) => {
+                // what each branch admits as `kind`, where it refuses this one
+                let refused: Vec<Option<Vec<Value>>> = context
+                    .iter()
+                    .map(|errors| {
+                        errors
+                            .iter()
+                            .filter(|x| x.instance_path() == &kind_at)
+                            .find_map(|x| admitted(x.kind()))
+                    })
+                    .collect();
+                if refused.iter().any(Option::is_some) {
+                    let takers = (0..context.len()).filter(|i| refused[*i].is_none());
+                    let takers: Vec<usize> = takers.collect();
+                    if let Some(i) = only(takers.clone()) {
+                        return told[i].clone();
+                    }
+                    if takers.is_empty() {
+                        let tags: Vec<Value> = refused.into_iter().flatten().flatten().collect();
+                        let list = listed(&tags);
+                        return problem(&kind_at, format!("{} is not one of {list}", short(k)));
+                    }
+                }
+            }
+            None => {
+                let requires: Vec<bool> = context
+                    .iter()
+                    .map(|errors| {
+                        errors.iter().any(|x| {
+                            x.instance_path() == at
+                                && matches!(x.kind(), ValidationErrorKind::Required { property }
+                                            if property == "kind")
+                        })
+                    })
+                    .collect();
+                if requires.iter().any(|r| *r) {
+                    // the one branch that does not require `kind` is the default (a plant)
+                    let optional: Vec<usize> =
+                        (0..context.len()).filter(|i| !requires[*i]).collect();
+                    if let Some(i) = only(optional.clone()) {
+                        return told[i].clone();
+                    }
+                    if optional.is_empty() {
+                        let why = "missing field (required: it names the variant)";
+                        return problem(&kind_at, why.into());
+                    }
+                }
+            }
         }
     }
+    // A choice of constants (a unit enum with documented variants): name them all.
+    let constants: Option<Vec<Vec<Value>>> = context
+        .iter()
+        .map(|errors| {
+            let here = errors.iter().all(|x| x.instance_path() == at);
+            here.then(|| errors.iter().find_map(|x| admitted(x.kind())))
+                .flatten()
+        })
+        .collect();
+    if let Some(constants) = constants {
+        let list = listed(&constants.concat());
+        return problem(at, format!("{} is not one of {list}", short(v)));
+    }
+    // Otherwise the closest branch: one whose type fits (`Option<T>` is `anyOf [T, null]`),
+    // with the fewest problems.
+    let wrong_type = |errors: &[ValidationError]| {
+        errors.iter().any(|x| {
+            x.instance_path() == at && matches!(x.kind(), ValidationErrorKind::Type { .. })
+        })
+    };
+    (0..context.len())
+        .min_by_key(|i| (wrong_type(&context[*i]), told[*i].len()))
+        .map_or_else(Vec::new, |i| told[i].clone())
 }
 
 #[cfg(test)]
@@ -362,5 +357,31 @@ mod tests {
         assert_eq!(paths(&schema, json!({ "kind": "x", "a": 1 })), ["m", "a"]);
         let strict = json!({ "oneOf": [schema["oneOf"][0].clone()] });
         assert_eq!(paths(&strict, json!({ "m": 1 })), ["kind"]);
+    }
+
+    /// Keywords the hand-written walk skipped are the crate's to check too (an array's
+    /// length, in the crate's words); a value of the wrong type reports that alone, not
+    /// also the constant it misses.
+    #[test]
+    fn array_lengths_are_checked_and_a_wrong_type_is_told_alone() {
+        let schema = json!({ "type": "object", "properties": {
+            "p": { "type": "array", "items": { "type": "array", "items": { "type": "number" },
+                                               "minItems": 2, "maxItems": 2 } },
+            "k": { "type": "string", "const": "x" }
+        }});
+        let p = check(&schema, &json!({ "p": [[0, 1], [1], [2, 3, 4]], "k": 5 }));
+        let msg = |path: &str| {
+            let at: Vec<&str> = p
+                .iter()
+                .filter(|q| q.path == path)
+                .map(|q| q.message.as_str())
+                .collect();
+            assert_eq!(at.len(), 1, "{path}: {p:?}");
+            at[0]
+        };
+        assert_eq!(p.len(), 3, "{p:?}");
+        assert!(msg("p[1]").contains("less than 2 items"), "{p:?}");
+        assert!(msg("p[2]").contains("more than 2 items"), "{p:?}");
+        assert_eq!(msg("k"), "expected string, found integer 5");
     }
 }
