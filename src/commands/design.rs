@@ -15,6 +15,7 @@ use tune::design::{family_spec, FAMILIES};
 use tune::spec::ObjectiveSpec;
 use tune::{Flow, LogRecord, TuneSpec, TunedRecord};
 
+use super::text_table::{self, left, right, Col};
 use crate::cli::DesignArgs;
 use crate::plot::{self, Figure, Panel, Series};
 use app::config::invalid;
@@ -324,15 +325,6 @@ fn render(config: &str, indices: &[String], rows: &[Row], markdown: bool) -> Str
     if markdown {
         return markdown_table(&head, &body, rows);
     }
-    let widths: Vec<usize> = (0..head.len())
-        .map(|c| {
-            body.iter()
-                .map(|l| l[c].chars().count())
-                .chain([head[c].chars().count()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -340,26 +332,19 @@ fn render(config: &str, indices: &[String], rows: &[Row], markdown: bool) -> Str
          tuned cost (over the training seeds; held-out: on the noise seeds it was not tuned on; \
          the objective's indices at the tuned set; every index is in the summary and the records)"
     );
-    let fmt = |l: &[String]| {
-        l.iter()
-            .enumerate()
-            .map(|(c, s)| {
-                let pad = widths[c] - s.chars().count();
-                if c == 1 || c + 1 == l.len() {
-                    format!("{s}{}", " ".repeat(pad))
-                } else {
-                    format!("{}{s}", " ".repeat(pad))
-                }
-            })
-            .collect::<Vec<_>>()
-            .join("  ")
-            .trim_end()
-            .to_string()
-    };
-    let _ = writeln!(out, "{}", fmt(&head));
-    for l in &body {
-        let _ = writeln!(out, "{}", fmt(l));
-    }
+    // The family and the tuned parameters are words, left-aligned; the figures right.
+    let cols: Vec<Col> = (0..head.len())
+        .map(|c| {
+            let gap = if c == 0 { 0 } else { 2 };
+            if c == 1 || c + 1 == head.len() {
+                left(gap)
+            } else {
+                right(gap)
+            }
+        })
+        .collect();
+    let grid: Vec<Vec<String>> = std::iter::once(head).chain(body).collect();
+    out.push_str(&text_table::render(&cols, &grid));
     if let Some(best) = rows.first().filter(|r| r.cost.is_some()) {
         if let Some(sond) = rows.iter().find(|r| r.family == "sond" && r.cost.is_some()) {
             if best.family != "sond" {

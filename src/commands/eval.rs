@@ -10,6 +10,7 @@ use tune::spec::ObjectiveSpec;
 use tune::verdicts::Verdict;
 use tune::{Assessment, HeldOut, TunedRecord};
 
+use super::text_table::{self, left, right};
 use crate::cli::EvalArgs;
 use app::config::invalid;
 
@@ -111,36 +112,59 @@ fn render(
         r.iterations,
         r.evaluations
     );
-    let w = tuned
-        .parameters
-        .keys()
-        .chain(tuned.breakdown.keys())
-        .map(|k| k.chars().count())
-        .max()
-        .unwrap_or(0)
-        .max(12);
-    let _ = writeln!(out, "  {:<w$} {:>16} {:>16}", "", "tuned", "reference");
+    // One table of the parameters, the cost, the breakdown and the held-out cost (the
+    // step-halving lines stand between the last two).
+    let cols = [
+        left(2).at_least(12),
+        right(1).at_least(16),
+        right(1).at_least(16),
+        left(3),
+    ];
+    let row = |cells: [String; 4]| cells.to_vec();
+    let mut grid = vec![row([
+        "".into(),
+        "tuned".into(),
+        "reference".into(),
+        "".into(),
+    ])];
     for (name, v) in &tuned.parameters {
         let free = r.config.free.iter().any(|p| &p.name == name);
         let rv = reference.parameters.get(name).copied().unwrap_or(f64::NAN);
-        let _ = writeln!(
-            out,
-            "  {:<w$} {v:>16.8} {rv:>16.8}{}",
-            name,
-            if free { "" } else { "   (fixed)" }
-        );
+        let fixed = if free { "" } else { "(fixed)" };
+        grid.push(row([
+            name.clone(),
+            format!("{v:.8}"),
+            format!("{rv:.8}"),
+            fixed.into(),
+        ]));
     }
-    let _ = writeln!(
-        out,
-        "  {:<w$} {:>16} {:>16}   {}",
-        "cost",
+    grid.push(row([
+        "cost".into(),
         cost_text(tuned.cost),
         cost_text(reference.cost),
-        verdict(tuned.cost, reference.cost)
-    );
+        verdict(tuned.cost, reference.cost),
+    ]));
     for (name, v) in &tuned.breakdown {
         let rv = reference.breakdown.get(name).copied().unwrap_or(f64::NAN);
-        let _ = writeln!(out, "  {:<w$} {v:>16.6e} {rv:>16.6e}", name);
+        grid.push(row([
+            name.clone(),
+            format!("{v:.6e}"),
+            format!("{rv:.6e}"),
+            "".into(),
+        ]));
+    }
+    if let Some(h) = held_out {
+        grid.push(row([
+            "held-out cost".into(),
+            cost_text(h.tuned_cost),
+            cost_text(h.reference_cost),
+            verdict(h.tuned_cost, h.reference_cost),
+        ]));
+    }
+    let mut lines = text_table::lines(&cols, &grid);
+    let held_out_line = held_out.and_then(|_| lines.pop());
+    for l in lines {
+        let _ = writeln!(out, "{l}");
     }
     let _ = writeln!(out, "  step halving, tuned:     {}", tuned.convergence);
     let _ = writeln!(out, "  step halving, reference: {}", reference.convergence);
@@ -154,16 +178,9 @@ fn render(
             verdict(Some(t), Some(rc))
         );
     }
-    if let Some(h) = held_out {
+    if let (Some(h), Some(line)) = (held_out, held_out_line) {
         let seeds: Vec<String> = h.seeds.iter().map(u64::to_string).collect();
-        let _ = writeln!(
-            out,
-            "  {:<w$} {:>16} {:>16}   {}",
-            "held-out cost",
-            cost_text(h.tuned_cost),
-            cost_text(h.reference_cost),
-            verdict(h.tuned_cost, h.reference_cost)
-        );
+        let _ = writeln!(out, "{line}");
         let _ = writeln!(
             out,
             "  held-out noise seeds {} (not tuned on): tuned set's held-out / training cost = {}",

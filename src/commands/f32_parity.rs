@@ -14,6 +14,7 @@ use tune::spec::ObjectiveSpec;
 use tune::TunedRecord;
 
 use super::eval::load_record;
+use super::text_table::{self, left, right};
 use crate::cli::EvalArgs;
 use app::config::invalid;
 use export::ExportSet;
@@ -168,22 +169,26 @@ fn render(p: &Parity) -> String {
         p.max_estimate_drift / p.estimate_scale,
         p.estimate_scale
     );
-    let _ = writeln!(
-        o,
-        "  {:<6} {:>16} {:>16} {:>12} {:>12}",
-        "index", "f64", "f32", "|drift|", "relative"
-    );
+    let cols = [
+        left(2).at_least(6),
+        right(1).at_least(16),
+        right(1).at_least(16),
+        right(1).at_least(12),
+        right(1).at_least(12),
+    ];
+    let mut grid = vec![["index", "f64", "f32", "|drift|", "relative"]
+        .map(String::from)
+        .to_vec()];
     for d in &p.indices {
-        let _ = writeln!(
-            o,
-            "  {:<6} {:>16.9e} {:>16.9e} {:>12.3e} {:>12}",
-            d.index,
-            d.f64,
-            d.f32,
-            d.abs,
-            d.rel.map_or("–".into(), |r| format!("{r:.3e}"))
-        );
+        grid.push(vec![
+            d.index.to_string(),
+            format!("{:.9e}", d.f64),
+            format!("{:.9e}", d.f32),
+            format!("{:.3e}", d.abs),
+            d.rel.map_or("–".into(), |r| format!("{r:.3e}")),
+        ]);
     }
+    o.push_str(&text_table::render(&cols, &grid));
     o
 }
 

@@ -15,6 +15,7 @@ use tune::objectives::differentiator::Weights;
 use tune::spec::ObjectiveSpec;
 use tune::{Flow, LogRecord, TunedRecord};
 
+use super::text_table::{self, left, right};
 use crate::cli::FrontArgs;
 use crate::plot::{self, Figure, Panel, Series};
 use app::config::invalid;
@@ -335,11 +336,15 @@ fn report(f: &Front) -> String {
             continue;
         }
         let _ = writeln!(o, "{}:", fam.family);
-        let _ = writeln!(
-            o,
-            "  {:>10}  {:>11}  {:>11}  tuned parameters",
-            "λ", "lag", "noise"
-        );
+        let cols = [
+            right(2).at_least(10),
+            right(2).at_least(11),
+            right(2).at_least(11),
+            left(2),
+        ];
+        let mut grid = vec![["λ", "lag", "noise", "tuned parameters"]
+            .map(String::from)
+            .to_vec()];
         for p in &fam.points {
             let params: Vec<String> = p
                 .parameters
@@ -347,15 +352,21 @@ fn report(f: &Front) -> String {
                 .map(|(k, v)| format!("{k}={v:.6}"))
                 .collect();
             let bound = p.verdicts.iter().any(|v| v.contains("on its"));
-            let _ = writeln!(
-                o,
-                "  {:>10.3e}  {:>11.4e}  {:>11.4e}  {}{}",
-                p.lambda,
-                p.lag,
-                p.noise,
-                params.join(" "),
-                if bound { "  (on a bound)" } else { "" }
-            );
+            grid.push(vec![
+                format!("{:.3e}", p.lambda),
+                format!("{:.4e}", p.lag),
+                format!("{:.4e}", p.noise),
+                format!(
+                    "{}{}",
+                    params.join(" "),
+                    if bound { "  (on a bound)" } else { "" }
+                ),
+            ]);
+        }
+        let mut lines = text_table::lines(&cols, &grid).into_iter();
+        let _ = writeln!(o, "{}", lines.next().unwrap_or_default());
+        for (p, line) in fam.points.iter().zip(lines) {
+            let _ = writeln!(o, "{line}");
             if p.interrupted {
                 let _ = writeln!(
                     o,

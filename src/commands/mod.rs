@@ -18,6 +18,7 @@ mod sensitivity;
 mod serve;
 mod simulate;
 mod table;
+mod text_table;
 mod tune;
 mod validate;
 

@@ -11,6 +11,7 @@ use serde_json::json;
 use sim::analysis::{fit, NoiseAnalysis, NoiseFitSettings, WelchSettings};
 use sim::record::{parse_csv, RecordLimits};
 
+use super::text_table::{self, left, right};
 use crate::cli::NoiseArgs;
 use crate::plot::{self, Figure, Panel, Series};
 use app::fsutil::{ensure_dir, write_atomic};
@@ -201,23 +202,26 @@ fn report(a: &NoiseAnalysis, name: &str, column: &str) -> String {
             first.f_low
         );
     }
-    let _ = writeln!(
-        out,
-        "    {:>22}  {:>13}  {:>13}  {:>7}",
-        "band [Hz]", "record", "model", "ratio"
-    );
+    let cols = [
+        right(4).at_least(22),
+        right(2).at_least(13),
+        right(2).at_least(13),
+        right(2).at_least(7),
+        left(2),
+    ];
+    let mut grid = vec![["band [Hz]", "record", "model", "ratio", ""]
+        .map(String::from)
+        .to_vec()];
     for b in &a.bands {
-        let _ = writeln!(
-            out,
-            "    {:>10.3} – {:>9.3}  {:>13.6e}  {:>13.6e}  {:>7.4}  {}",
-            b.f_low,
-            b.f_high,
-            b.record,
-            b.model,
-            b.model / b.record,
-            if b.ok { "ok" } else { "NO" }
-        );
+        grid.push(vec![
+            format!("{:>10.3} – {:>9.3}", b.f_low, b.f_high),
+            format!("{:.6e}", b.record),
+            format!("{:.6e}", b.model),
+            format!("{:.4}", b.model / b.record),
+            if b.ok { "ok" } else { "NO" }.into(),
+        ]);
     }
+    out.push_str(&text_table::render(&cols, &grid));
     let _ = writeln!(
         out,
         "  the model matches the record in every band: {}",

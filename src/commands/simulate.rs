@@ -14,6 +14,7 @@ use sim::plant::Signals;
 use sim::refine::Refinement;
 
 use super::control_figures;
+use super::text_table::{self, left, Col};
 use crate::cli::SimulateArgs;
 use app::config::{load_json, Override};
 use app::fsutil::{ensure_dir, write_atomic};
@@ -412,6 +413,12 @@ fn table(outcomes: &[Outcome], sig: &Signals, markdown: bool) -> String {
 }
 
 fn render(grid: &[Vec<String>], markdown: bool) -> String {
+    if !markdown {
+        let cols: Vec<Col> = (0..grid[0].len())
+            .map(|c| left(if c == 0 { 0 } else { 2 }))
+            .collect();
+        return text_table::render(&cols, grid);
+    }
     let cols = grid[0].len();
     let width: Vec<usize> = (0..cols)
         .map(|c| grid.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
@@ -423,14 +430,10 @@ fn render(grid: &[Vec<String>], markdown: bool) -> String {
             .enumerate()
             .map(|(c, v)| format!("{v:<w$}", w = width[c]))
             .collect();
-        if markdown {
-            out.push_str(&format!("| {} |\n", cells.join(" | ")));
-            if i == 0 {
-                let rule: Vec<String> = width.iter().map(|w| "-".repeat(*w)).collect();
-                out.push_str(&format!("| {} |\n", rule.join(" | ")));
-            }
-        } else {
-            out.push_str(&format!("{}\n", cells.join("  ").trim_end()));
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+        if i == 0 {
+            let rule: Vec<String> = width.iter().map(|w| "-".repeat(*w)).collect();
+            out.push_str(&format!("| {} |\n", rule.join(" | ")));
         }
     }
     out

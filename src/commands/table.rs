@@ -7,6 +7,7 @@ use sim::stepping::{Mode, StepChoice};
 use sim::Scenario;
 
 use super::compare::{indices, Row};
+use super::text_table::{self, left, right};
 
 /// How the step was chosen, when it was not given as a number: the `auto` rule's
 /// deciding bound, or the sampled-data mode's period, phase and semantics.
@@ -64,33 +65,61 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 let _ = writeln!(out, "  WARNING (allow_aliasing): {w}");
             }
         }
-        let _ = writeln!(
-            out,
-            "\n  {:<10} {:>10} {:>10}  {:>10} {:>10}  {:>10} {:>10}  {:>10} {:>10}  converged?",
-            "method", "MSE", "(paper)", "IAE", "(paper)", "ITAE", "(paper)", "ITSE", "(paper)"
-        );
+        // The figures beside the paper's: ten characters a column, a pair of columns an
+        // index; a row that failed says why after its method.
+        let figure = right(1).at_least(10);
+        let mut cols = vec![left(2).at_least(10)];
+        for i in 0..4 {
+            cols.extend([right(if i == 0 { 1 } else { 2 }).at_least(10), figure]);
+        }
+        cols.push(left(2));
+        let mut grid = vec![[
+            "method",
+            "MSE",
+            "(paper)",
+            "IAE",
+            "(paper)",
+            "ITAE",
+            "(paper)",
+            "ITSE",
+            "(paper)",
+            "converged?",
+        ]
+        .map(String::from)
+        .to_vec()];
+        for r in mine.iter().filter(|r| r.refinement.is_some()) {
+            let Some(rf) = &r.refinement else { continue };
+            let paper = r.paper.map(|p| [p.mse, p.iae, p.itae, p.itse]);
+            let mut line = vec![r.method.clone()];
+            for (i, v) in indices(&rf.levels[0].figures).iter().enumerate() {
+                line.push(format!("{v:.6}"));
+                line.push(paper.map_or("–".to_string(), |p| format!("{:.6}", p[i])));
+            }
+            line.push(
+                if r.converged == Some(true) {
+                    "yes"
+                } else {
+                    "NO"
+                }
+                .into(),
+            );
+            grid.push(line);
+        }
+        let mut lines = text_table::lines(&cols, &grid).into_iter();
+        let width = grid
+            .iter()
+            .map(|l| l[0].chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(10);
+        let _ = writeln!(out, "\n{}", lines.next().unwrap_or_default());
         for r in &mine {
-            let _ = write!(out, "  {:<10}", r.method);
             match (&r.refinement, &r.error) {
-                (Some(rf), _) => {
-                    let ours = indices(&rf.levels[0].figures);
-                    let paper = r.paper.map(|p| [p.mse, p.iae, p.itae, p.itse]);
-                    for (i, v) in ours.iter().enumerate() {
-                        let p = paper.map_or("–".to_string(), |p| format!("{:.6}", p[i]));
-                        let _ = write!(out, " {v:>10.6} {p:>10} ");
-                    }
-                    let _ = writeln!(
-                        out,
-                        " {}",
-                        if r.converged == Some(true) {
-                            "yes"
-                        } else {
-                            "NO"
-                        }
-                    );
+                (Some(_), _) => {
+                    let _ = writeln!(out, "{}", lines.next().unwrap_or_default());
                 }
                 (None, Some(e)) => {
-                    let _ = writeln!(out, " FAILED: {e}");
+                    let _ = writeln!(out, "  {:<width$} FAILED: {e}", r.method);
                 }
                 (None, None) => unreachable!("a row has figures or an error"),
             }
@@ -128,11 +157,19 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                 100.0 * rf.tolerance,
                 rf.verdict
             );
-            let _ = writeln!(
-                out,
-                "    {:>12} {:>10} {:>10} {:>10} {:>10}  {:>9}  {:>6}  {:>10}",
-                "h [s]", "MSE", "IAE", "ITAE", "ITSE", "max Δ→h/2", "order", "noise seen"
-            );
+            let mut grid = vec![[
+                "h [s]",
+                "MSE",
+                "IAE",
+                "ITAE",
+                "ITSE",
+                "max Δ→h/2",
+                "order",
+                "noise seen",
+                "",
+            ]
+            .map(String::from)
+            .to_vec()];
             let m = &rf.max_change_per_halving;
             for (k, l) in rf.levels.iter().enumerate() {
                 // Observed order of the largest change: log2(Δ_{k−1}/Δ_k).
@@ -140,7 +177,6 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                     (Some(a), Some(b)) if *a > 0.0 && *b > 0.0 => format!("{:.2}", (a / b).log2()),
                     _ => "–".to_string(),
                 };
-                let f = indices(&l.figures);
                 let change = l
                     .change_to_finer
                     .as_ref()
@@ -152,23 +188,27 @@ pub(super) fn render(scenarios: &[(&Path, Scenario)], rows: &[Row]) -> String {
                     "ALIASED"
                 };
                 let mark = if Some(l.step) == rf.converged_step {
-                    "  ← converged"
+                    "← converged"
                 } else {
                     ""
                 };
-                let _ = writeln!(
-                    out,
-                    "    {:>12} {:>10.6} {:>10.6} {:>10.6} {:>10.6}  {:>9}  {:>6}  {:>10}{mark}",
-                    format!("{}", l.step),
-                    f[0],
-                    f[1],
-                    f[2],
-                    f[3],
-                    change,
-                    order,
-                    seen
-                );
+                let mut line = vec![format!("{}", l.step)];
+                line.extend(indices(&l.figures).iter().map(|v| format!("{v:.6}")));
+                line.extend([change, order, seen.into(), mark.into()]);
+                grid.push(line);
             }
+            let cols = [
+                right(4).at_least(12),
+                right(1).at_least(10),
+                right(1).at_least(10),
+                right(1).at_least(10),
+                right(1).at_least(10),
+                right(2).at_least(9),
+                right(2).at_least(6),
+                right(2).at_least(10),
+                left(2),
+            ];
+            out.push_str(&text_table::render(&cols, &grid));
         }
         out.push('\n');
     }
