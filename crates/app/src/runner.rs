@@ -88,13 +88,7 @@ pub fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
 
 /// Total iteration budget over the solver's stages (stalls end sooner).
 pub fn budget(s: &SolverSettings) -> u64 {
-    match s {
-        SolverSettings::Pso { pso } => pso.iterations,
-        SolverSettings::NelderMead { nm } | SolverSettings::MultistartNm { nm, .. } => {
-            nm.iterations
-        }
-        SolverSettings::PsoNm { pso, polish } => pso.iterations + polish.iterations,
-    }
+    s.iterations()
 }
 
 /// Read a checkpoint written by [`run_job`]: a sealed file of this build's format whose

@@ -11,7 +11,7 @@ use crate::integrity::{differences, ConfigStamp};
 use crate::objective::Objective;
 use crate::settings::{SolverSettings, StopRules};
 use crate::space::Space;
-use crate::stage::{random_starts, Ctx, Shape, Stage};
+use crate::stage::{random_starts, Ctx, Stage, StagePlan, Start, StartFrom};
 
 /// Checkpoint format version (2: the config stamp, and files sealed with a checksum).
 pub const CHECKPOINT_VERSION: u32 = 2;
@@ -42,7 +42,7 @@ pub struct Run<'a> {
 pub struct LogRecord {
     /// Iteration, counted over all stages from 1.
     pub iteration: u64,
-    /// The stage that made it (`pso`, `nelder_mead`).
+    /// The stage that made it (`pso`, `nelder_mead`, `compass`).
     pub stage: String,
     /// Cost evaluations so far.
     pub evaluations: u64,
@@ -54,7 +54,7 @@ pub struct LogRecord {
     /// it existed have none).
     #[serde(default)]
     pub parameter_names: Vec<String>,
-    /// Swarm spread or simplex size, in unit coordinates.
+    /// Swarm spread, simplex size or compass step, in unit coordinates.
     pub spread: f64,
     /// Wall time since the run started, in s (the only field that differs between runs).
     pub elapsed_s: f64,
@@ -85,7 +85,8 @@ pub enum Termination {
     Iterations,
     /// The last stage stalled.
     Stall,
-    /// Every simplex met its tolerance.
+    /// The last stage's own convergence test held (every simplex met its tolerance, or the
+    /// compass step fell below its minimum).
     Converged,
     /// The target cost was reached.
     TargetCost,
@@ -156,24 +157,6 @@ pub struct Outcome {
 }
 
 impl Run<'_> {
-    fn stages(&self) -> usize {
-        match self.solver {
-            SolverSettings::PsoNm { .. } => 2,
-            _ => 1,
-        }
-    }
-
-    fn stage_budget(&self, index: usize) -> u64 {
-        match (self.solver, index) {
-            (SolverSettings::Pso { pso }, _) | (SolverSettings::PsoNm { pso, .. }, 0) => {
-                pso.iterations
-            }
-            (SolverSettings::PsoNm { polish, .. }, _) => polish.iterations,
-            (SolverSettings::NelderMead { nm }, _)
-            | (SolverSettings::MultistartNm { nm, .. }, _) => nm.iterations,
-        }
-    }
-
     fn reference_unit(&self) -> Vec<f64> {
         match &self.reference {
             Some(x) if self.space.contains(x) => self.space.to_unit(x),
@@ -181,27 +164,32 @@ impl Run<'_> {
         }
     }
 
+    /// The stage `plan` makes, started where it says: at the reference, at `best_unit`, or
+    /// at the reference and seeded uniform points.
     fn init_stage(
         &self,
         ctx: &Ctx<'_>,
-        index: usize,
+        plan: &StagePlan,
         best_unit: &[f64],
     ) -> Result<Stage, TuneError> {
-        let dim = self.space.dim();
-        match (self.solver, index) {
-            (SolverSettings::Pso { pso }, _) | (SolverSettings::PsoNm { pso, .. }, 0) => {
-                Stage::pso(ctx, dim, &pso, self.seed)
-            }
-            (SolverSettings::PsoNm { polish, .. }, _) => {
-                Stage::nm(ctx, &[best_unit.to_vec()], &polish)
-            }
-            (SolverSettings::NelderMead { nm }, _) => Stage::nm(ctx, &[self.reference_unit()], &nm),
-            (SolverSettings::MultistartNm { starts, nm }, _) => {
+        let points = match plan.from {
+            StartFrom::Reference => vec![self.reference_unit()],
+            StartFrom::Best => vec![best_unit.to_vec()],
+            StartFrom::Multistart(n) => {
                 let mut points = vec![self.reference_unit()];
-                points.extend(random_starts(dim, starts.saturating_sub(1), self.seed));
-                Stage::nm(ctx, &points, &nm)
+                points.extend(random_starts(
+                    self.space.dim(),
+                    n.saturating_sub(1),
+                    self.seed,
+                ));
+                points
             }
-        }
+        };
+        let start = Start {
+            points: &points,
+            seed: self.seed,
+        };
+        Stage::init(ctx, &plan.settings, &start)
     }
 
     /// Run from the start.
@@ -288,13 +276,14 @@ impl Run<'_> {
         if !ck.best_cost.is_finite() || !ck.elapsed_s.is_finite() || ck.elapsed_s < 0.0 {
             return Err("best_cost and elapsed_s must be finite (elapsed_s ≥ 0)".into());
         }
-        if ck.stage_index >= self.stages() {
+        let plan = self.solver.plan();
+        let Some(stage) = plan.get(ck.stage_index) else {
             return Err(format!(
                 "stage_index {}: the solver has {} stage(s)",
                 ck.stage_index,
-                self.stages()
+                plan.len()
             ));
-        }
+        };
         if ck.stage_iteration > ck.iteration || ck.stall.since > ck.stage_iteration {
             return Err(format!(
                 "its counters do not fit: stall.since {} ≤ stage_iteration {} ≤ iteration {} \
@@ -303,21 +292,8 @@ impl Run<'_> {
             ));
         }
         ck.stage
-            .check(dim, self.stage_shape(ck.stage_index))
+            .check(dim, stage)
             .map_err(|e| format!("stage: {e}"))
-    }
-
-    /// What stage `index` of the solver's sequence is made of.
-    fn stage_shape(&self, index: usize) -> Shape {
-        match (self.solver, index) {
-            (SolverSettings::Pso { pso }, _) | (SolverSettings::PsoNm { pso, .. }, 0) => {
-                Shape::Swarm(pso.particles)
-            }
-            (SolverSettings::MultistartNm { starts, .. }, _) => Shape::Simplices(starts.max(1)),
-            (SolverSettings::NelderMead { .. } | SolverSettings::PsoNm { .. }, _) => {
-                Shape::Simplices(1)
-            }
-        }
     }
 
     fn go(
@@ -343,6 +319,7 @@ impl Run<'_> {
             space: self.space,
             evaluations: &evaluations,
         };
+        let plan = self.solver.plan();
         let fresh_stall = |cost: f64| Stall {
             reference: cost,
             since: 0,
@@ -354,7 +331,7 @@ impl Run<'_> {
                 (ck, before)
             }
             None => {
-                let stage = self.init_stage(&ctx, 0, &self.reference_unit())?;
+                let stage = self.init_stage(&ctx, &plan[0], &self.reference_unit())?;
                 let (best_unit, best_cost) = stage.best();
                 (
                     Checkpoint {
@@ -420,7 +397,7 @@ impl Run<'_> {
             };
             let stage_end = if converged {
                 Some(Termination::Converged)
-            } else if ck.stage_iteration >= self.stage_budget(ck.stage_index) {
+            } else if ck.stage_iteration >= plan[ck.stage_index].settings.iterations() {
                 Some(Termination::Iterations)
             } else if stop.stall_iterations > 0
                 && ck.stage_iteration - ck.stall.since >= stop.stall_iterations
@@ -429,7 +406,7 @@ impl Run<'_> {
             } else {
                 None
             };
-            let finished = global.or(stage_end.filter(|_| ck.stage_index + 1 >= self.stages()));
+            let finished = global.or(stage_end.filter(|_| ck.stage_index + 1 >= plan.len()));
             if let Some(mut termination) = finished {
                 // The best is the least cost of every candidate: at the penalty, all failed.
                 if termination != Termination::Interrupted && ck.best_cost >= PENALTY {
@@ -452,8 +429,8 @@ impl Run<'_> {
             if stage_end.is_some() {
                 ck.stage_index += 1;
                 ck.stage_iteration = 0;
-                let (index, best) = (ck.stage_index, ck.best_unit.clone());
-                ck.stage = self.init_stage(&ctx, index, &best)?;
+                let best = ck.best_unit.clone();
+                ck.stage = self.init_stage(&ctx, &plan[ck.stage_index], &best)?;
                 let (unit, cost) = ck.stage.best();
                 if cost < ck.best_cost {
                     ck.best_cost = cost;

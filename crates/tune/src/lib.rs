@@ -27,6 +27,6 @@ pub use error::TuneError;
 pub use integrity::ConfigStamp;
 pub use job::{Assessment, HeldOut, Job, TunedRecord};
 pub use objective::{Evaluation, Objective};
-pub use settings::{NmSettings, PsoSettings, SolverSettings, StopRules};
+pub use settings::{CompassSettings, NmSettings, PsoSettings, SolverSettings, StopRules};
 pub use space::{FreeParam, Space};
 pub use spec::TuneSpec;

@@ -321,3 +321,91 @@ fn tampered_checkpoints_are_refused_with_a_reason() {
         "does not say which config wrote it",
     );
 }
+
+/// Checkpoints written by the build before the stages were a registry (commit f993ae9:
+/// `tests/data/old_checkpoints.json`, sealed files of a tiny case-1 tune stopped in its swarm,
+/// in its polish, and of a multistart Nelder–Mead), each beside that build's outcome of the
+/// uninterrupted run. Read by this build and resumed under the config they carry, each ends
+/// exactly where the old build's own run ended.
+#[test]
+fn checkpoints_of_the_previous_build_resume_to_its_outcome() {
+    let cases: Vec<Value> =
+        serde_json::from_str(include_str!("../data/old_checkpoints.json")).unwrap();
+    assert_eq!(cases.len(), 3);
+    for case in cases {
+        let name = case["case"].as_str().unwrap();
+        let ck = open(&case["checkpoint"].to_string()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let spec: TuneSpec = serde_json::from_value(ck.config.clone().unwrap().canonical).unwrap();
+        let job = spec.validate().unwrap();
+        assert_eq!(
+            job.stamp().hash,
+            ck.config.as_ref().unwrap().hash,
+            "{name}: the config hash of the same config changed"
+        );
+        let out = job
+            .run()
+            .resume(ck, &pool(), &mut StopAt2::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let want = &case["outcome"];
+        let best: Vec<f64> = serde_json::from_value(want["best"].clone()).unwrap();
+        assert_eq!(out.best, best, "{name}");
+        assert_eq!(out.best_cost, want["best_cost"].as_f64().unwrap(), "{name}");
+        assert_eq!(
+            out.iterations,
+            want["iterations"].as_u64().unwrap(),
+            "{name}"
+        );
+        assert_eq!(
+            out.evaluations,
+            want["evaluations"].as_u64().unwrap(),
+            "{name}"
+        );
+        assert_eq!(
+            serde_json::to_value(out.termination).unwrap(),
+            want["termination"],
+            "{name}"
+        );
+    }
+}
+
+/// Every bundled tuned record that carries a config hash (`tuned/design/`, `tuned/front/`;
+/// the records in `tuned/` itself predate the hash) carries the hash of its own config as
+/// this build computes it: the canonical form of a config did not change.
+#[test]
+fn every_bundled_record_carries_its_config_hash() {
+    fn records(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                records(&p, out);
+            } else if p.extension().is_some_and(|x| x == "json")
+                && !p.to_string_lossy().ends_with(".design.json")
+                && !p.to_string_lossy().ends_with(".front.json")
+            {
+                out.push(p);
+            }
+        }
+    }
+    let mut all = Vec::new();
+    records(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tuned"),
+        &mut all,
+    );
+    let mut hashed = 0;
+    for p in all {
+        let rec: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        if rec.get("config_hash").is_none() {
+            continue;
+        }
+        hashed += 1;
+        let spec: TuneSpec = serde_json::from_value(rec["config"].clone())
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert_eq!(
+            tune::ConfigStamp::of(&spec).hash,
+            rec["config_hash"].as_str().unwrap(),
+            "{}",
+            p.display()
+        );
+    }
+    assert!(hashed > 20, "{hashed} records with a config hash");
+}

@@ -4,8 +4,8 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use tune::{
-    Checkpoint, Evaluation, Flow, FreeParam, LogRecord, Monitor, NmSettings, Objective,
-    PsoSettings, Run, SolverSettings, Space, StopRules, Termination,
+    Checkpoint, CompassSettings, Evaluation, Flow, FreeParam, LogRecord, Monitor, NmSettings,
+    Objective, PsoSettings, Run, SolverSettings, Space, StopRules, Termination,
 };
 
 fn rosenbrock(x: &[f64]) -> f64 {
@@ -223,6 +223,100 @@ fn multistart_nelder_mead_escapes_rastrigin_local_minima() {
     );
 }
 
+fn compass(iterations: u64, expansion: f64) -> SolverSettings {
+    SolverSettings::Compass {
+        compass: CompassSettings {
+            iterations,
+            expansion,
+            min_step: 1e-12,
+            ..CompassSettings::default()
+        },
+    }
+}
+
+/// A shifted sphere: minimum 0 at (0.3, −0.7, 1.1, −1.9), off every point of the poll lattice.
+fn sphere(x: &[f64]) -> f64 {
+    const AT: [f64; 4] = [0.3, -0.7, 1.1, -1.9];
+    x.iter().zip(AT).map(|(v, a)| (v - a).powi(2)).sum()
+}
+
+/// Booth's function: a tilted quadratic valley, minimum 0 at (1, 3).
+fn booth(x: &[f64]) -> f64 {
+    (x[0] + 2.0 * x[1] - 7.0).powi(2) + (2.0 * x[0] + x[1] - 5.0).powi(2)
+}
+
+#[test]
+fn compass_search_finds_the_minima_of_the_sphere_booth_and_rosenbrock() {
+    let f = TestFn::new(sphere, (-2.0, 2.0));
+    let out = run_with(
+        &f,
+        &f.space(4),
+        compass(2000, 1.0),
+        0,
+        2,
+        &mut Keep::default(),
+    );
+    assert_eq!(out.termination, Termination::Converged);
+    assert!(
+        out.best_cost < 1e-18,
+        "sphere: {} at {:?}",
+        out.best_cost,
+        out.best
+    );
+
+    let f = TestFn::new(booth, (-10.0, 10.0));
+    let out = run_with(
+        &f,
+        &f.space(2),
+        compass(5000, 2.0),
+        0,
+        2,
+        &mut Keep::default(),
+    );
+    assert!(
+        out.best_cost < 1e-12,
+        "booth: {} at {:?}",
+        out.best_cost,
+        out.best
+    );
+    assert!((out.best[0] - 1.0).abs() < 1e-5 && (out.best[1] - 3.0).abs() < 1e-5);
+
+    // The curved valley is the hard case for a coordinate search: it crawls, but gets there.
+    let f = TestFn::new(rosenbrock, (-2.0, 2.0));
+    let out = run_with(
+        &f,
+        &f.space(2),
+        compass(100_000, 2.0),
+        0,
+        2,
+        &mut Keep::default(),
+    );
+    assert!(
+        out.best_cost < 1e-8,
+        "rosenbrock: {} at {:?}",
+        out.best_cost,
+        out.best
+    );
+}
+
+#[test]
+fn compass_search_halves_its_step_after_a_failed_poll_and_counts_its_evaluations() {
+    // From the centre of [-1, 1]² the minimum of x² + y² is the start itself: every poll
+    // fails, so the step halves each iteration from 0.1, and each poll evaluates 4 points.
+    fn bowl(x: &[f64]) -> f64 {
+        x.iter().map(|v| v * v).sum()
+    }
+    let f = TestFn::new(bowl, (-1.0, 1.0));
+    let mut keep = Keep::default();
+    let out = run_with(&f, &f.space(2), compass(5, 1.0), 0, 1, &mut keep);
+    let steps: Vec<f64> = keep.log.iter().map(|r| r.spread).collect();
+    assert_eq!(steps, [0.05, 0.025, 0.0125, 0.00625, 0.003125]);
+    assert!(keep.log.iter().all(|r| r.stage == "compass"));
+    assert_eq!(out.evaluations, 1 + 5 * 4);
+    assert_eq!(out.best, [0.0, 0.0]);
+    assert_eq!(out.termination, Termination::Iterations);
+}
+
 fn without_time(log: &[LogRecord]) -> Vec<LogRecord> {
     log.iter()
         .map(|r| LogRecord {
@@ -265,6 +359,7 @@ fn interrupt_and_resume_equals_an_uninterrupted_run() {
             },
             31,
         ),
+        (compass(300, 2.0), 41),
     ] {
         let mut whole = Keep::default();
         let full = run_with(&f, &space, solver, 9, 2, &mut whole);
@@ -348,6 +443,7 @@ fn every_candidate_lies_inside_the_bounds() {
             starts: 6,
             nm: NmSettings::default(),
         },
+        compass(400, 2.0),
     ];
     for solver in solvers {
         let f = TestFn::new(corner, (-2.0, 2.0));
