@@ -185,6 +185,14 @@ fn each_extension_points_example_touches_only_what_its_entry_names() {
             ],
         ),
         (
+            "Solver stage",
+            &["Compass", "CompassSettings", "compass"],
+            &[
+                "crates/tune/src/stage/compass.rs",
+                "crates/tune/src/stage/mod.rs",
+            ],
+        ),
+        (
             "Export format",
             &["Matlab", "matlab"],
             &[

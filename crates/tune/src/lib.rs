@@ -27,6 +27,9 @@ pub use error::TuneError;
 pub use integrity::ConfigStamp;
 pub use job::{Assessment, HeldOut, Job, TunedRecord};
 pub use objective::{Evaluation, Objective};
-pub use settings::{NmSettings, PsoSettings, SolverSettings, StopRules};
+pub use settings::StopRules;
+// every stage, its settings and the solver settings at the root (`tune::PsoSettings`), as
+// the stage registry's module declares them
 pub use space::{FreeParam, Space};
 pub use spec::TuneSpec;
+pub use stage::*;
