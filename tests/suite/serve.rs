@@ -666,7 +666,9 @@ fn a_poison_job_fails_with_its_cause_and_stays_failed_across_restarts() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
     let server = Serve::start(&data, &["--worker-cpu-s", "1"], &[]);
-    let (code, job) = post(server.addr, &config(5000, 10, 1));
+    // 10^6 evaluations (the server's limit): several CPU seconds however fast the batch
+    // path gets (2·10^5 once finished inside the second on a loaded machine)
+    let (code, job) = post(server.addr, &config(25_000, 10, 1));
     assert_eq!(code, 202, "{job}");
     let id = job["id"].as_str().unwrap().to_string();
     let s = wait_for(server.addr, &id, 60, ended);
