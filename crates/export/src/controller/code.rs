@@ -1,9 +1,11 @@
 //! The blocks of a sampled ADRC controller as small statement lists that each code
 //! generator prints in its own syntax. The statements are traced from the Rust blocks'
-//! own generic definitions (`sim::adrc::inlsef_u0`, `smeso_deriv`, … and the SOND's
-//! `sim::sampled::Law`) run on the tracing number ([`crate::trace`]), so they are
-//! the Rust operations in their order and double precision repeats Rust's arithmetic;
-//! what is written here is each block's interface, its constants and their comments.
+//! own generic computations (`sim::adrc::TrackingBlock`, `LawBlock`, `ObserverBlock`,
+//! reached through the registry's choices `sim::adrc::{Tracking, Law, Observer}`) run on
+//! the tracing number ([`crate::trace`]), so they are the Rust operations in their order
+//! and double precision repeats Rust's arithmetic; each block's constants and comments
+//! are the block's own (`sim::adrc::Block`). What is written here is the interface of
+//! the five functions, and the control law `u = (u0 − z3)/b0`.
 //!
 //! Expressions use the tokens of [`super::super::law_code`] (`tanh(`, `pow(`, `fabs(`,
 //! `sqrt(`, `sig(`, `sign(`, literals `#1.0#`) and also `exp(`, and the helpers
@@ -13,14 +15,11 @@
 //! [`Code::constants`] (names unique across blocks: `td_…`, `law_…`, `eso_…`, `b0`,
 //! `u_max`).
 
-use sim::adrc::{self, Law, Observer, Tracking};
-use sim::sampled;
-use sim::spec::MethodParams;
+use sim::adrc;
 
 use super::ControllerSet;
 use crate::law_code::Stmt;
 use crate::trace::{record_with, Traced};
-use sim::num::Num;
 
 /// One named constant of the generated code.
 #[derive(Debug, Clone, PartialEq)]
@@ -225,11 +224,6 @@ fn vars<const N: usize>(names: [&'static str; N]) -> [Traced; N] {
     names.map(Traced::var)
 }
 
-/// A gain read by its generated name, `prefix_name`.
-fn gain(prefix: &'static str) -> impl Fn(&'static str, f64) -> Traced {
-    move |name, _| Traced::var(format!("{prefix}_{name}"))
-}
-
 fn c(name: &'static str, value: f64, from: impl Into<String>) -> Constant {
     Constant {
         name,
@@ -238,219 +232,65 @@ fn c(name: &'static str, value: f64, from: impl Into<String>) -> Constant {
     }
 }
 
-/// The code of `set`'s controller.
+/// A block's constants as the generated code lists them.
+fn listed(constants: Vec<sim::adrc::Constant>) -> impl Iterator<Item = Constant> {
+    constants.into_iter().map(|k| c(k.name, k.value, k.from))
+}
+
+/// A constant read by its generated name (the block's name for it).
+fn named(name: &'static str, _: f64) -> Traced {
+    Traced::var(name)
+}
+
+/// The code of `set`'s controller: each block's constants, comments and statements from
+/// the block itself (`sim::adrc::Block` and its kind's trait, through the registry's
+/// choices), traced from its one generic computation.
 pub fn code(set: &ControllerSet) -> Code {
     let ctl = &set.controller;
-    let mut constants = Vec::new();
-    let (td, reference) = match ctl.tracking {
-        Tracking::Sond(s) => {
-            // The constants as the differentiator's sampled law derives them (the same
-            // expressions as `Sond::new`).
-            let law = sampled::Law::new(&MethodParams::Sond(s.params()))
-                .expect("a validated SOND's parameters are valid");
-            for (n, v) in law.constants() {
-                let (name, from) = match n {
-                    "b" => ("td_b", "b"),
-                    "one_minus_a" => ("td_one_minus_a", "1 - a"),
-                    "inv_c" => ("td_inv_c", "1/c"),
-                    "rho2" => ("td_rho2", "rho^2"),
-                    "rho" => ("td_rho", "rho"),
-                    "scale" => ("td_scale", "b/(1 - a): v = scale*x"),
-                    other => unreachable!("a SOND constant `{other}`"),
-                };
-                constants.push(c(name, v, from));
-            }
-            (
-                Block {
-                    func: "td_deriv",
-                    doc: "TD (SOND, eq. 1) on the set-point r: x1' = x2, \
-                          x2' = -rho^2*tanh((b*x1 - (1 - a)*r)/c) - rho*x2"
-                        .into(),
-                    inputs: TD_IN,
-                    outputs: &["d_td1", "d_td2"],
-                    stmts: traced(["d_td1", "d_td2"], || {
-                        let [td1, td2, r, t] = vars(["td1", "td2", "r", "t"]);
-                        law.map(|n, _| Traced::var(format!("td_{n}")))
-                            .deriv(t, &[td1, td2], r)
-                    }),
-                },
-                Block {
-                    func: "td_reference",
-                    doc: "TD output: the reference v1 = b/(1 - a)*x1 and its derivative \
-                          v2 = b/(1 - a)*x2"
-                        .into(),
-                    inputs: TD_IN,
-                    outputs: &["v1", "v2"],
-                    stmts: traced(["v1", "v2"], || {
-                        let x = vars(["td1", "td2"]);
-                        let law = law.map(|n, _| Traced::var(format!("td_{n}")));
-                        [law.tracked(&x), law.estimate(&x)]
-                    }),
-                },
-            )
-        }
-        Tracking::Han(p) => {
-            constants.push(c("td_r", p.r, "r"));
-            constants.push(c("td_h0", p.h0, "h0"));
-            (
-                Block {
-                    func: "td_deriv",
-                    doc: "TD (Han's, as an ODE) on the set-point r: v1' = v2, \
-                          v2' = fhan(v1 - r, v2, r0, h0)"
-                        .into(),
-                    inputs: TD_IN,
-                    outputs: &["d_td1", "d_td2"],
-                    stmts: traced(["d_td1", "d_td2"], || {
-                        let [td1, td2, r, r0, h0] = vars(["td1", "td2", "r", "td_r", "td_h0"]);
-                        adrc::han_deriv(r0, h0, &[td1, td2], r)
-                    }),
-                },
-                Block {
-                    func: "td_reference",
-                    doc: "TD output: the reference v1 and its derivative v2 are its state".into(),
-                    inputs: TD_IN,
-                    outputs: &["v1", "v2"],
-                    stmts: traced(["v1", "v2"], || vars(["td1", "td2"])),
-                },
-            )
-        }
-        Tracking::None => (
-            Block {
-                func: "td_deriv",
-                doc: "No TD: its state stays 0".into(),
-                inputs: TD_IN,
-                outputs: &["d_td1", "d_td2"],
-                stmts: traced(["d_td1", "d_td2"], || [Traced::of(0.0), Traced::of(0.0)]),
-            },
-            Block {
-                func: "td_reference",
-                doc: "No TD: the reference is the set-point itself, v1 = r, v2 = 0".into(),
-                inputs: TD_IN,
-                outputs: &["v1", "v2"],
-                stmts: traced(["v1", "v2"], || [Traced::var("r"), Traced::of(0.0)]),
-            },
-        ),
+    let (tracking, law, observer) = (ctl.tracking, ctl.law, ctl.observer);
+    let mut constants: Vec<Constant> = listed(tracking.constants())
+        .chain(listed(law.constants()))
+        .chain(listed(observer.constants()))
+        .collect();
+    let td = Block {
+        func: "td_deriv",
+        doc: tracking.deriv_doc().into(),
+        inputs: TD_IN,
+        outputs: &["d_td1", "d_td2"],
+        stmts: traced(["d_td1", "d_td2"], || {
+            let [td1, td2, r] = vars(["td1", "td2", "r"]);
+            tracking.deriv_of(named, &[td1, td2], r)
+        }),
     };
-    let law_in: &[&str] = &["e0", "e1", "integral"];
-    let law = match ctl.law {
-        Law::Inlsef(l) => {
-            let p = l.params();
-            for (name, v, from) in [
-                ("law_k11", p.k11, "k11"),
-                ("law_k12", p.k12, "k12"),
-                ("law_k21", p.k21, "k21"),
-                ("law_k22", p.k22, "k22"),
-                ("law_k3", p.k3, "k3"),
-                ("law_delta", p.delta, "delta"),
-                ("law_mu1", p.mu1, "mu1"),
-                ("law_mu2", p.mu2, "mu2"),
-                ("law_mu3", p.mu3, "mu3"),
-                ("law_alpha1", p.alpha1, "alpha1"),
-                ("law_alpha2", p.alpha2, "alpha2"),
-                ("law_alpha3", p.alpha3, "alpha3"),
-            ] {
-                constants.push(c(name, v, from));
-            }
-            Block {
-                func: "law_u0",
-                doc: "INLSEF (eqs. 7-9): gains k_i(e) = k_i1 + k_i2/(1 + exp(mu_i*e^2)), \
-                      u0 = delta*tanh(un/delta)"
-                    .into(),
-                inputs: law_in,
-                outputs: &["u0"],
-                stmts: traced(["u0"], || {
-                    let [e0, e1, integral] = vars(["e0", "e1", "integral"]);
-                    [adrc::inlsef_u0(&p, gain("law"), e0, e1, integral)]
-                }),
-            }
-        }
-        Law::Nlsef(l) => {
-            let p = l.params();
-            for (name, v, from) in [
-                ("law_beta1", p.beta1, "beta1"),
-                ("law_beta2", p.beta2, "beta2"),
-                ("law_alpha1", p.alpha1, "alpha1"),
-                ("law_alpha2", p.alpha2, "alpha2"),
-                ("law_delta", p.delta, "delta"),
-            ] {
-                constants.push(c(name, v, from));
-            }
-            Block {
-                func: "law_u0",
-                doc:
-                    "NLSEF (Han): u0 = beta1*fal(e0, alpha1, delta) + beta2*fal(e1, alpha2, delta)"
-                        .into(),
-                inputs: law_in,
-                outputs: &["u0"],
-                stmts: traced(["u0"], || {
-                    let [e0, e1] = vars(["e0", "e1"]);
-                    [adrc::nlsef_u0(&p, gain("law"), e0, e1)]
-                }),
-            }
-        }
-        Law::Pd(p) => {
-            constants.push(c("law_omega_c", p.omega_c, "omega_c"));
-            Block {
-                func: "law_u0",
-                doc: "PD by bandwidth: u0 = wc^2*e0 + 2*wc*e1".into(),
-                inputs: law_in,
-                outputs: &["u0"],
-                stmts: traced(["u0"], || {
-                    let [wc, e0, e1] = vars(["law_omega_c", "e0", "e1"]);
-                    [adrc::pd_u0(wc, e0, e1)]
-                }),
-            }
-        }
+    let reference = Block {
+        func: "td_reference",
+        doc: tracking.reference_doc().into(),
+        inputs: TD_IN,
+        outputs: &["v1", "v2"],
+        stmts: traced(["v1", "v2"], || {
+            let [td1, td2, r] = vars(["td1", "td2", "r"]);
+            tracking.reference_of(named, &[td1, td2], r)
+        }),
     };
-    let obs_in: &[&str] = &["z1", "z2", "z3", "y", "u"];
-    let obs_out: &[&str] = &["d_z1", "d_z2", "d_z3"];
-    let observer = match ctl.observer {
-        Observer::Smeso(o) => {
-            let p = o.params();
-            for (name, v, from) in [
-                ("eso_k_alpha", p.k_alpha, "k_alpha"),
-                ("eso_alpha", p.alpha, "alpha"),
-                ("eso_k_beta", p.k_beta, "k_beta"),
-                ("eso_beta", p.beta, "beta"),
-                ("eso_beta1", p.beta1, "beta1"),
-                ("eso_beta2", p.beta2, "beta2"),
-                ("eso_beta3", p.beta3, "beta3"),
-            ] {
-                constants.push(c(name, v, from));
-            }
-            Block {
-                func: "observer_deriv",
-                doc: "SMESO (eq. 10): innovation e = y - z1, \
-                      g = Ka*sig(e, alpha) + Kb*|e|^beta*e, z1' = z2 + beta1*g, \
-                      z2' = z3 + b0*u + beta2*g, z3' = beta3*g"
-                    .into(),
-                inputs: obs_in,
-                outputs: obs_out,
-                stmts: traced(["d_z1", "d_z2", "d_z3"], || {
-                    let [z1, z2, z3, y, u, b0] = vars(["z1", "z2", "z3", "y", "u", "b0"]);
-                    adrc::smeso_deriv(&p, gain("eso"), &[z1, z2, z3], y, u, b0)
-                }),
-            }
-        }
-        Observer::Leso(o) => {
-            let [b1, b2, b3] = o.gains();
-            constants.push(c("eso_beta1", b1, "3*omega_o"));
-            constants.push(c("eso_beta2", b2, "3*omega_o^2"));
-            constants.push(c("eso_beta3", b3, "omega_o^3"));
-            Block {
-                func: "observer_deriv",
-                doc: "LESO: innovation e = y - z1, z1' = z2 + beta1*e, \
-                      z2' = z3 + b0*u + beta2*e, z3' = beta3*e"
-                    .into(),
-                inputs: obs_in,
-                outputs: obs_out,
-                stmts: traced(["d_z1", "d_z2", "d_z3"], || {
-                    let [z1, z2, z3, y, u, b0] = vars(["z1", "z2", "z3", "y", "u", "b0"]);
-                    let beta = vars(["eso_beta1", "eso_beta2", "eso_beta3"]);
-                    adrc::leso_deriv(beta, &[z1, z2, z3], y, u, b0)
-                }),
-            }
-        }
+    let law = Block {
+        func: "law_u0",
+        doc: law.doc().into(),
+        inputs: &["e0", "e1", "integral"],
+        outputs: &["u0"],
+        stmts: traced(["u0"], || {
+            let [e0, e1, integral] = vars(["e0", "e1", "integral"]);
+            [law.u0_of(named, e0, e1, integral)]
+        }),
+    };
+    let observer = Block {
+        func: "observer_deriv",
+        doc: observer.doc().into(),
+        inputs: &["z1", "z2", "z3", "y", "u"],
+        outputs: &["d_z1", "d_z2", "d_z3"],
+        stmts: traced(["d_z1", "d_z2", "d_z3"], || {
+            let [z1, z2, z3, y, u, b0] = vars(["z1", "z2", "z3", "y", "u", "b0"]);
+            observer.deriv_of(named, &[z1, z2, z3], y, u, b0)
+        }),
     };
     constants.push(c("b0", ctl.b0, set.b0_from.clone()));
     let control_law = match ctl.u_max {
@@ -491,11 +331,7 @@ pub fn code(set: &ControllerSet) -> Code {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sim::adrc::{
-        Controller, HanTdParams, Inlsef, InlsefParams, Leso, LesoParams, Nlsef, NlsefParams,
-        PdParams, Smeso, SmesoParams,
-    };
-    use sim::differentiator::{Sond, SondParams};
+    use sim::adrc::{Controller, Law, Observer, Tracking};
     use sim::plant::{Plant, Pmdc};
     use sim::Scheme;
 
@@ -517,27 +353,13 @@ mod tests {
         }
     }
 
+    /// Every combination of the registered blocks (each from its example), with and
+    /// without an actuator limit.
     fn every_kind() -> Vec<Controller> {
-        let sond = Tracking::Sond(Sond::new(SondParams::PAPER).unwrap());
-        let han = Tracking::Han(HanTdParams { r: 20.0, h0: 0.01 });
-        let inlsef = Law::Inlsef(Inlsef::new(InlsefParams::PAPER).unwrap());
-        let nlsef = Law::Nlsef(
-            Nlsef::new(NlsefParams {
-                beta1: 100.0,
-                beta2: 20.0,
-                alpha1: 0.75,
-                alpha2: 1.25,
-                delta: 0.05,
-            })
-            .unwrap(),
-        );
-        let pd = Law::Pd(PdParams { omega_c: 10.0 });
-        let smeso = Observer::Smeso(Smeso::new(SmesoParams::PAPER).unwrap());
-        let leso = Observer::Leso(Leso::new(LesoParams { omega_o: 50.0 }).unwrap());
         let mut out = vec![];
-        for tracking in [sond, han, Tracking::None] {
-            for law in [inlsef, nlsef, pd] {
-                for observer in [smeso, leso] {
+        for tracking in Tracking::examples() {
+            for law in Law::examples() {
+                for observer in Observer::examples() {
                     for u_max in [None, Some(12.0)] {
                         out.push(Controller {
                             tracking,

@@ -15,7 +15,7 @@ mod python;
 
 use anyhow::{anyhow, bail, Result};
 use serde_json::Value;
-use sim::adrc::{Controller, Law, Observer, Tracking};
+use sim::adrc::Controller;
 use sim::control_spec::{ControlScenarioSpec, ModeSpec};
 use sim::plant::Signals;
 use sim::Scheme;
@@ -75,22 +75,7 @@ pub struct ControllerSet {
 
 /// The kinds of a controller's parts, as written in configs.
 pub fn kinds(c: &Controller) -> [&'static str; 3] {
-    [
-        match c.tracking {
-            Tracking::Sond(_) => "sond",
-            Tracking::Han(_) => "han",
-            Tracking::None => "none",
-        },
-        match c.law {
-            Law::Inlsef(_) => "inlsef",
-            Law::Nlsef(_) => "nlsef",
-            Law::Pd(_) => "pd",
-        },
-        match c.observer {
-            Observer::Smeso(_) => "smeso",
-            Observer::Leso(_) => "leso",
-        },
-    ]
+    [c.tracking.kind(), c.law.kind(), c.observer.kind()]
 }
 
 /// A unit as the docs write it (`rad/(V·s³)`) in ASCII, as code comments and CSV cells
@@ -99,88 +84,33 @@ pub fn ascii(unit: &str) -> String {
     unit.replace('·', "*").replace('²', "^2").replace('³', "^3")
 }
 
-/// Every parameter of `c` by config path and unit, block by block; a unit that is the
-/// plant's comes from its signals `sig` (y's for the TD's `c` and the NLSEF's δ, ÿ's for
-/// Han's r and the INLSEF's δ, b's for b0, u's for u_max).
+/// Every parameter of `c` by config path and unit, block by block in each block's order
+/// ([`sim::adrc::Block::parameters`]); a unit that is the plant's comes from its signals
+/// `sig` (y's for the SOND's `c` and the NLSEF's δ, ÿ's for Han's r and the INLSEF's δ,
+/// b's for b0, u's for u_max).
 fn parameters(c: &Controller, sig: &Signals) -> Vec<Param> {
-    let (y, accel, gain, u) = (
-        ascii(sig.output_unit),
-        ascii(sig.accel_unit),
-        ascii(sig.gain_unit),
-        ascii(sig.control_unit),
-    );
-    let mut out = Vec::new();
-    let mut push = |block: &str, name: &str, value: f64, unit: &str| {
-        out.push(Param {
-            path: format!("controller.{block}{name}"),
-            value,
-            unit: unit.to_string(),
-        })
+    let param = |path: String, value: f64, unit: &str| Param {
+        path,
+        value,
+        unit: ascii(unit),
     };
-    match c.tracking {
-        Tracking::Sond(s) => {
-            let p = s.params();
-            push("tracking.", "a", p.a, "-");
-            push("tracking.", "b", p.b, "-");
-            push("tracking.", "c", p.c, &y);
-            push("tracking.", "rho", p.rho, "rad/s");
+    let mut out = Vec::new();
+    for (block, params) in [
+        ("tracking", c.tracking.parameters()),
+        ("law", c.law.parameters()),
+        ("observer", c.observer.parameters()),
+    ] {
+        for p in params {
+            out.push(param(
+                format!("controller.{block}.{}", p.name),
+                p.value,
+                p.unit.of(sig),
+            ));
         }
-        Tracking::Han(p) => {
-            push("tracking.", "r", p.r, &accel);
-            push("tracking.", "h0", p.h0, "s");
-        }
-        Tracking::None => {}
     }
-    match c.law {
-        Law::Inlsef(l) => {
-            let p = l.params();
-            for (n, v) in [
-                ("k11", p.k11),
-                ("k12", p.k12),
-                ("k21", p.k21),
-                ("k22", p.k22),
-                ("k3", p.k3),
-            ] {
-                push("law.", n, v, "-");
-            }
-            push("law.", "delta", p.delta, &accel);
-            for (n, v) in [
-                ("mu1", p.mu1),
-                ("mu2", p.mu2),
-                ("mu3", p.mu3),
-                ("alpha1", p.alpha1),
-                ("alpha2", p.alpha2),
-                ("alpha3", p.alpha3),
-            ] {
-                push("law.", n, v, "-");
-            }
-        }
-        Law::Nlsef(l) => {
-            let p = l.params();
-            push("law.", "beta1", p.beta1, "1/s^2");
-            push("law.", "beta2", p.beta2, "1/s");
-            push("law.", "alpha1", p.alpha1, "-");
-            push("law.", "alpha2", p.alpha2, "-");
-            push("law.", "delta", p.delta, &y);
-        }
-        Law::Pd(p) => push("law.", "omega_c", p.omega_c, "rad/s"),
-    }
-    match c.observer {
-        Observer::Smeso(o) => {
-            let p = o.params();
-            push("observer.", "k_alpha", p.k_alpha, "-");
-            push("observer.", "alpha", p.alpha, "-");
-            push("observer.", "k_beta", p.k_beta, "-");
-            push("observer.", "beta", p.beta, "-");
-            push("observer.", "beta1", p.beta1, "1/s");
-            push("observer.", "beta2", p.beta2, "1/s^2");
-            push("observer.", "beta3", p.beta3, "1/s^3");
-        }
-        Observer::Leso(o) => push("observer.", "omega_o", o.params().omega_o, "rad/s"),
-    }
-    push("", "b0", c.b0, &gain);
+    out.push(param("controller.b0".into(), c.b0, sig.gain_unit));
     if let Some(m) = c.u_max {
-        push("", "u_max", m, &u);
+        out.push(param("controller.u_max".into(), m, sig.control_unit));
     }
     out
 }

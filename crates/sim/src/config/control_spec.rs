@@ -3,14 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::adrc::{
-    Controller, HanTdParams, Inlsef, InlsefParams, Law, Leso, LesoParams, Nlsef, NlsefParams,
-    Observer, PdParams, Smeso, SmesoParams, Tracking,
-};
+use crate::adrc::{Controller, Law, Observer, Tracking};
 use crate::checker::Checker;
 use crate::closed_loop::{ClosedLoop, Mode, Setpoint};
 use crate::control_scenario::ControlScenario;
-use crate::differentiator::{Sond, SondParams};
 use crate::integrate::Scheme;
 use crate::limits::{self, Limits, RunSize};
 use crate::measurement::Measurement;
@@ -112,39 +108,43 @@ pub struct ControllerSpec {
     pub u_max: Option<f64>,
 }
 
-/// A tracking differentiator, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum TrackingSpec {
-    /// The SOND.
-    Sond(SondParams),
-    /// Han's TD.
-    Han(HanTdParams),
-    /// None: v1 = r, v2 = 0.
-    None,
-}
+/// The registry's consumer (`adrc::blocks!`): per kind of block, the config's tagged
+/// choice (its variants' doc comments are the config schema's descriptions) and its
+/// validation into the validated choice.
+macro_rules! spec_enums {
+    ($d:tt $(
+        $(#[$doc:meta])* $choice:ident: $kind_trait:ident, $with:ident;
+        $spec:ident = $spec_doc:literal {
+            $( $(#[$attr:meta])* $variant:ident => $kind:literal, $model:ident, $params:ident; )+
+        }
+    )+) => { $(
+        #[doc = $spec_doc]
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+        #[serde(tag = "kind", deny_unknown_fields)]
+        pub enum $spec {
+            $( $(#[$attr])* #[serde(rename = $kind)] $variant(crate::adrc::$params), )+
+        }
 
-/// A nominal control law, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum LawSpec {
-    /// The paper's INLSEF.
-    Inlsef(InlsefParams),
-    /// Han's NLSEF.
-    Nlsef(NlsefParams),
-    /// Linear PD by bandwidth.
-    Pd(PdParams),
-}
+        impl $spec {
+            /// Its config `kind`.
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $( $spec::$variant(_) => $kind, )+
+                }
+            }
 
-/// An extended state observer, tagged by `kind`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ObserverSpec {
-    /// The paper's SMESO.
-    Smeso(SmesoParams),
-    /// The linear ESO.
-    Leso(LesoParams),
+            /// The validated block, or every rule its parameters break (names as in the
+            /// config, under the block).
+            pub fn build(&self) -> Result<crate::adrc::$choice, Vec<crate::ParamError>> {
+                match self {
+                    $( $spec::$variant(p) => <crate::adrc::$model as crate::adrc::Block>::validate(p)
+                        .map(crate::adrc::$choice::$variant), )+
+                }
+            }
+        }
+    )+ };
 }
+crate::adrc::blocks!(spec_enums $);
 
 /// How the controller runs, tagged by `kind`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema, Default)]
@@ -392,42 +392,7 @@ impl ControlScenarioSpec {
     /// The controller's parts and label, or their problems recorded in `c`.
     fn controller(&self, c: &mut Checker) -> Option<(Parts, String)> {
         let s = &self.controller;
-        let tracking = match &s.tracking {
-            TrackingSpec::Sond(p) => Sond::new(*p).map(Tracking::Sond).map_err(|e| vec![e]),
-            TrackingSpec::Han(p) => {
-                let e = p.problems();
-                if e.is_empty() {
-                    Ok(Tracking::Han(*p))
-                } else {
-                    Err(e)
-                }
-            }
-            TrackingSpec::None => Ok(Tracking::None),
-        };
-        let law = match &s.law {
-            LawSpec::Inlsef(p) => Inlsef::new(*p)
-                .map(Law::Inlsef)
-                .map_err(|_| Inlsef::problems(p)),
-            LawSpec::Nlsef(p) => Nlsef::new(*p)
-                .map(Law::Nlsef)
-                .map_err(|_| Nlsef::problems(p)),
-            LawSpec::Pd(p) => {
-                let e = p.problems();
-                if e.is_empty() {
-                    Ok(Law::Pd(*p))
-                } else {
-                    Err(e)
-                }
-            }
-        };
-        let observer = match &s.observer {
-            ObserverSpec::Smeso(p) => Smeso::new(*p)
-                .map(Observer::Smeso)
-                .map_err(|_| Smeso::problems(p)),
-            ObserverSpec::Leso(p) => Leso::new(*p)
-                .map(Observer::Leso)
-                .map_err(|_| Leso::problems(p)),
-        };
+        let (tracking, law, observer) = (s.tracking.build(), s.law.build(), s.observer.build());
         if let Some(b0) = s.b0 {
             c.number("controller.b0", b0, b0 > 0.0, "must be > 0");
         }

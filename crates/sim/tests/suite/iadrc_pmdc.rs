@@ -147,12 +147,19 @@ fn invalid_parameters_are_all_named() {
              "beta1": 19.4, "beta2": 1084.9, "beta3": 0 }"#,
     )
     .unwrap();
+    sp.controller.tracking =
+        serde_json::from_str(r#"{ "kind": "sond", "a": 1.5, "b": 4.5, "c": 12.7, "rho": -1 }"#)
+            .unwrap();
+    sp.controller.law = serde_json::from_str(r#"{ "kind": "pd", "omega_c": 0 }"#).unwrap();
     let problems = sp.validate().unwrap_err().0;
     let paths: Vec<_> = problems.iter().map(|p| p.path.as_str()).collect();
     for want in [
         "plant.ra",
         "horizon",
         "controller.b0",
+        "controller.tracking.a",
+        "controller.tracking.rho",
+        "controller.law.omega_c",
         "controller.observer.alpha",
         "controller.observer.beta3",
     ] {

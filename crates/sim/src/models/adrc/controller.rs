@@ -1,40 +1,10 @@
 //! An ADRC controller: tracking differentiator + nominal law + extended state observer
 //! + `u = (u0 − z3)/b0`, as one pure state-space block.
 
-use super::control_law::{control_law, Law};
-use super::leso::Leso;
-use super::smeso::Smeso;
-use super::tracking::Tracking;
+use super::choice::{Law, Observer, Tracking};
+use super::control_law::control_law;
 use crate::integrate::{step, Scheme, StageInputs};
 use crate::System;
-
-/// A validated extended state observer.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Observer {
-    /// The paper's sliding-mode ESO.
-    Smeso(Smeso),
-    /// The linear ESO.
-    Leso(Leso),
-}
-
-impl Observer {
-    /// Display name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Observer::Smeso(_) => "SMESO",
-            Observer::Leso(_) => "LESO",
-        }
-    }
-
-    /// z' for measurement `y`, applied control `u` and input gain `b0`.
-    #[inline(always)]
-    pub fn deriv(&self, z: &[f64; 3], y: f64, u: f64, b0: f64) -> [f64; 3] {
-        match self {
-            Observer::Smeso(o) => o.deriv(z, y, u, b0),
-            Observer::Leso(o) => o.deriv(z, y, u, b0),
-        }
-    }
-}
 
 /// Number of controller states: TD (2), observer z1 z2 z3 (3), integral of e0 (1).
 pub const CONTROLLER_STATES: usize = 6;
@@ -81,10 +51,10 @@ impl Controller {
     }
 
     /// The controller state's time derivative, for set-point `r`, measured output `y`
-    /// and the control `u` actually applied.
+    /// and the control `u` actually applied (at any time: no block reads it).
     #[inline(always)]
-    pub fn deriv(&self, t: f64, c: &ControllerState, r: f64, y: f64, u: f64) -> ControllerState {
-        let td = self.tracking.deriv(t, &[c[0], c[1]], r);
+    pub fn deriv(&self, _t: f64, c: &ControllerState, r: f64, y: f64, u: f64) -> ControllerState {
+        let td = self.tracking.deriv(&[c[0], c[1]], r);
         let z = self.observer.deriv(&[c[2], c[3], c[4]], y, u, self.b0);
         let (e0, _) = self.errors(c, r);
         [td[0], td[1], z[0], z[1], z[2], e0]

@@ -1,7 +1,9 @@
-//! The paper's improved nonlinear state error feedback (INLSEF, its eqs. 7–9).
+//! The paper's improved nonlinear state error feedback (INLSEF, its eqs. 7–9;
+//! `"kind": "inlsef"`).
 
 use serde::{Deserialize, Serialize};
 
+use super::block::{self, Block, Constant, LawBlock, Parameter, Unit};
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::sig;
 use crate::num::Real;
@@ -127,9 +129,70 @@ impl Inlsef {
     }
 }
 
+impl Block for Inlsef {
+    type Params = InlsefParams;
+    const NAME: &'static str = "INLSEF";
+    const EXAMPLE: InlsefParams = InlsefParams::PAPER;
+
+    fn problems(p: &InlsefParams) -> Vec<ParamError> {
+        Inlsef::problems(p)
+    }
+
+    fn validate(p: &InlsefParams) -> Result<Self, Vec<ParamError>> {
+        block::validated(p, Inlsef::problems, Inlsef::new)
+    }
+
+    /// The gains carry no stated unit; δ bounds u0 (ÿ's unit).
+    fn parameters(&self) -> Vec<Parameter> {
+        let p = self.p;
+        block::parameters([
+            ("k11", p.k11, Unit::Fixed("-")),
+            ("k12", p.k12, Unit::Fixed("-")),
+            ("k21", p.k21, Unit::Fixed("-")),
+            ("k22", p.k22, Unit::Fixed("-")),
+            ("k3", p.k3, Unit::Fixed("-")),
+            ("delta", p.delta, Unit::Accel),
+            ("mu1", p.mu1, Unit::Fixed("-")),
+            ("mu2", p.mu2, Unit::Fixed("-")),
+            ("mu3", p.mu3, Unit::Fixed("-")),
+            ("alpha1", p.alpha1, Unit::Fixed("-")),
+            ("alpha2", p.alpha2, Unit::Fixed("-")),
+            ("alpha3", p.alpha3, Unit::Fixed("-")),
+        ])
+    }
+
+    fn constants(&self) -> Vec<Constant> {
+        let p = self.p;
+        block::constants([
+            ("law_k11", p.k11, "k11"),
+            ("law_k12", p.k12, "k12"),
+            ("law_k21", p.k21, "k21"),
+            ("law_k22", p.k22, "k22"),
+            ("law_k3", p.k3, "k3"),
+            ("law_delta", p.delta, "delta"),
+            ("law_mu1", p.mu1, "mu1"),
+            ("law_mu2", p.mu2, "mu2"),
+            ("law_mu3", p.mu3, "mu3"),
+            ("law_alpha1", p.alpha1, "alpha1"),
+            ("law_alpha2", p.alpha2, "alpha2"),
+            ("law_alpha3", p.alpha3, "alpha3"),
+        ])
+    }
+}
+
+impl LawBlock for Inlsef {
+    const DOC: &'static str = "INLSEF (eqs. 7-9): gains k_i(e) = k_i1 + k_i2/(1 + exp(mu_i*e^2)), \
+                               u0 = delta*tanh(un/delta)";
+
+    #[inline(always)]
+    fn u0<T: Real>(&self, k: impl Fn(&'static str, f64) -> T, e0: T, e1: T, integral: T) -> T {
+        inlsef_u0(&self.p, k, e0, e1, integral)
+    }
+}
+
 /// The INLSEF's law written once over the number type: the f64 block ([`Inlsef::u0`]) and
-/// the code generators' tracer both run it. Each gain is read as `c(name, value)` (the
-/// value itself, or the generated code's named constant).
+/// the code generators' tracer both run it. Each gain is read as `c(name, value)` under
+/// its generated name (`law_k11`): the value itself, or the generated code's constant.
 #[inline(always)]
 pub fn inlsef_u0<T: Real>(
     p: &InlsefParams,
@@ -139,16 +202,19 @@ pub fn inlsef_u0<T: Real>(
     integral: T,
 ) -> T {
     let one = T::of(1.0);
-    let k1 =
-        (c("k11", p.k11) + c("k12", p.k12) / (one + (c("mu1", p.mu1) * e0 * e0).exp())).named("k1");
-    let k2 =
-        (c("k21", p.k21) + c("k22", p.k22) / (one + (c("mu2", p.mu2) * e1 * e1).exp())).named("k2");
-    let ki = (c("k3", p.k3) / (one + (c("mu3", p.mu3) * integral * integral).exp())).named("ki");
-    let un = (k1 * sig(e0, c("alpha1", p.alpha1))
-        + k2 * sig(e1, c("alpha2", p.alpha2))
-        + ki * sig(integral, c("alpha3", p.alpha3)))
+    let k1 = (c("law_k11", p.k11)
+        + c("law_k12", p.k12) / (one + (c("law_mu1", p.mu1) * e0 * e0).exp()))
+    .named("k1");
+    let k2 = (c("law_k21", p.k21)
+        + c("law_k22", p.k22) / (one + (c("law_mu2", p.mu2) * e1 * e1).exp()))
+    .named("k2");
+    let ki =
+        (c("law_k3", p.k3) / (one + (c("law_mu3", p.mu3) * integral * integral).exp())).named("ki");
+    let un = (k1 * sig(e0, c("law_alpha1", p.alpha1))
+        + k2 * sig(e1, c("law_alpha2", p.alpha2))
+        + ki * sig(integral, c("law_alpha3", p.alpha3)))
     .named("un");
-    let delta = c("delta", p.delta);
+    let delta = c("law_delta", p.delta);
     delta * (un / delta).tanh()
 }
 

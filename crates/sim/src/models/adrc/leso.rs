@@ -1,7 +1,9 @@
-//! The linear extended state observer with Gao's bandwidth parameterisation.
+//! The linear extended state observer with Gao's bandwidth parameterisation
+//! (`"kind": "leso"`).
 
 use serde::{Deserialize, Serialize};
 
+use super::block::{self, Block, Constant, ObserverBlock, Parameter, Unit};
 use crate::error::{check, first, ParamError};
 use crate::num::Real;
 
@@ -67,6 +69,53 @@ impl Leso {
     #[inline]
     pub fn deriv(&self, z: &[f64; 3], y: f64, u: f64, b0: f64) -> [f64; 3] {
         leso_deriv(self.beta, z, y, u, b0)
+    }
+}
+
+impl Block for Leso {
+    type Params = LesoParams;
+    const NAME: &'static str = "LESO";
+    const EXAMPLE: LesoParams = LesoParams { omega_o: 50.0 };
+
+    fn problems(p: &LesoParams) -> Vec<ParamError> {
+        Leso::problems(p)
+    }
+
+    fn validate(p: &LesoParams) -> Result<Self, Vec<ParamError>> {
+        block::validated(p, Leso::problems, Leso::new)
+    }
+
+    fn parameters(&self) -> Vec<Parameter> {
+        block::parameters([("omega_o", self.p.omega_o, Unit::Fixed("rad/s"))])
+    }
+
+    /// The gains as [`Leso::new`] derives them.
+    fn constants(&self) -> Vec<Constant> {
+        let [b1, b2, b3] = self.beta;
+        block::constants([
+            ("eso_beta1", b1, "3*omega_o"),
+            ("eso_beta2", b2, "3*omega_o^2"),
+            ("eso_beta3", b3, "omega_o^3"),
+        ])
+    }
+}
+
+impl ObserverBlock for Leso {
+    const DOC: &'static str = "LESO: innovation e = y - z1, z1' = z2 + beta1*e, \
+                               z2' = z3 + b0*u + beta2*e, z3' = beta3*e";
+
+    #[inline(always)]
+    fn deriv<T: Real>(
+        &self,
+        k: impl Fn(&'static str, f64) -> T,
+        z: &[T; 3],
+        y: T,
+        u: T,
+        b0: T,
+    ) -> [T; 3] {
+        let [b1, b2, b3] = self.beta;
+        let beta = [k("eso_beta1", b1), k("eso_beta2", b2), k("eso_beta3", b3)];
+        leso_deriv(beta, z, y, u, b0)
     }
 }
 

@@ -1,7 +1,9 @@
-//! Han's nonlinear state error feedback (NLSEF) with `fal`, the classic ADRC's control law.
+//! Han's nonlinear state error feedback (NLSEF) with `fal`, the classic ADRC's control law
+//! (`"kind": "nlsef"`).
 
 use serde::{Deserialize, Serialize};
 
+use super::block::{self, Block, Constant, LawBlock, Parameter, Unit};
 use crate::error::{check, first, ParamError};
 use crate::nonlinear::fal;
 use crate::num::Real;
@@ -75,52 +77,66 @@ impl Nlsef {
     }
 }
 
-/// Linear ADRC's PD by bandwidth (Gao 2003): `u0 = ωc²·e0 + 2ωc·e1`.
-///
-/// | field | unit | valid range |
-/// |---|---|---|
-/// | `omega_c` | rad/s (closed-loop bandwidth) | > 0 |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct PdParams {
-    /// Controller bandwidth ωc: kp = ωc², kd = 2ωc.
-    pub omega_c: f64,
-}
+impl Block for Nlsef {
+    type Params = NlsefParams;
+    const NAME: &'static str = "NLSEF";
+    const EXAMPLE: NlsefParams = NlsefParams {
+        beta1: 100.0,
+        beta2: 20.0,
+        alpha1: 0.75,
+        alpha2: 1.25,
+        delta: 0.05,
+    };
 
-impl PdParams {
-    /// Check ωc > 0.
-    pub fn problems(&self) -> Vec<ParamError> {
-        check(
-            "omega_c",
-            self.omega_c,
-            self.omega_c > 0.0,
-            "must be > 0 rad/s",
-        )
-        .err()
-        .into_iter()
-        .collect()
+    fn problems(p: &NlsefParams) -> Vec<ParamError> {
+        Nlsef::problems(p)
     }
 
-    /// u0 = kp·e0 + kd·e1.
-    #[inline]
-    pub fn u0(&self, e0: f64, e1: f64) -> f64 {
-        pd_u0(self.omega_c, e0, e1)
+    fn validate(p: &NlsefParams) -> Result<Self, Vec<ParamError>> {
+        block::validated(p, Nlsef::problems, Nlsef::new)
+    }
+
+    fn parameters(&self) -> Vec<Parameter> {
+        let p = self.p;
+        block::parameters([
+            ("beta1", p.beta1, Unit::Fixed("1/s^2")),
+            ("beta2", p.beta2, Unit::Fixed("1/s")),
+            ("alpha1", p.alpha1, Unit::Fixed("-")),
+            ("alpha2", p.alpha2, Unit::Fixed("-")),
+            ("delta", p.delta, Unit::Output),
+        ])
+    }
+
+    fn constants(&self) -> Vec<Constant> {
+        let p = self.p;
+        block::constants([
+            ("law_beta1", p.beta1, "beta1"),
+            ("law_beta2", p.beta2, "beta2"),
+            ("law_alpha1", p.alpha1, "alpha1"),
+            ("law_alpha2", p.alpha2, "alpha2"),
+            ("law_delta", p.delta, "delta"),
+        ])
+    }
+}
+
+impl LawBlock for Nlsef {
+    const DOC: &'static str =
+        "NLSEF (Han): u0 = beta1*fal(e0, alpha1, delta) + beta2*fal(e1, alpha2, delta)";
+
+    #[inline(always)]
+    fn u0<T: Real>(&self, k: impl Fn(&'static str, f64) -> T, e0: T, e1: T, _: T) -> T {
+        nlsef_u0(&self.p, k, e0, e1)
     }
 }
 
 /// Han's NLSEF written once over the number type (the f64 block and the code
-/// generators' tracer); each gain read as `c(name, value)`.
+/// generators' tracer); each gain read as `c(name, value)` under its generated name
+/// (`law_beta1`).
 #[inline(always)]
 pub fn nlsef_u0<T: Real>(p: &NlsefParams, c: impl Fn(&'static str, f64) -> T, e0: T, e1: T) -> T {
-    let delta = c("delta", p.delta);
-    c("beta1", p.beta1) * fal(e0, c("alpha1", p.alpha1), delta)
-        + c("beta2", p.beta2) * fal(e1, c("alpha2", p.alpha2), delta)
-}
-
-/// The PD by bandwidth written once over the number type: `ωc·(ωc·e0 + 2·e1)`.
-#[inline(always)]
-pub fn pd_u0<T: Real>(omega_c: T, e0: T, e1: T) -> T {
-    omega_c * (omega_c * e0 + T::of(2.0) * e1)
+    let delta = c("law_delta", p.delta);
+    c("law_beta1", p.beta1) * fal(e0, c("law_alpha1", p.alpha1), delta)
+        + c("law_beta2", p.beta2) * fal(e1, c("law_alpha2", p.alpha2), delta)
 }
 
 #[cfg(test)]
@@ -139,9 +155,6 @@ mod tests {
         .unwrap();
         // e0 = 0.01 inside δ: 0.01/0.04^0.5 = 0.05; e1 = 0.25 outside: 0.25^1.5 = 0.125
         assert!((c.u0(0.01, 0.25) - (2.0 * 0.05 + 3.0 * 0.125)).abs() < 1e-12);
-        let pd = PdParams { omega_c: 10.0 };
-        assert_eq!(pd.u0(0.1, 0.5), 100.0 * 0.1 + 20.0 * 0.5);
-        assert_eq!(PdParams { omega_c: 0.0 }.problems()[0].name, "omega_c");
         let bad = NlsefParams {
             delta: 0.0,
             ..c.params()

@@ -1,7 +1,9 @@
-//! The paper's sliding-mode extended state observer (SMESO, its first eq. 10).
+//! The paper's sliding-mode extended state observer (SMESO, its first eq. 10;
+//! `"kind": "smeso"`).
 
 use serde::{Deserialize, Serialize};
 
+use super::block::{self, Block, Constant, ObserverBlock, Parameter, Unit};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sig;
 use crate::num::Real;
@@ -114,12 +116,71 @@ impl Smeso {
     }
 }
 
+impl Block for Smeso {
+    type Params = SmesoParams;
+    const NAME: &'static str = "SMESO";
+    const EXAMPLE: SmesoParams = SmesoParams::PAPER;
+
+    fn problems(p: &SmesoParams) -> Vec<ParamError> {
+        Smeso::problems(p)
+    }
+
+    fn validate(p: &SmesoParams) -> Result<Self, Vec<ParamError>> {
+        block::validated(p, Smeso::problems, Smeso::new)
+    }
+
+    fn parameters(&self) -> Vec<Parameter> {
+        let p = self.p;
+        block::parameters([
+            ("k_alpha", p.k_alpha, Unit::Fixed("-")),
+            ("alpha", p.alpha, Unit::Fixed("-")),
+            ("k_beta", p.k_beta, Unit::Fixed("-")),
+            ("beta", p.beta, Unit::Fixed("-")),
+            ("beta1", p.beta1, Unit::Fixed("1/s")),
+            ("beta2", p.beta2, Unit::Fixed("1/s^2")),
+            ("beta3", p.beta3, Unit::Fixed("1/s^3")),
+        ])
+    }
+
+    fn constants(&self) -> Vec<Constant> {
+        let p = self.p;
+        block::constants([
+            ("eso_k_alpha", p.k_alpha, "k_alpha"),
+            ("eso_alpha", p.alpha, "alpha"),
+            ("eso_k_beta", p.k_beta, "k_beta"),
+            ("eso_beta", p.beta, "beta"),
+            ("eso_beta1", p.beta1, "beta1"),
+            ("eso_beta2", p.beta2, "beta2"),
+            ("eso_beta3", p.beta3, "beta3"),
+        ])
+    }
+}
+
+impl ObserverBlock for Smeso {
+    const DOC: &'static str = "SMESO (eq. 10): innovation e = y - z1, \
+                               g = Ka*sig(e, alpha) + Kb*|e|^beta*e, z1' = z2 + beta1*g, \
+                               z2' = z3 + b0*u + beta2*g, z3' = beta3*g";
+
+    #[inline(always)]
+    fn deriv<T: Real>(
+        &self,
+        k: impl Fn(&'static str, f64) -> T,
+        z: &[T; 3],
+        y: T,
+        u: T,
+        b0: T,
+    ) -> [T; 3] {
+        smeso_deriv(&self.p, k, z, y, u, b0)
+    }
+}
+
 /// SMESO's innovation function written once over the number type (the f64 block and the
-/// code generators' tracer); each gain read as `c(name, value)`.
+/// code generators' tracer); each gain read as `c(name, value)` under its generated name
+/// (`eso_k_alpha`).
 #[inline(always)]
 pub fn smeso_g<T: Real>(p: &SmesoParams, c: impl Fn(&'static str, f64) -> T, e: T) -> T {
-    c("k_alpha", p.k_alpha) * sig(e, c("alpha", p.alpha))
-        + c("k_beta", p.k_beta) * e.abs().powf(c("beta", p.beta)) * e
+    c("eso_k_alpha", p.k_alpha) * sig(e, c("eso_alpha", p.alpha))
+        + c("eso_k_beta", p.k_beta) * e.abs().powf(c("eso_beta", p.beta)) * e
 }
 
 /// SMESO's z' written once over the number type: the extended observer driven by g(y − z1).
@@ -134,9 +195,9 @@ pub fn smeso_deriv<T: Real>(
 ) -> [T; 3] {
     let g = smeso_g(p, &c, (y - z[0]).named("e")).named("g");
     let beta = [
-        c("beta1", p.beta1),
-        c("beta2", p.beta2),
-        c("beta3", p.beta3),
+        c("eso_beta1", p.beta1),
+        c("eso_beta2", p.beta2),
+        c("eso_beta3", p.beta3),
     ];
     eso_deriv(beta, g, z, u, b0)
 }
