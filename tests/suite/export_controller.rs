@@ -61,6 +61,15 @@ fn linear() -> Value {
     bundled("configs/adrc/linear_pmdc.json")["controller"].clone()
 }
 
+/// The linear ADRC behind a linear TD on the set-point (the registry's one-file example of
+/// a tracking block, `sim::adrc::LinearTracking`).
+fn linear_td() -> Value {
+    let mut c = linear();
+    c["tracking"] = serde_json::json!({"kind": "linear", "wn": 40.0, "zeta": 0.9});
+    c["label"] = "linear TD+PD+LESO".into();
+    c
+}
+
 fn write(dir: &Path, name: &str, v: &Value) -> PathBuf {
     let path = dir.join(format!("{name}.json"));
     std::fs::write(&path, serde_json::to_string_pretty(v).unwrap()).unwrap();
@@ -147,13 +156,14 @@ fn inlsef_smeso() -> Value {
     c
 }
 
-/// Every record the code tests run: the tuned IADRC and three other block sets.
+/// Every record the code tests run: the tuned IADRC and four other block sets.
 fn cases() -> Vec<(&'static str, Value)> {
     vec![
         ("iadrc_pmdc", record(None)),
         ("inlsef_smeso", record(Some(inlsef_smeso()))),
         ("classic", record(Some(classic()))),
         ("linear", record(Some(linear()))),
+        ("linear_td", record(Some(linear_td()))),
     ]
 }
 

@@ -22,6 +22,7 @@ mod controller;
 mod han_td;
 mod inlsef;
 mod leso;
+mod linear_td;
 mod nlsef;
 mod no_td;
 mod pd;
@@ -29,8 +30,8 @@ mod smeso;
 mod sond_td;
 
 /// The SOND as a tracking block: the differentiator's own model (its [`TrackingBlock`] impl
-/// is in `sond_td.rs`).
-pub use crate::differentiator::{Sond, SondParams};
+/// is in `sond_td.rs`); the linear TD's parameters (its block is [`LinearTracking`]).
+pub use crate::differentiator::{LinearTdParams, Sond, SondParams};
 pub use block::{Block, Constant, LawBlock, ObserverBlock, Parameter, TrackingBlock, Unit};
 pub use choice::{Law, Observer, Tracking};
 pub use control_law::{control_law, control_law_of};
@@ -38,6 +39,7 @@ pub use controller::{Controller, ControllerState, CONTROLLER_STATES};
 pub use han_td::{han_deriv, HanTdParams};
 pub use inlsef::{inlsef_u0, Inlsef, InlsefParams};
 pub use leso::{leso_deriv, Leso, LesoParams};
+pub use linear_td::LinearTracking;
 pub use nlsef::{nlsef_u0, Nlsef, NlsefParams};
 pub use no_td::{NoTd, NoTdParams};
 pub use pd::{pd_u0, PdParams};
@@ -67,6 +69,8 @@ macro_rules! blocks {
                 Han => "han", HanTdParams, HanTdParams;
                 /// None: v1 = r, v2 = 0.
                 None => "none", NoTd, NoTdParams;
+                /// A linear second-order TD: v1' = v2, v2' = ωn²·(r − v1) − 2ζωn·v2.
+                Linear => "linear", LinearTracking, LinearTdParams;
             }
             /// A validated nominal control law u0(e0, e1, I).
             Law: LawBlock, with_law;
