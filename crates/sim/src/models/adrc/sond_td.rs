@@ -53,7 +53,7 @@ impl TrackingBlock for Sond {
     const REFERENCE_DOC: &'static str =
         "TD output: the reference v1 = b/(1 - a)*x1 and its derivative v2 = b/(1 - a)*x2";
 
-    /// The SOND's one ODE ([`SondConstants::ode`]); in f64 the negations of negated
+    /// The SOND's one ODE (`SondConstants::ode`); in f64 the negations of negated
     /// constants are exact, so this is the model's own `deriv` bit for bit.
     #[inline(always)]
     fn deriv<T: Real>(&self, k: impl Fn(&'static str, f64) -> T, x: &[T; 2], r: T) -> [T; 2] {
