@@ -157,9 +157,9 @@ fn each_extension_points_example_touches_only_what_its_entry_names() {
     let cases: &[(&str, &[&str], &[&str])] = &[
         (
             "Differentiator (its design family in tune's design.rs)",
-            &["LinearTd", "LinearTdParams", "LinearTdLaw", "linear_td"],
+            &["Hgtd", "HgtdParams", "HgtdLaw", "hgtd"],
             &[
-                "crates/sim/src/models/differentiator/linear_td.rs",
+                "crates/sim/src/models/differentiator/hgtd.rs",
                 "crates/sim/src/models/differentiator/mod.rs",
                 "crates/tune/src/design.rs",
             ],
@@ -174,6 +174,14 @@ fn each_extension_points_example_touches_only_what_its_entry_names() {
             &[
                 "crates/sim/src/models/plant/mass_spring_damper.rs",
                 "crates/sim/src/models/plant/mod.rs",
+            ],
+        ),
+        (
+            "Controller block",
+            &["LinearTracking"],
+            &[
+                "crates/sim/src/models/adrc/linear_td.rs",
+                "crates/sim/src/models/adrc/mod.rs",
             ],
         ),
         (
