@@ -1,6 +1,7 @@
 //! Numbers: the one number trait every model is written in ([`num::Real`]: f64, f32, the
 //! export's tracer and the SIMD lane types), the lane types themselves and their run-time
-//! dispatch ([`lanes`], the crate's `unsafe` code), and the SOND's fast tanh.
+//! dispatch ([`lanes`]: the crate's `unsafe` code but for the two `run_fma`s of
+//! the loops), and the SOND's fast tanh.
 
 pub mod fast_tanh;
 pub mod lanes;

@@ -233,6 +233,19 @@ mod tests {
         ]
     }
 
+    /// `every_kind` is every two-number method of the registry, so that a new method's
+    /// law cannot miss the bit-for-bit tests below.
+    #[test]
+    fn every_kind_is_every_two_number_method_of_the_registry() {
+        let listed: Vec<&str> = every_kind().iter().map(|p| p.kind()).collect();
+        let registry: Vec<&str> = MethodParams::KINDS
+            .iter()
+            .filter(|(_, _, filter)| !filter)
+            .map(|(kind, _, _)| *kind)
+            .collect();
+        assert_eq!(listed, registry);
+    }
+
     /// `Law<f64>` is the model's own `advance` with the input held, bit for bit, for
     /// every method under both schemes, through REUCAOD's switch at Tu.
     #[test]

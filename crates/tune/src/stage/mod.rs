@@ -50,7 +50,7 @@ registry::stages! {
         }, "nm", Simplices;
         /// Compass search from the reference parameters (or the box centre if they are
         /// outside it): polls ± the step along every coordinate, moves to the best point
-        /// that lowers the cost, halves the step when none does.
+        /// that lowers the cost, shrinks the step by `contraction` (½ by default) when none does.
         Compass => "compass" {
             /// Compass settings.
             compass

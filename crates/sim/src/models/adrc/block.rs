@@ -162,5 +162,14 @@ pub(crate) fn validated<P, B>(
 where
     P: Copy,
 {
-    new(*p).map_err(|_| problems(p))
+    new(*p).map_err(|e| {
+        // the constructor's own error if `problems` (which should list it) missed it, so
+        // that a refusal never comes back without a reason
+        let all = problems(p);
+        if all.is_empty() {
+            vec![e]
+        } else {
+            all
+        }
+    })
 }

@@ -113,7 +113,7 @@ impl Sond {
         self.scale
     }
 
-    /// The constants of `deriv`, for the batch path.
+    /// The constants of `deriv`, for the batch path and the SOND tracking block.
     pub(crate) fn constants(&self) -> SondConstants {
         self.k
     }
