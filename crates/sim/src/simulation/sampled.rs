@@ -176,15 +176,6 @@ impl<T: Real> Law<T> {
             None => x[1],
         }
     }
-
-    /// The tracked signal held in `x`.
-    #[inline]
-    pub fn tracked(&self, x: &[T; 2]) -> T {
-        match self.scale() {
-            Some(scale) => scale * x[0],
-            None => x[0],
-        }
-    }
 }
 
 /// The ODE of a law, for the one stepper ([`integrate::step`]).
