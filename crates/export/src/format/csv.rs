@@ -8,6 +8,7 @@ use super::Exporter;
 use crate::controller::ControllerSet;
 use crate::filter::FilterSet;
 use crate::{lit, ExportSet};
+use sim::spec::MethodParams;
 
 /// The CSV format.
 pub(crate) struct Csv;
@@ -39,33 +40,11 @@ impl Exporter for Csv {
     }
 }
 
-/// The unit of parameter `name` of method `kind` (`-` for dimensionless).
-fn unit(kind: &str, name: &str) -> &'static str {
-    match (kind, name) {
-        ("sond", "c") => "signal units",
-        ("sond", "rho") => "rad/s",
-        ("hgtd", "a2") => "1/s",
-        ("hgtd", "tau") => "s",
-        ("red" | "reucaod", "c2") => "signal units/s^2",
-        ("red", "lambda1") => "sqrt(signal units)/s",
-        ("red", "lambda2") | ("reucaod", "k2") => "signal units/s^2",
-        ("hcnd", "k2") => "1/s",
-        ("hcnd", "k4") => "1/s^2",
-        ("rcnd", "epsilon") | ("reucaod", "tu") | ("han_td", "h0") => "s",
-        ("han_td", "r") => "signal units/s^2",
-        ("linear_td", "wn") => "rad/s",
-        ("savgol", "window") => "s",
-        ("savgol", "delay") => "samples",
-        ("butterworth", "cutoff") => "Hz",
-        _ => "-",
-    }
-}
-
 /// The CSV text of method `kind`'s parameters and the sample period `ts`.
 fn render(kind: &str, params: &[(&'static str, f64)], ts: f64) -> String {
     let mut o = String::from("name,value,unit\n");
     for (n, v) in params {
-        let _ = writeln!(o, "{n},{},{}", lit(*v), unit(kind, n));
+        let _ = writeln!(o, "{n},{},{}", lit(*v), MethodParams::unit_of(kind, n));
     }
     let _ = writeln!(o, "ts,{},s", lit(ts));
     o

@@ -70,6 +70,23 @@ macro_rules! named_params {
                 }
             }
 
+            /// The unit of parameter `name` of method `kind` as the exported CSV writes it
+            /// (each method's `UNITS`; `-` for a dimensionless or unknown one).
+            pub fn unit_of(kind: &str, name: &str) -> &'static str {
+                Self::units_of(kind)
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map_or("-", |(_, u)| *u)
+            }
+
+            /// Method `kind`'s `UNITS` (empty for an unknown kind).
+            pub fn units_of(kind: &str) -> &'static [(&'static str, &'static str)] {
+                match kind {
+                    $( $kind => crate::differentiator::$params::UNITS, )+
+                    _ => &[],
+                }
+            }
+
             /// Whether the method is a discrete-time filter designed for one sample period.
             pub fn needs_sample_period(&self) -> bool {
                 match self { $( MethodParams::$variant(_) => named_params!(@at $shape), )+ }
@@ -154,6 +171,23 @@ impl MethodParams {
 mod tests {
     use super::*;
     use crate::differentiator::SondParams;
+
+    /// Every unit a method lists names one of its parameters (a misspelt name would
+    /// print `-` silently).
+    #[test]
+    fn every_listed_unit_is_of_a_parameter() {
+        for (kind, names, _) in MethodParams::KINDS {
+            for (name, unit) in MethodParams::units_of(kind) {
+                assert!(
+                    names.contains(name),
+                    "{kind}: unit of `{name}`, not a parameter"
+                );
+                assert_eq!(MethodParams::unit_of(kind, name), *unit);
+            }
+        }
+        assert_eq!(MethodParams::unit_of("sond", "rho"), "rad/s");
+        assert_eq!(MethodParams::unit_of("sond", "a"), "-");
+    }
 
     #[test]
     fn every_named_parameter_round_trips() {

@@ -31,6 +31,11 @@ pub struct HanTdParams {
 }
 
 impl HanTdParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] =
+        &[("r", "signal units/s^2"), ("h0", "s")];
+
     /// The bundled default: r = 1000, h0 = 0.002 s (the paper's step).
     pub const DEFAULT: HanTdParams = HanTdParams {
         r: 1000.0,

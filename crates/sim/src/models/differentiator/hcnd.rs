@@ -35,6 +35,10 @@ pub struct HcndParams {
 }
 
 impl HcndParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[("k2", "1/s"), ("k4", "1/s^2")];
+
     /// Table I of the paper.
     pub const PAPER: HcndParams = HcndParams {
         k1: 0.5,

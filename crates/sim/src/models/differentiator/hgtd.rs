@@ -34,6 +34,10 @@ pub struct HgtdParams {
 }
 
 impl HgtdParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[("a2", "1/s"), ("tau", "s")];
+
     /// Table I of the paper (τ as printed).
     pub const PAPER: HgtdParams = HgtdParams {
         a1: 1.5990,

@@ -25,6 +25,10 @@ pub struct LinearTdParams {
 }
 
 impl LinearTdParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[("wn", "rad/s")];
+
     /// The bundled default: ωn = 200 rad/s, ξ = 1/√2 (Butterworth).
     pub const DEFAULT: LinearTdParams = LinearTdParams {
         wn: 200.0,

@@ -39,6 +39,10 @@ pub struct RcndParams {
 }
 
 impl RcndParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[("epsilon", "s")];
+
     /// Table I of the paper.
     pub const PAPER: RcndParams = RcndParams {
         epsilon: 0.10857,

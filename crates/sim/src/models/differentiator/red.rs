@@ -33,6 +33,14 @@ pub struct RedParams {
 }
 
 impl RedParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[
+        ("c2", "signal units/s^2"),
+        ("lambda1", "sqrt(signal units)/s"),
+        ("lambda2", "signal units/s^2"),
+    ];
+
     /// Table I of the paper.
     pub const PAPER: RedParams = RedParams {
         c2: 39.4784,

@@ -43,6 +43,14 @@ pub struct ReucaodParams {
 }
 
 impl ReucaodParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[
+        ("c2", "signal units/s^2"),
+        ("k2", "signal units/s^2"),
+        ("tu", "s"),
+    ];
+
     /// Table I of the paper.
     // Table I prints 3.1416 (½√c2 ≈ π to its digits); kept as printed, not as π.
     #[allow(clippy::approx_constant)]

@@ -33,6 +33,11 @@ pub struct SondParams {
 }
 
 impl SondParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] =
+        &[("c", "signal units"), ("rho", "rad/s")];
+
     /// Table I of the paper.
     pub const PAPER: SondParams = SondParams {
         a: 0.958128,

@@ -22,6 +22,10 @@ pub struct ButterworthParams {
 }
 
 impl ButterworthParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[("cutoff", "Hz")];
+
     /// The bundled default: second order, 20 Hz.
     pub const DEFAULT: ButterworthParams = ButterworthParams {
         order: 2.0,

@@ -29,6 +29,10 @@ pub struct KalmanParams {
 }
 
 impl KalmanParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] = &[];
+
     /// The bundled default: constant acceleration, q/r = 1e6.
     pub const DEFAULT: KalmanParams = KalmanParams {
         states: 3.0,

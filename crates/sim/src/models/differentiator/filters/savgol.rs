@@ -31,6 +31,11 @@ pub struct SavgolParams {
 }
 
 impl SavgolParams {
+    /// Each parameter's unit as the exported CSV writes it; a parameter not listed is
+    /// dimensionless (`-`).
+    pub const UNITS: &'static [(&'static str, &'static str)] =
+        &[("window", "s"), ("delay", "samples")];
+
     /// The bundled default: a cubic over 65 ms (651 taps at 10 kHz), at the newest sample.
     pub const DEFAULT: SavgolParams = SavgolParams {
         window: 0.065,
