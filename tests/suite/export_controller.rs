@@ -90,15 +90,35 @@ fn controller_of(rec: &Value) -> Controller {
     spec.validate().unwrap().closed_loop.controller
 }
 
+/// How long a closed-loop run of the code tests lasts.
+#[derive(Clone, Copy)]
+enum Length {
+    /// 6 s: the set-point step at 0 and the record's load step at 5 s (the compiled C).
+    Full,
+    /// 2 s, the load step moved to 1 s: the set-point's start-up, where the fractional
+    /// powers are steepest, and the load step, for the interpreted exports (Python and
+    /// Octave step one sample at a time in their interpreters: 15 runs of the full length
+    /// cost the suite about a minute of CPU, mostly Octave's).
+    Short,
+}
+
 /// The (r, y, u) of every sample of a Rust closed-loop run with the tuned controller
 /// sampled at TS under `scheme` (the plant at TS/2, band-limited measurement noise, the
-/// set-point step and the load step of the record's scenario, 6 s).
-fn closed_loop(rec: &Value, scheme: Scheme) -> Vec<(f64, f64, f64)> {
+/// set-point step and the load step of the record's scenario, of `length`).
+fn closed_loop(rec: &Value, scheme: Scheme, length: Length) -> Vec<(f64, f64, f64)> {
     let mut doc = tuned_scenario(rec);
+    if let Length::Short = length {
+        assert_eq!(doc["torque"]["kind"], "step", "the record's load is a step");
+        doc["torque"]["time"] = 1.0.into();
+    }
     doc["mode"] = serde_json::json!({"kind": "sampled", "period": TS, "scheme": scheme.name()});
     doc["step"] = (TS / 2.0).into();
     doc["output_interval"] = TS.into();
-    doc["horizon"] = 6.0.into();
+    doc["horizon"] = match length {
+        Length::Full => 6.0,
+        Length::Short => 2.0,
+    }
+    .into();
     doc["noise"] = serde_json::json!([{"kind": "band_limited", "rms": 0.01, "f_high": 200.0}]);
     let spec: ControlScenarioSpec = serde_json::from_value(doc).unwrap();
     let sc = spec.validate().unwrap();
@@ -196,8 +216,8 @@ struct Data {
     want: Vec<f64>,
 }
 
-fn data(rec: &Value, scheme: Scheme) -> Data {
-    let run = closed_loop(rec, scheme);
+fn data(rec: &Value, scheme: Scheme, length: Length) -> Data {
+    let run = closed_loop(rec, scheme, length);
     let ry: Vec<(f64, f64)> = run.iter().map(|&(r, y, _)| (r, y)).collect();
     let want = reference(&controller_of(rec), &ry, scheme);
     // `sample_step` is what the closed loop runs: the same u, bit for bit.
@@ -230,7 +250,7 @@ fn c_controllers_match_rust_in_double_and_float() {
         let id = rec["name"].as_str().unwrap().to_string();
         let mut by_scheme = vec![];
         for &scheme in Scheme::ALL {
-            let d = data(&rec, scheme);
+            let d = data(&rec, scheme, Length::Full);
             let header = dir.path().join(format!("{id}.h"));
             export(&path, "c", scheme, &header);
             let main = dir.path().join(format!("{name}_{}.c", scheme.name()));
@@ -280,7 +300,7 @@ fn c_controllers_match_rust_in_double_and_float() {
 }
 
 /// The Python module imports with python3 and its `step` matches Rust to 1e-12 of the
-/// control's scale, under both schemes.
+/// control's scale, under every scheme, over the short run ([`Length::Short`]).
 #[test]
 fn python_controllers_match_rust() {
     if !available("python3") {
@@ -291,7 +311,7 @@ fn python_controllers_match_rust() {
     for (name, rec) in cases() {
         let path = write(dir.path(), name, &rec);
         for &scheme in Scheme::ALL {
-            let d = data(&rec, scheme);
+            let d = data(&rec, scheme, Length::Short);
             let module = format!("ctl_{name}_{}", scheme.name());
             export(
                 &path,
@@ -326,7 +346,8 @@ fn python_controllers_match_rust() {
 }
 
 /// The MATLAB function file runs in GNU Octave where it is installed and matches Rust to
-/// 1e-12 of the control's scale there; where it is not, its block structure is checked.
+/// 1e-12 of the control's scale there, over the short run ([`Length::Short`]); where it
+/// is not, its block structure is checked.
 /// The Octave runs (interpreted, a few seconds each) go in parallel, one thread each.
 #[test]
 fn matlab_controllers_run_in_octave_and_match_rust() {
@@ -350,7 +371,7 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
             if !octave {
                 continue;
             }
-            let d = data(&rec, scheme);
+            let d = data(&rec, scheme, Length::Short);
             let input = dir.path().join("ry.txt");
             std::fs::write(&input, lines(&d.ry).join("\n") + "\n").unwrap();
             let script = format!(
