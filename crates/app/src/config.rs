@@ -10,8 +10,9 @@ use serde_json::Value;
 use sim::spec::{MethodSpec, Problems, ScenarioSpec};
 use sim::Scenario;
 use tune::objectives::differentiator::Weights;
+use tune::settings::SolverSettings;
 use tune::spec::ObjectiveSpec;
-use tune::{NmSettings, PsoSettings, TuneSpec, TunedRecord};
+use tune::{FieldType, TuneSpec, TunedRecord};
 
 use crate::fsutil::read_input;
 use crate::strict_json::first_duplicate;
@@ -241,12 +242,19 @@ fn inside_tagged(v: &Value, at: &str) -> Option<DocError> {
             message: e.message,
         })
     }
+    /// The probe of one field, for the solver registry's field types.
+    struct Probe<'a>(&'a Value, String);
+    impl FieldType for Probe<'_> {
+        type Out = Option<DocError>;
+        fn of<T: DeserializeOwned>(self) -> Option<DocError> {
+            probe::<T>(self.0, self.1)
+        }
+    }
     v.as_object()?.iter().find_map(|(key, value)| {
         let here = format!("{at}.{key}");
         match (at, key.as_str()) {
-            ("solver", "pso") => probe::<PsoSettings>(value, here),
-            ("solver", "nm" | "polish") => probe::<NmSettings>(value, here),
-            ("solver", "starts") | ("objective", "method") => probe::<usize>(value, here),
+            ("solver", _) => SolverSettings::with_field_type(key, Probe(value, here)).flatten(),
+            ("objective", "method") => probe::<usize>(value, here),
             ("objective", "scenario") => probe::<ScenarioSpec>(value, here),
             ("objective", "weights") => probe::<Weights>(value, here),
             ("objective", "max_step_wn") => probe::<Option<f64>>(value, here),
@@ -516,6 +524,22 @@ mod tests {
             at("solver.pso.bogus")
         );
         assert_eq!(field(&["solver", "bogus"], 1.into()), at("solver.bogus"));
+        // every registered stage's settings, found through the registry (compass is
+        // named nowhere in this crate)
+        let mut compass = good.clone();
+        compass["solver"] = serde_json::json!({"kind": "compass", "compass": {"min_step": "x"}});
+        assert_eq!(
+            parse_tune(&compass.to_string()).unwrap_err().field,
+            at("solver.compass.min_step")
+        );
+        compass["solver"]["compass"] = serde_json::json!({"iterations": 10});
+        assert!(parse_tune(&compass.to_string()).is_ok());
+        let mut starts = good.clone();
+        starts["solver"] = serde_json::json!({"kind": "multistart_nm", "starts": -2});
+        assert_eq!(
+            parse_tune(&starts.to_string()).unwrap_err().field,
+            at("solver.starts")
+        );
         assert_eq!(
             field(&["objective", "method"], "first".into()),
             at("objective.method")

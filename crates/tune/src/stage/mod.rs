@@ -99,6 +99,15 @@ impl Default for SolverSettings {
     }
 }
 
+/// What to do with the type of a solver's settings field
+/// ([`crate::settings::SolverSettings::with_field_type`]).
+pub trait FieldType {
+    /// The result.
+    type Out;
+    /// Called with the field's type `T`.
+    fn of<T: DeserializeOwned>(self) -> Self::Out;
+}
+
 /// A solver stage: its settings as a config writes them, and its state between iterations
 /// (what a checkpoint holds: everything a resumed `step` reads, and nothing else).
 pub trait StageModel: Sized + Clone + Serialize + DeserializeOwned {

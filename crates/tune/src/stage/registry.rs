@@ -83,6 +83,19 @@ macro_rules! stages {
         }
 
         impl SolverSettings {
+            /// Hands `f` the type of the settings field `key` of the solver kinds (`pso`,
+            /// `polish`, `starts` …), so that a loader can name a type error inside it at
+            /// its own path (serde's tagged enums report it at `solver`); `None` for a key
+            /// no kind has. A key shared by several kinds has one type in all of them.
+            #[allow(unreachable_patterns)] // a field shared by several kinds
+            pub fn with_field_type<F: super::FieldType>(key: &str, f: F) -> Option<F::Out> {
+                match key {
+                    $( stringify!($field) => Some(f.of::<<$model as StageModel>::Settings>()), )+
+                    $( $( stringify!($qfield) => Some(f.of::<$qty>()), )+ )+
+                    _ => None,
+                }
+            }
+
             /// Name as written in configs.
             pub fn name(&self) -> &'static str {
                 match self {
