@@ -1,4 +1,8 @@
 //! The command line, as clap derive types.
+//!
+//! The items' doc comments are clap's `--help` text, written for a terminal: a path such
+//! as `<out>/<name>.json` is plain text there, not an HTML tag.
+#![allow(rustdoc::invalid_html_tags)]
 
 use std::net::SocketAddr;
 use std::path::PathBuf;

@@ -2,12 +2,12 @@
 //! generator prints in its own syntax. The statements are traced from the Rust blocks'
 //! own generic computations (`sim::adrc::TrackingBlock`, `LawBlock`, `ObserverBlock`,
 //! reached through the registry's choices `sim::adrc::{Tracking, Law, Observer}`) run on
-//! the tracing number ([`crate::trace`]), so they are the Rust operations in their order
+//! the tracing number (`crate::trace`), so they are the Rust operations in their order
 //! and double precision repeats Rust's arithmetic; each block's constants and comments
 //! are the block's own (`sim::adrc::Block`). What is written here is the interface of
 //! the five functions, and the control law `u = (u0 − z3)/b0`.
 //!
-//! Expressions use the tokens of [`super::super::law_code`] (`tanh(`, `pow(`, `fabs(`,
+//! Expressions use the tokens of `crate::law_code` (`tanh(`, `pow(`, `fabs(`,
 //! `sqrt(`, `sig(`, `sign(`, literals `#1.0#`) and also `exp(`, and the helpers
 //! `fal(` (Han's fal), `sat(` (the actuator limit, `clamp(−m, m)`) and `fhan(` (Han's
 //! synthesis function), which every generator defines with the operations of

@@ -158,7 +158,7 @@ impl<T: Real> SondConstants<T> {
 
 law_constants! {
     /// The SOND's sampled law: `x2' = −ρ²·tanh((b·x1 − (1−a)·r)·(1/c)) − ρ·x2` (as
-    /// [`SondConstants::ode`] computes it, with two fused multiply-adds), estimate
+    /// `SondConstants::ode` computes it, with two fused multiply-adds), estimate
     /// `scale·x2`. The exported names carry the signs the model folds in.
     SondLaw {
         /// `b`.

@@ -7,7 +7,7 @@ use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sign;
 use crate::System;
 
-/// PMDC parameters (the paper's values, from its ref. [15]). Units are SI as the paper's
+/// PMDC parameters (the paper's values, from its ref. \[15\]). Units are SI as the paper's
 /// equation implies; the paper itself prints none.
 ///
 /// | field | unit | default | valid range |
