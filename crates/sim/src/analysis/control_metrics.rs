@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use crate::closed_loop::{ControlObserver, ControlSample};
+use crate::lanes::{Lane, MAX_LANES};
 
 /// The figures of one closed-loop run. Integrals by the trapezoidal rule over every
 /// step sample t_k = k·h, k = 0 … N, of the set-point error e = r − y.
@@ -53,7 +54,10 @@ impl crate::refine::Checked for ControlMetrics {
     }
 }
 
-/// Accumulates [`ControlMetrics`] sample by sample.
+/// Accumulates [`ControlMetrics`] sample by sample, written once over the number type of
+/// the run (`f64`, or a batch's SIMD lanes, [`Lane`]: one candidate per lane, each lane's
+/// sums the scalar run's bits); what every candidate shares (the time, the set-point, the
+/// disturbance time, the band) is scalar.
 ///
 /// ```
 /// use sim::control_metrics::ControlAccumulator;
@@ -65,94 +69,148 @@ impl crate::refine::Checked for ControlMetrics {
 /// assert_eq!(m.settling_time, Some(1.0));
 /// ```
 #[derive(Debug, Clone, Copy)]
-pub struct ControlAccumulator {
+pub struct ControlAccumulator<T = f64> {
     target: f64,
     t_step: f64,
     t_dist: Option<f64>,
     band: f64,
-    prev: Option<(f64, f64, f64)>, // (t, e, u)
-    itae: f64,
-    iae: f64,
-    ise: f64,
-    isu: f64,
-    max_u: f64,
-    overshoot: f64,
-    inside_before: Option<f64>,
-    peak_after: f64,
-    inside_after: Option<f64>,
+    prev: Option<(f64, T, T)>, // (t, e, u)
+    itae: T,
+    iae: T,
+    ise: T,
+    isu: T,
+    max_u: T,
+    overshoot: T,
+    /// Since when |e| has stayed within the band before the disturbance (NaN: not inside).
+    inside_before: T,
+    peak_after: T,
+    /// Since when |e| has stayed within the band after the disturbance (NaN: not inside).
+    inside_after: T,
 }
 
 impl ControlAccumulator {
     /// For a set-point step to `target` at `t_step`, a disturbance from `t_dist`, and a
     /// settling band of `band_fraction`·|target|.
     pub fn new(target: f64, t_step: f64, t_dist: Option<f64>, band_fraction: f64) -> Self {
-        Self {
-            target,
-            t_step,
-            t_dist,
-            band: band_fraction * target.abs(),
-            prev: None,
-            itae: 0.0,
-            iae: 0.0,
-            ise: 0.0,
-            isu: 0.0,
-            max_u: 0.0,
-            overshoot: 0.0,
-            inside_before: None,
-            peak_after: 0.0,
-            inside_after: None,
-        }
-    }
-
-    /// Add the sample at time `t` with set-point `r`, output `y` and control `u`.
-    #[inline]
-    pub fn push(&mut self, t: f64, r: f64, y: f64, u: f64) {
-        let e = r - y;
-        if let Some((t0, e0, u0)) = self.prev {
-            let w = 0.5 * (t - t0);
-            self.itae += w * (t0 * e0.abs() + t * e.abs());
-            self.iae += w * (e0.abs() + e.abs());
-            self.ise += w * (e0 * e0 + e * e);
-            self.isu += w * (u0 * u0 + u * u);
-        }
-        self.prev = Some((t, e, u));
-        self.max_u = self.max_u.max(u.abs());
-        let after = self.t_dist.is_some_and(|td| t >= td);
-        if after {
-            self.peak_after = self.peak_after.max(e.abs());
-            if e.abs() > self.band {
-                self.inside_after = None;
-            } else if self.inside_after.is_none() {
-                self.inside_after = Some(t);
-            }
-        } else if t >= self.t_step {
-            let past = (y - self.target) * self.target.signum();
-            self.overshoot = self.overshoot.max(past);
-            if e.abs() > self.band {
-                self.inside_before = None;
-            } else if self.inside_before.is_none() {
-                self.inside_before = Some(t);
-            }
-        }
+        Self::splat(target, t_step, t_dist, band_fraction * target.abs())
     }
 
     /// The figures of the samples pushed so far.
     pub fn finish(&self) -> ControlMetrics {
-        let recovery = self
-            .t_dist
-            .and_then(|td| self.inside_after.map(|t| (t - td).max(0.0)));
-        ControlMetrics {
-            itae: self.itae,
-            iae: self.iae,
-            ise: self.ise,
-            isu: self.isu,
-            max_abs_u: self.max_u,
-            overshoot_percent: 100.0 * self.overshoot / self.target.abs(),
-            settling_time: self.inside_before.map(|t| t - self.t_step),
-            disturbance_time: self.t_dist,
-            disturbance_peak: self.t_dist.map(|_| self.peak_after),
-            recovery_time: recovery,
-            band: self.band,
+        let mut out = None;
+        self.finish_lanes(|_, m| out = Some(m));
+        out.expect("f64 has one lane")
+    }
+
+    /// The same empty accumulator on lanes `T`.
+    pub(crate) fn lanes<T: Lane>(&self) -> ControlAccumulator<T> {
+        debug_assert!(self.prev.is_none(), "an empty accumulator");
+        ControlAccumulator::splat(self.target, self.t_step, self.t_dist, self.band)
+    }
+}
+
+/// `max(a, b)` lane by lane, as `f64::max` (a NaN loses to a number).
+#[inline(always)]
+fn max<T: Lane>(a: T, b: T) -> T {
+    T::select(a.lt(b) | a.is_nan(), b, a)
+}
+
+/// `t` where `|e|` is within the band and `since` is not yet set, NaN where `|e|` is out
+/// of it, else `since`: the time since which `|e|` has stayed within the band.
+#[inline(always)]
+fn inside_since<T: Lane>(since: T, e_abs: T, band: f64, t: f64) -> T {
+    let out = e_abs.gt(T::splat(band));
+    let fresh = T::select(since.is_nan(), T::splat(t), since);
+    T::select(out, T::splat(f64::NAN), fresh)
+}
+
+impl<T: Lane> ControlAccumulator<T> {
+    fn splat(target: f64, t_step: f64, t_dist: Option<f64>, band: f64) -> Self {
+        let zero = T::splat(0.0);
+        Self {
+            target,
+            t_step,
+            t_dist,
+            band,
+            prev: None,
+            itae: zero,
+            iae: zero,
+            ise: zero,
+            isu: zero,
+            max_u: zero,
+            overshoot: zero,
+            inside_before: T::splat(f64::NAN),
+            peak_after: zero,
+            inside_after: T::splat(f64::NAN),
+        }
+    }
+
+    /// Add the sample at time `t` with set-point `r`, output `y` and control `u`.
+    #[inline(always)]
+    pub fn push(&mut self, t: f64, r: f64, y: T, u: T) {
+        let e = T::splat(r) - y;
+        if let Some((t0, e0, u0)) = self.prev {
+            let w = T::splat(0.5 * (t - t0));
+            self.itae = self.itae + w * (T::splat(t0) * e0.abs() + T::splat(t) * e.abs());
+            self.iae = self.iae + w * (e0.abs() + e.abs());
+            self.ise = self.ise + w * (e0 * e0 + e * e);
+            self.isu = self.isu + w * (u0 * u0 + u * u);
+        }
+        self.prev = Some((t, e, u));
+        self.max_u = max(self.max_u, u.abs());
+        let after = self.t_dist.is_some_and(|td| t >= td);
+        if after {
+            self.peak_after = max(self.peak_after, e.abs());
+            self.inside_after = inside_since(self.inside_after, e.abs(), self.band, t);
+        } else if t >= self.t_step {
+            let past = (y - T::splat(self.target)) * T::splat(self.target.signum());
+            self.overshoot = max(self.overshoot, past);
+            self.inside_before = inside_since(self.inside_before, e.abs(), self.band, t);
+        }
+    }
+
+    /// The figures of the samples pushed so far, lane by lane: `out(i, metrics)` for
+    /// each lane `i`.
+    pub fn finish_lanes(&self, mut out: impl FnMut(usize, ControlMetrics)) {
+        let mut v = [[0.0; MAX_LANES]; 9];
+        for (x, o) in [
+            self.itae,
+            self.iae,
+            self.ise,
+            self.isu,
+            self.max_u,
+            self.overshoot,
+            self.inside_before,
+            self.peak_after,
+            self.inside_after,
+        ]
+        .into_iter()
+        .zip(&mut v)
+        {
+            x.store(o);
+        }
+        let [itae, iae, ise, isu, max_u, over, before, peak, after] = &v;
+        let set = |x: f64| (!x.is_nan()).then_some(x);
+        for i in 0..T::LANES {
+            let recovery = self
+                .t_dist
+                .and_then(|td| set(after[i]).map(|t| (t - td).max(0.0)));
+            out(
+                i,
+                ControlMetrics {
+                    itae: itae[i],
+                    iae: iae[i],
+                    ise: ise[i],
+                    isu: isu[i],
+                    max_abs_u: max_u[i],
+                    overshoot_percent: 100.0 * over[i] / self.target.abs(),
+                    settling_time: set(before[i]).map(|t| t - self.t_step),
+                    disturbance_time: self.t_dist,
+                    disturbance_peak: self.t_dist.map(|_| peak[i]),
+                    recovery_time: recovery,
+                    band: self.band,
+                },
+            );
         }
     }
 }

@@ -1,5 +1,7 @@
 //! A validated controller scenario, and its evaluation with the convergence check.
 
+use crate::adrc::Controller;
+use crate::batch::{control_batch, Simd};
 use crate::closed_loop::{ClosedLoop, Trace};
 use crate::control_metrics::{ControlAccumulator, ControlMetrics};
 use crate::error::SimError;
@@ -48,11 +50,49 @@ impl ControlScenario {
     /// The figures at the base step halved `halvings` times (nothing allocated per step).
     pub fn evaluate(&self, halvings: u32) -> Result<ControlMetrics, SimError> {
         let mut acc = self.accumulator();
-        let h = self.step / f64::powi(2.0, halvings as i32);
-        self.closed_loop
-            .with_halvings(halvings)
-            .run(h, self.steps << halvings, &mut acc)?;
+        self.closed_loop.with_halvings(halvings).figures(
+            self.halved(halvings),
+            self.steps << halvings,
+            &mut acc,
+        )?;
         Ok(acc.finish())
+    }
+
+    /// The base step halved `halvings` times.
+    fn halved(&self, halvings: u32) -> f64 {
+        self.step / f64::powi(2.0, halvings as i32)
+    }
+
+    /// [`ControlScenario::evaluate`] of this scenario with each of `controllers` in place
+    /// of its own, in lockstep on the CPU's SIMD lanes where they share their block kinds
+    /// ([`crate::batch::control_batch`]): result `i` is what `evaluate` gives with
+    /// `controllers[i]`, bit for bit, whatever the lanes.
+    pub fn evaluate_many(
+        &self,
+        controllers: &[Controller],
+        halvings: u32,
+    ) -> Vec<Result<ControlMetrics, SimError>> {
+        self.evaluate_many_with(controllers, halvings, Simd::Auto, usize::MAX)
+    }
+
+    /// [`ControlScenario::evaluate_many`] on `simd`'s kernels, in pieces of at most
+    /// `widest` lanes (for measuring and testing the kernels; the results are the same).
+    pub fn evaluate_many_with(
+        &self,
+        controllers: &[Controller],
+        halvings: u32,
+        simd: Simd,
+        widest: usize,
+    ) -> Vec<Result<ControlMetrics, SimError>> {
+        control_batch(
+            &self.closed_loop.with_halvings(halvings),
+            controllers,
+            self.halved(halvings),
+            self.steps << halvings,
+            &self.accumulator(),
+            simd,
+            widest,
+        )
     }
 
     /// The figures at the base step and its halvings, until they change by at most

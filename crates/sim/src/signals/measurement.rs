@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::lanes::Lane;
 use crate::noise::{Noise, SampleGrid, Source};
 
 /// Quantisation of the measurement (an ADC's resolution).
@@ -57,9 +58,16 @@ impl Measurement {
     /// The measured value of `clean` at time `t`.
     #[inline]
     pub fn measure(&self, clean: f64, t: f64) -> f64 {
-        let r = clean + self.noise(t);
+        self.measure_of(clean, t)
+    }
+
+    /// [`Measurement::measure`] of each lane of `clean` (a batch's candidates at one time:
+    /// the noise is shared, the rounding of a quantiser libm's, lane by lane).
+    #[inline(always)]
+    pub fn measure_of<T: Lane>(&self, clean: T, t: f64) -> T {
+        let r = clean + T::splat(self.noise(t));
         match self.quantisation {
-            Some(q) => q * (r / q).round(),
+            Some(q) => T::splat(q) * (r / T::splat(q)).map(f64::round),
             None => r,
         }
     }

@@ -6,9 +6,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::adrc::{Controller, ControllerState, CONTROLLER_STATES};
+use crate::adrc::{generic, Controller, ControllerState, Gains, CONTROLLER_STATES};
+use crate::control_metrics::ControlAccumulator;
 use crate::error::SimError;
-use crate::integrate::{step, Scheme, StageInputs};
+use crate::integrate::{step, Node, Scheme, StageInputs};
+use crate::lanes::{Lane, MAX_LANES};
 use crate::measurement::Measurement;
 use crate::plant::{DtlHandling, OnPlant, Plant, PlantInput, Pmdc, TorqueProfile, WithPlant};
 use crate::run::DIVERGENCE_LIMIT;
@@ -159,7 +161,7 @@ pub struct ClosedLoop<P = Pmdc> {
 
 /// The loop's parts and the concrete plant it runs on, borrowed for one run: every step
 /// of the run is compiled for the plant type `Q`.
-struct On<'a, P, Q> {
+pub(crate) struct On<'a, P, Q> {
     l: &'a ClosedLoop<P>,
     plant: &'a Q,
 }
@@ -172,23 +174,55 @@ impl<P, Q> Clone for On<'_, P, Q> {
 
 impl<P, Q> Copy for On<'_, P, Q> {}
 
-/// The whole loop as one system (continuous mode): `[x1, x2, td1, td2, z1, z2, z3, I]`.
-struct Continuous<'a, P, Q>(On<'a, P, Q>);
+/// The inputs of one stage of a step: its time, and whether it takes the inputs' left
+/// limits (the stage at the end of a step: a set-point or torque jump, or a kink, that
+/// falls on a step boundary then belongs entirely to the next step, and the step before it
+/// stays smooth; otherwise one stage would see the jump: an O(h) error). The time is
+/// scalar, shared by every lane of a batch: the set-point, the load and the noise are
+/// evaluated once per stage and splat.
+#[derive(Debug, Clone, Copy)]
+struct Stage {
+    t: f64,
+    left: bool,
+}
 
-impl<P, Q: Plant> System<LOOP_STATES> for Continuous<'_, P, Q> {
-    /// Whether to take the left limits of the inputs at `t` (see [`STAGES`]).
-    type Input = bool;
+/// The stages' inputs of the step from `t` (each stage time as the stepper computes it,
+/// `t + c·h`).
+#[inline(always)]
+fn stages(t: f64, h: f64) -> StageInputs<Stage> {
+    let at = |node: Node, left| Stage {
+        t: match node {
+            Node::Start => t,
+            _ => t + node.fraction() * h,
+        },
+        left,
+    };
+    StageInputs {
+        start: at(Node::Start, false),
+        mid: at(Node::Mid, false),
+        end: at(Node::End, true),
+    }
+}
+
+/// The whole loop as one system (continuous mode): `[x1, x2, td1, td2, z1, z2, z3, I]`,
+/// over the number type `T` of the state (`f64`, or a batch's lanes) with the gains `G`.
+struct Continuous<'a, P, Q, G>(On<'a, P, Q>, &'a G);
+
+impl<T: Lane, P, Q: Plant, G: Gains<T>> System<LOOP_STATES, T> for Continuous<'_, P, Q, G> {
+    type Input = Stage;
 
     #[inline(always)]
-    fn deriv(&self, t: f64, x: &[f64; LOOP_STATES], left: bool) -> [f64; LOOP_STATES] {
-        let on = self.0;
+    fn deriv(&self, _: T, x: &[T; LOOP_STATES], s: Stage) -> [T; LOOP_STATES] {
+        let (on, g) = (self.0, self.1);
         let l = on.l;
         let c = controller_state(x);
-        let r = l.setpoint.at(t, left);
-        let u = l.controller.control(&c, r);
-        let p = on.plant.deriv(t, &[x[0], x[1]], l.plant_input(t, u, left));
-        let dc = l.controller.deriv(t, &c, r, l.measure(t, x[0]), u);
-        let mut d = [0.0; LOOP_STATES];
+        let r = T::splat(l.setpoint.at(s.t, s.left));
+        let u = generic::control(g, &c, r);
+        let p = on
+            .plant
+            .dynamics(&[x[0], x[1]], l.plant_input(s.t, u, s.left));
+        let dc = generic::deriv(g, &c, r, l.noise.measure_of(x[0], s.t), u);
+        let mut d = [T::splat(0.0); LOOP_STATES];
         d[0] = p[0];
         d[1] = p[1];
         d[2..].copy_from_slice(&dc);
@@ -197,36 +231,50 @@ impl<P, Q: Plant> System<LOOP_STATES> for Continuous<'_, P, Q> {
 }
 
 /// The plant alone under a held control (sampled mode).
-struct Held<'a, P, Q>(On<'a, P, Q>, f64);
+struct Held<'a, P, Q, T>(On<'a, P, Q>, T);
 
-impl<P, Q: Plant> System<2> for Held<'_, P, Q> {
-    /// Whether to take the left limits of the inputs at `t` (see [`STAGES`]).
-    type Input = bool;
+impl<T: Lane, P, Q: Plant> System<2, T> for Held<'_, P, Q, T> {
+    type Input = Stage;
 
-    #[inline]
-    fn deriv(&self, t: f64, x: &[f64; 2], left: bool) -> [f64; 2] {
+    #[inline(always)]
+    fn deriv(&self, _: T, x: &[T; 2], s: Stage) -> [T; 2] {
         let on = self.0;
-        on.plant.deriv(t, x, on.l.plant_input(t, self.1, left))
+        on.plant.dynamics(x, on.l.plant_input(s.t, self.1, s.left))
     }
 }
 
-#[inline]
-fn controller_state(x: &[f64; LOOP_STATES]) -> ControllerState {
+#[inline(always)]
+fn controller_state<T: Copy>(x: &[T; LOOP_STATES]) -> [T; CONTROLLER_STATES] {
     std::array::from_fn(|i| x[i + 2])
 }
 
-/// The stage at the end of a step takes the inputs' left limits: a set-point or torque jump
-/// (or a kink) that falls on a step boundary then belongs entirely to the next step, and
-/// the step before it stays smooth (otherwise one stage would see the jump: an O(h) error).
-const STAGES: StageInputs<bool> = StageInputs {
-    start: false,
-    mid: false,
-    end: true,
-};
+/// Where each lane of `x` has left `|x| < DIVERGENCE_LIMIT` (`!(a < L)` is also true for NaN).
+#[inline(always)]
+fn beyond<T: Lane, const N: usize>(x: &[T; N]) -> T::Mask {
+    let limit = T::splat(DIVERGENCE_LIMIT);
+    let mut inside = x[0].abs().lt(limit);
+    for v in &x[1..] {
+        inside = inside & v.abs().lt(limit);
+    }
+    !inside
+}
 
-fn finite<const N: usize>(x: &[f64; N]) -> bool {
-    // `!(a < L)` is also true for NaN.
-    x.iter().all(|v| v.abs() < DIVERGENCE_LIMIT)
+/// Each lane's time of divergence (NaN: none yet): the first time its state left the
+/// limit, as the scalar loop reports it ([`SimError::Diverged`]) before it stops.
+#[derive(Clone, Copy)]
+struct Divergence<T>(T);
+
+impl<T: Lane> Divergence<T> {
+    /// Mark the lanes `bad` that have not diverged yet as diverged at `t`; whether every
+    /// lane has diverged now (the loop then stops: the scalar loop at its first).
+    #[inline(always)]
+    fn mark(&mut self, bad: T::Mask, t: f64) -> bool {
+        let fresh = bad & self.0.is_nan();
+        self.0 = T::select(fresh, T::splat(t), self.0);
+        let mut at = [0.0; MAX_LANES];
+        self.0.store(&mut at);
+        at[..T::LANES].iter().all(|t| !t.is_nan())
+    }
 }
 
 fn diverged(t: f64) -> SimError {
@@ -234,6 +282,40 @@ fn diverged(t: f64) -> SimError {
         what: "closed loop",
         t,
         limit: DIVERGENCE_LIMIT,
+    }
+}
+
+/// A lane's outcome: its figures or its divergence.
+pub(crate) fn outcome<M>(at: f64, m: M) -> Result<M, SimError> {
+    if at.is_nan() {
+        Ok(m)
+    } else {
+        Err(diverged(at))
+    }
+}
+
+/// What the loop shows its watcher at every step time t_k: the state of the plant and of
+/// the controller, and the control, in the loop's number type; the set-point (scalar).
+pub(crate) trait Watch<T> {
+    /// The sample at step `k`, time `t`.
+    fn see(&mut self, k: usize, t: f64, r: f64, x: &[T; 2], c: &[T; CONTROLLER_STATES], u: T);
+}
+
+/// The figures alone (every lane's, no [`ControlSample`] built).
+impl<T: Lane> Watch<T> for ControlAccumulator<T> {
+    #[inline(always)]
+    fn see(&mut self, _: usize, t: f64, r: f64, x: &[T; 2], _: &[T; CONTROLLER_STATES], u: T) {
+        self.push(t, r, x[0], u);
+    }
+}
+
+/// A [`ControlObserver`] shown each [`ControlSample`] of a scalar run.
+struct Samples<'a, P, Q, O>(On<'a, P, Q>, &'a mut O);
+
+impl<P, Q: Plant, O: ControlObserver> Watch<f64> for Samples<'_, P, Q, O> {
+    #[inline(always)]
+    fn see(&mut self, k: usize, t: f64, _: f64, x: &[f64; 2], c: &ControllerState, u: f64) {
+        self.1.observe(&self.0.sample(k, t, x, c, u));
     }
 }
 
@@ -256,6 +338,22 @@ impl<P: WithPlant> ClosedLoop<P> {
             obs,
         })
     }
+
+    /// [`ClosedLoop::run`] into the figures alone: the same run and the same figures as
+    /// `run` with `acc` as its observer, without building each [`ControlSample`].
+    pub fn figures(
+        &self,
+        h: f64,
+        steps: usize,
+        acc: &mut ControlAccumulator,
+    ) -> Result<(), SimError> {
+        self.plant.with(Figures {
+            l: self,
+            h,
+            steps,
+            acc,
+        })
+    }
 }
 
 /// A run's arguments, waiting for the concrete plant ([`WithPlant::with`]).
@@ -271,7 +369,30 @@ impl<P, O: ControlObserver> OnPlant for Run<'_, P, O> {
 
     #[inline]
     fn on<Q: Plant>(self, plant: &Q) -> Self::Out {
-        On { l: self.l, plant }.run(self.h, self.steps, self.obs)
+        let on = On { l: self.l, plant };
+        on.run(
+            &self.l.controller,
+            self.h,
+            self.steps,
+            &mut Samples(on, self.obs),
+        )
+    }
+}
+
+/// [`ClosedLoop::figures`]'s arguments, waiting for the concrete plant.
+struct Figures<'a, P> {
+    l: &'a ClosedLoop<P>,
+    h: f64,
+    steps: usize,
+    acc: &'a mut ControlAccumulator,
+}
+
+impl<P> OnPlant for Figures<'_, P> {
+    type Out = Result<(), SimError>;
+
+    #[inline]
+    fn on<Q: Plant>(self, plant: &Q) -> Self::Out {
+        On { l: self.l, plant }.run(&self.l.controller, self.h, self.steps, self.acc)
     }
 }
 
@@ -288,8 +409,10 @@ impl<P: Clone> ClosedLoop<P> {
 }
 
 impl<P> ClosedLoop<P> {
-    #[inline]
-    fn plant_input(&self, t: f64, u: f64, left: bool) -> PlantInput {
+    /// What drives the plant at `t` under the control `u` (the load and its rate shared,
+    /// splat).
+    #[inline(always)]
+    fn plant_input<T: Lane>(&self, t: f64, u: T, left: bool) -> PlantInput<T> {
         let (load, slope) = if left {
             self.torque.left_limit(t)
         } else {
@@ -297,11 +420,11 @@ impl<P> ClosedLoop<P> {
         };
         PlantInput {
             u,
-            load,
-            load_rate: match self.dtl {
+            load: T::splat(load),
+            load_rate: T::splat(match self.dtl {
                 DtlHandling::Include => slope,
                 DtlHandling::Ignore => 0.0,
-            },
+            }),
         }
     }
 
@@ -312,7 +435,12 @@ impl<P> ClosedLoop<P> {
     }
 }
 
-impl<P, Q: Plant> On<'_, P, Q> {
+impl<'a, P, Q: Plant> On<'a, P, Q> {
+    /// The loop `l` on its concrete plant `plant`.
+    pub(crate) fn new(l: &'a ClosedLoop<P>, plant: &'a Q) -> Self {
+        On { l, plant }
+    }
+
     /// The actual total disturbance f = ÿ − b0·u ([`Plant::total_disturbance`]).
     #[inline]
     fn total_disturbance(&self, t: f64, x: &[f64; 2], u: f64) -> f64 {
@@ -345,7 +473,8 @@ impl<P, Q: Plant> On<'_, P, Q> {
 
     /// Apply the impulses of the load's rate at load jumps with time ≤ t (exact effect: a
     /// jump of x2), starting from jump `next`; returns the next pending jump.
-    fn apply_jumps(&self, mut next: usize, t: f64, h: f64, x2: &mut f64) -> usize {
+    #[inline(always)]
+    fn apply_jumps<T: Lane>(&self, mut next: usize, t: f64, h: f64, x2: &mut T) -> usize {
         if !Q::LOAD_RATE || self.l.dtl == DtlHandling::Ignore {
             return next;
         }
@@ -353,121 +482,149 @@ impl<P, Q: Plant> On<'_, P, Q> {
             if tj > t + 1e-9 * h {
                 break;
             }
-            *x2 += self.plant.impulse_jump(dt);
+            *x2 = *x2 + T::splat(self.plant.impulse_jump(dt));
             next += 1;
         }
         next
     }
 
+    /// The scalar run (the loop on `f64`) of the controller `ctl` (the loop's own, or a
+    /// batch's candidate that goes alone), watched by `w`.
     #[allow(unsafe_code)] // the FMA dispatch
-    fn run<O: ControlObserver>(self, h: f64, steps: usize, obs: &mut O) -> Result<(), SimError> {
+    pub(crate) fn run<W: Watch<f64>>(
+        self,
+        ctl: &Controller,
+        h: f64,
+        steps: usize,
+        w: &mut W,
+    ) -> Result<(), SimError> {
         // as `run::run`: compiled with FMA where the CPU has it, so that the SOND TD's
         // `mul_add`s are instructions, not libm calls (the same bits either way)
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU has FMA, the only feature the function enables.
-            return unsafe { self.run_fma(h, steps, obs) };
+            return unsafe { self.run_fma(ctl, h, steps, w) };
         }
-        self.run_modes(h, steps, obs)
+        outcome(self.lanes(ctl, h, steps, w), ())
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "fma")]
     #[allow(unsafe_code)]
-    unsafe fn run_fma<O: ControlObserver>(
+    unsafe fn run_fma<W: Watch<f64>>(
         self,
+        ctl: &Controller,
         h: f64,
         steps: usize,
-        obs: &mut O,
+        w: &mut W,
     ) -> Result<(), SimError> {
-        self.run_modes(h, steps, obs)
+        outcome(self.lanes(ctl, h, steps, w), ())
     }
 
+    /// THE loop: `steps` steps of `h` from rest, the state in lanes `T` (one candidate
+    /// controller per lane, its gains from `g`; `f64`: the scalar run), what every
+    /// candidate shares — time, set-point, load, noise, sampling instants, jumps — scalar
+    /// and splat. Returns each lane's time of divergence (NaN: it did not diverge); the
+    /// loop stops when every lane has diverged.
     #[inline(always)]
-    fn run_modes<O: ControlObserver>(
+    pub(crate) fn lanes<T: Lane, G: Gains<T>, W: Watch<T>>(
         self,
+        g: &G,
         h: f64,
         steps: usize,
-        obs: &mut O,
-    ) -> Result<(), SimError> {
+        w: &mut W,
+    ) -> T {
         match self.l.mode {
-            Mode::Continuous => self.run_continuous(h, steps, obs),
+            Mode::Continuous => self.continuous(g, h, steps, w),
             Mode::Sampled {
                 period_steps,
                 scheme,
-            } => self.run_sampled(h, steps, period_steps, scheme, obs),
+            } => self.sampled(g, h, steps, period_steps, scheme, w),
         }
     }
 
     #[inline(always)]
-    fn run_continuous<O: ControlObserver>(
+    fn continuous<T: Lane, G: Gains<T>, W: Watch<T>>(
         self,
+        g: &G,
         h: f64,
         steps: usize,
-        obs: &mut O,
-    ) -> Result<(), SimError> {
+        w: &mut W,
+    ) -> T {
         let l = self.l;
-        let sys = Continuous(self);
-        let mut x = [0.0; LOOP_STATES];
+        let sys = Continuous(self, g);
+        let mut x = [T::splat(0.0); LOOP_STATES];
         let mut next_jump = 0;
+        let mut div = Divergence(T::splat(f64::NAN));
         for k in 0..=steps {
             let t = k as f64 * h;
             next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
             let c = controller_state(&x);
-            let u = l.controller.control(&c, l.setpoint.at(t, false));
-            obs.observe(&self.sample(k, t, &[x[0], x[1]], &c, u));
+            let r = l.setpoint.at(t, false);
+            let u = generic::control(g, &c, T::splat(r));
+            w.see(k, t, r, &[x[0], x[1]], &c, u);
             if k == steps {
                 break;
             }
-            x = step(l.scheme, &sys, t, &x, h, STAGES);
-            if !finite(&x) {
-                return Err(diverged((k + 1) as f64 * h));
+            x = step(l.scheme, &sys, T::splat(t), &x, T::splat(h), stages(t, h));
+            if div.mark(beyond(&x), (k + 1) as f64 * h) {
+                break;
             }
         }
-        Ok(())
+        div.0
     }
 
     #[inline(always)]
-    fn run_sampled<O: ControlObserver>(
+    fn sampled<T: Lane, G: Gains<T>, W: Watch<T>>(
         self,
+        g: &G,
         h: f64,
         steps: usize,
         period_steps: usize,
         ctrl_scheme: Scheme,
-        obs: &mut O,
-    ) -> Result<(), SimError> {
+        w: &mut W,
+    ) -> T {
         let l = self.l;
         let ts = period_steps as f64 * h;
-        let mut x = [0.0; 2];
-        let mut c: ControllerState = [0.0; CONTROLLER_STATES];
+        let zero = T::splat(0.0);
+        let mut x = [zero; 2];
+        let mut c = [zero; CONTROLLER_STATES];
         // What the controller acted on at the last sampling instant (shown between samples).
         let mut held = c;
-        let mut u = 0.0;
+        let mut u = zero;
         let mut next_jump = 0;
+        let mut div = Divergence(T::splat(f64::NAN));
         for k in 0..=steps {
             let t = k as f64 * h;
             next_jump = self.apply_jumps(next_jump, t, h, &mut x[1]);
+            let r = l.setpoint.at(t, false);
             if k % period_steps == 0 {
                 // Sample, compute and hold u, then advance the controller over Ts.
-                let r = l.setpoint.at(t, false);
-                let y = l.measure(t, x[0]);
+                let y = l.noise.measure_of(x[0], t);
                 held = c;
-                (u, c) = l.controller.sample_step(&held, r, y, ts, ctrl_scheme);
-                obs.observe(&self.sample(k, t, &x, &held, u));
-                if !finite(&c) {
-                    return Err(diverged(t + ts));
+                (u, c) = generic::sample_step(g, &held, T::splat(r), y, T::splat(ts), ctrl_scheme);
+                w.see(k, t, r, &x, &held, u);
+                if div.mark(beyond(&c), t + ts) {
+                    break;
                 }
             } else {
-                obs.observe(&self.sample(k, t, &x, &held, u));
+                w.see(k, t, r, &x, &held, u);
             }
             if k == steps {
                 break;
             }
-            x = step(l.scheme, &Held(self, u), t, &x, h, STAGES);
-            if !finite(&x) {
-                return Err(diverged((k + 1) as f64 * h));
+            x = step(
+                l.scheme,
+                &Held(self, u),
+                T::splat(t),
+                &x,
+                T::splat(h),
+                stages(t, h),
+            );
+            if div.mark(beyond(&x), (k + 1) as f64 * h) {
+                break;
             }
         }
-        Ok(())
+        div.0
     }
 }

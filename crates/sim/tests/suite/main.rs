@@ -3,6 +3,7 @@
 
 mod alloc_count;
 mod closed_loop_invariants;
+mod control_batch;
 mod control_no_alloc;
 mod iadrc_pmdc;
 mod mass_spring_damper;

@@ -2,8 +2,9 @@
 //! + `u = (u0 − z3)/b0`, as one pure state-space block.
 
 use super::choice::{Law, Observer, Tracking};
-use super::control_law::control_law;
+use super::control_law::control_law_of;
 use crate::integrate::{step, Scheme, StageInputs};
+use crate::num::Real;
 use crate::System;
 
 /// Number of controller states: TD (2), observer z1 z2 z3 (3), integral of e0 (1).
@@ -28,36 +29,170 @@ pub struct Controller {
     pub u_max: Option<f64>,
 }
 
-impl Controller {
+/// Where a controller's gains come from, in the number type `T` of its state: each
+/// block's constants as the `k(name, value)` its computation reads them with
+/// ([`super::Block`]'s module documentation). The f64 [`Controller`] is its own (`|_, v|
+/// v`: the value itself); a batch of candidates gives each constant as a lane of their
+/// values (`batch::control`'s gathered gains).
+pub trait Gains<T: Real> {
+    /// The controller whose blocks run (their kinds, and the values of the f64 path).
+    fn controller(&self) -> &Controller;
+    /// The tracking differentiator's constants in its `deriv`.
+    fn tracking(&self) -> impl Fn(&'static str, f64) -> T;
+    /// The tracking differentiator's constants in its `reference`.
+    fn reference(&self) -> impl Fn(&'static str, f64) -> T;
+    /// The nominal law's constants.
+    fn law(&self) -> impl Fn(&'static str, f64) -> T;
+    /// The observer's constants.
+    fn observer(&self) -> impl Fn(&'static str, f64) -> T;
+    /// The input gain b0.
+    fn b0(&self) -> T;
+    /// The actuator limit, if any.
+    fn u_max(&self) -> Option<T>;
+}
+
+impl Gains<f64> for Controller {
+    #[inline(always)]
+    fn controller(&self) -> &Controller {
+        self
+    }
+    #[inline(always)]
+    fn tracking(&self) -> impl Fn(&'static str, f64) -> f64 {
+        |_, v| v
+    }
+    #[inline(always)]
+    fn reference(&self) -> impl Fn(&'static str, f64) -> f64 {
+        |_, v| v
+    }
+    #[inline(always)]
+    fn law(&self) -> impl Fn(&'static str, f64) -> f64 {
+        |_, v| v
+    }
+    #[inline(always)]
+    fn observer(&self) -> impl Fn(&'static str, f64) -> f64 {
+        |_, v| v
+    }
+    #[inline(always)]
+    fn b0(&self) -> f64 {
+        self.b0
+    }
+    #[inline(always)]
+    fn u_max(&self) -> Option<f64> {
+        self.u_max
+    }
+}
+
+/// The controller's computation, written once over the number type of its state and
+/// its gains ([`Gains`]): the f64 [`Controller`]'s methods and the batch closed loop
+/// run these.
+pub mod generic {
+    use super::*;
+
     /// The reference (v1, v2) for set-point `r`.
     #[inline(always)]
-    pub fn reference(&self, c: &ControllerState, r: f64) -> (f64, f64) {
-        self.tracking.reference(&[c[0], c[1]], r)
+    pub fn reference<T: Real, G: Gains<T>>(g: &G, c: &[T; CONTROLLER_STATES], r: T) -> [T; 2] {
+        g.controller()
+            .tracking
+            .reference_of(g.reference(), &[c[0], c[1]], r)
     }
 
     /// The errors e0 = v1 − z1 and e1 = v2 − z2.
     #[inline(always)]
-    pub fn errors(&self, c: &ControllerState, r: f64) -> (f64, f64) {
-        let (v1, v2) = self.reference(c, r);
+    pub fn errors<T: Real, G: Gains<T>>(g: &G, c: &[T; CONTROLLER_STATES], r: T) -> (T, T) {
+        let [v1, v2] = reference(g, c, r);
         (v1 - c[2], v2 - c[3])
     }
 
     /// The control u = (u0 − z3)/b0 (after the actuator limit) the state calls for.
     #[inline(always)]
+    pub fn control<T: Real, G: Gains<T>>(g: &G, c: &[T; CONTROLLER_STATES], r: T) -> T {
+        let (e0, e1) = errors(g, c, r);
+        let u0 = g.controller().law.u0_of(g.law(), e0, e1, c[5]);
+        control_law_of(u0, c[4], g.b0(), g.u_max())
+    }
+
+    /// The controller state's time derivative ([`Controller::deriv`]).
+    #[inline(always)]
+    pub fn deriv<T: Real, G: Gains<T>>(
+        g: &G,
+        c: &[T; CONTROLLER_STATES],
+        r: T,
+        y: T,
+        u: T,
+    ) -> [T; CONTROLLER_STATES] {
+        let ctl = g.controller();
+        let td = ctl.tracking.deriv_of(g.tracking(), &[c[0], c[1]], r);
+        let z = ctl
+            .observer
+            .deriv_of(g.observer(), &[c[2], c[3], c[4]], y, u, g.b0());
+        let (e0, _) = errors(g, c, r);
+        [td[0], td[1], z[0], z[1], z[2], e0]
+    }
+
+    /// One sample of the sampled-data controller ([`Controller::sample_step`]).
+    #[inline(always)]
+    pub fn sample_step<T: Real, G: Gains<T>>(
+        g: &G,
+        c: &[T; CONTROLLER_STATES],
+        r: T,
+        y: T,
+        ts: T,
+        scheme: Scheme,
+    ) -> (T, [T; CONTROLLER_STATES]) {
+        let u = control(g, c, r);
+        let held = HeldInputs { g, r, y, u };
+        (u, step(scheme, &held, T::of(0.0), c, ts, NO_INPUT))
+    }
+
+    /// The controller alone with r, y and u held over one sample period.
+    struct HeldInputs<'a, T, G> {
+        g: &'a G,
+        r: T,
+        y: T,
+        u: T,
+    }
+
+    impl<T: Real, G: Gains<T>> System<CONTROLLER_STATES, T> for HeldInputs<'_, T, G> {
+        type Input = ();
+
+        #[inline(always)]
+        fn deriv(&self, _t: T, c: &[T; CONTROLLER_STATES], _: ()) -> [T; CONTROLLER_STATES] {
+            deriv(self.g, c, self.r, self.y, self.u)
+        }
+    }
+
+    const NO_INPUT: StageInputs<()> = StageInputs {
+        start: (),
+        mid: (),
+        end: (),
+    };
+}
+
+impl Controller {
+    /// The reference (v1, v2) for set-point `r`.
+    #[inline(always)]
+    pub fn reference(&self, c: &ControllerState, r: f64) -> (f64, f64) {
+        let [v1, v2] = generic::reference(self, c, r);
+        (v1, v2)
+    }
+
+    /// The errors e0 = v1 − z1 and e1 = v2 − z2.
+    #[inline(always)]
+    pub fn errors(&self, c: &ControllerState, r: f64) -> (f64, f64) {
+        generic::errors(self, c, r)
+    }
+
+    /// The control u = (u0 − z3)/b0 (after the actuator limit) the state calls for.
+    #[inline(always)]
     pub fn control(&self, c: &ControllerState, r: f64) -> f64 {
-        let (e0, e1) = self.errors(c, r);
-        let u0 = self.law.u0(e0, e1, c[5]);
-        control_law(u0, c[4], self.b0, self.u_max)
+        generic::control(self, c, r)
     }
 
     /// The controller state's time derivative, for set-point `r`, measured output `y`
     /// and the control `u` actually applied (at any time: no block reads it).
     #[inline(always)]
     pub fn deriv(&self, _t: f64, c: &ControllerState, r: f64, y: f64, u: f64) -> ControllerState {
-        let td = self.tracking.deriv(&[c[0], c[1]], r);
-        let z = self.observer.deriv(&[c[2], c[3], c[4]], y, u, self.b0);
-        let (e0, _) = self.errors(c, r);
-        [td[0], td[1], z[0], z[1], z[2], e0]
+        generic::deriv(self, c, r, y, u)
     }
 
     /// One sample of the sampled-data controller, as [`crate::closed_loop::ClosedLoop`]
@@ -76,34 +211,9 @@ impl Controller {
         ts: f64,
         scheme: Scheme,
     ) -> (f64, ControllerState) {
-        let u = self.control(c, r);
-        let held = HeldInputs { c: self, r, y, u };
-        (u, step(scheme, &held, 0.0, c, ts, NO_INPUT))
+        generic::sample_step(self, c, r, y, ts, scheme)
     }
 }
-
-/// The controller alone with r, y and u held over one sample period.
-struct HeldInputs<'a> {
-    c: &'a Controller,
-    r: f64,
-    y: f64,
-    u: f64,
-}
-
-impl System<CONTROLLER_STATES> for HeldInputs<'_> {
-    type Input = ();
-
-    #[inline(always)]
-    fn deriv(&self, t: f64, c: &ControllerState, _: ()) -> ControllerState {
-        self.c.deriv(t, c, self.r, self.y, self.u)
-    }
-}
-
-const NO_INPUT: StageInputs<()> = StageInputs {
-    start: (),
-    mid: (),
-    end: (),
-};
 
 #[cfg(test)]
 mod tests {

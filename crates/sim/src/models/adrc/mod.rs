@@ -35,7 +35,7 @@ pub use crate::differentiator::{LinearTdParams, Sond, SondParams};
 pub use block::{Block, Constant, LawBlock, ObserverBlock, Parameter, TrackingBlock, Unit};
 pub use choice::{Law, Observer, Tracking};
 pub use control_law::{control_law, control_law_of};
-pub use controller::{Controller, ControllerState, CONTROLLER_STATES};
+pub use controller::{generic, Controller, ControllerState, Gains, CONTROLLER_STATES};
 pub use han_td::{han_deriv, HanTdParams};
 pub use inlsef::{inlsef_u0, Inlsef, InlsefParams};
 pub use leso::{leso_deriv, Leso, LesoParams};

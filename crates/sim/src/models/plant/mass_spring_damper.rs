@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Plant, PlantInput, Signals};
 use crate::error::{broken, check, first, ParamError};
+use crate::num::Real;
 use crate::System;
 
 /// Mass–spring–damper parameters. There are no defaults: every field is given.
@@ -96,10 +97,7 @@ impl System<2> for MassSpringDamper {
 
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], u: PlantInput) -> [f64; 2] {
-        [
-            x[1],
-            -self.k_m * x[0] - self.c_m * x[1] + self.b * (u.u + u.load),
-        ]
+        self.dynamics(x, u)
     }
 }
 
@@ -123,6 +121,15 @@ impl Plant for MassSpringDamper {
     };
 
     const LOAD_RATE: bool = false;
+
+    #[inline(always)]
+    fn dynamics<T: Real>(&self, x: &[T; 2], u: PlantInput<T>) -> [T; 2] {
+        let c = T::of;
+        [
+            x[1],
+            -c(self.k_m) * x[0] - c(self.c_m) * x[1] + c(self.b) * (u.u + u.load),
+        ]
+    }
 
     fn input_gain(&self) -> f64 {
         self.b

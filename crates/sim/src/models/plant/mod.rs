@@ -13,7 +13,8 @@
 //! A new plant goes in its own file here: a plain serde parameter struct (each field's
 //! unit, default and valid range in its doc table, `deny_unknown_fields`), a validated
 //! model built from it (`new(params)`, and `problems(&params)` listing every broken rule),
-//! its pure dynamics (`System<2>` with `Input = PlantInput`) and a [`Plant`] impl; then its
+//! its pure dynamics (`Plant::dynamics`, written once over [`Real`], which its `System<2>`
+//! with `Input = PlantInput` calls) and a [`Plant`] impl; then its
 //! `mod`/`pub use` lines below and one line in the registry (`plants!` below), from which
 //! the config's choice [`PlantParams`] (and so the config schema), the validated
 //! [`AnyPlant`] and the dispatch of a run to the concrete plant's loop follow.
@@ -27,6 +28,7 @@ pub use mass_spring_damper::{MassSpringDamper, MassSpringDamperParams};
 pub use pmdc::{DtlHandling, Pmdc, PmdcParams};
 pub use torque::{TorqueProfile, TorqueSpec};
 
+use crate::num::Real;
 use crate::System;
 
 // The registry of plants, the one list of them: each line a variant of `PlantParams` (its
@@ -79,15 +81,16 @@ impl<P: Plant> WithPlant for P {
     }
 }
 
-/// What drives a plant at one instant.
+/// What drives a plant at one instant, in the number type of the dynamics (`f64`, or a
+/// batch's lanes: [`Plant::dynamics`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantInput {
+pub struct PlantInput<T = f64> {
     /// The control u (the PMDC's armature voltage va, in V).
-    pub u: f64,
+    pub u: T,
     /// The external load of the scenario's `torque` profile (the PMDC's torque Text, in N·m).
-    pub load: f64,
+    pub load: T,
     /// Its rate d(load)/dt (0 when the scenario's `dtl_dt` is `ignore`).
-    pub load_rate: f64,
+    pub load_rate: T,
 }
 
 /// What a plant's signals are, for the tables, figures and exported code that show them:
@@ -135,6 +138,11 @@ pub trait Plant: System<2, Input = PlantInput> {
     /// the load is then an impulse, applied by the loop as a jump of `ẏ`
     /// ([`Plant::impulse_jump`]), and a scenario must put the load's jumps on its step grid.
     const LOAD_RATE: bool;
+
+    /// Its dynamics `[ẏ, ÿ]` written once over the number type: its `System<2>` impl
+    /// (`f64`) calls it, and the batch closed loop runs it on SIMD lanes
+    /// ([`crate::lanes::Lane`]), so a lane computes the scalar bits.
+    fn dynamics<T: Real>(&self, x: &[T; 2], input: PlantInput<T>) -> [T; 2];
 
     /// The input gain `b` of `ÿ = … + b·u`: the `b0` a controller assumes by default.
     fn input_gain(&self) -> f64;

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::{Plant, PlantInput, Signals};
 use crate::error::{broken, check, first, ParamError};
 use crate::nonlinear::sign;
+use crate::num::Real;
 use crate::System;
 
 /// PMDC parameters (the paper's values, from its ref. [15]). Units are SI as the paper's
@@ -166,7 +167,14 @@ impl Pmdc {
     /// Equivalent input disturbance d = (La/Kt)·dTL/dt + (Ra/Kt)·TL, in V.
     #[inline]
     pub fn disturbance(&self, speed: f64, text: f64, dtext: f64) -> f64 {
-        self.la_kt * dtext + self.ra_kt * self.load_torque(speed, text)
+        self.disturbance_of(speed, text, dtext)
+    }
+
+    /// [`Pmdc::disturbance`] over the number type (the scalar and the batch loops).
+    #[inline(always)]
+    fn disturbance_of<T: Real>(&self, speed: T, text: T, dtext: T) -> T {
+        let load = text + T::of(self.params.fc) * sign(speed);
+        T::of(self.la_kt) * dtext + T::of(self.ra_kt) * load
     }
 
     /// The jump of x2 caused by a jump ΔT of the external torque (the exact effect of the
@@ -181,8 +189,7 @@ impl System<2> for Pmdc {
 
     #[inline]
     fn deriv(&self, _t: f64, x: &[f64; 2], u: PlantInput) -> [f64; 2] {
-        let d = self.disturbance(x[0], u.load, u.load_rate);
-        [x[1], -self.a1 * x[0] - self.a0 * x[1] + self.b * (u.u + d)]
+        self.dynamics(x, u)
     }
 }
 
@@ -207,6 +214,16 @@ impl Plant for Pmdc {
 
     /// The `(La/Kt)·dTL/dt` term of `d` (unless the scenario's `dtl_dt` is `ignore`).
     const LOAD_RATE: bool = true;
+
+    #[inline(always)]
+    fn dynamics<T: Real>(&self, x: &[T; 2], u: PlantInput<T>) -> [T; 2] {
+        let d = self.disturbance_of(x[0], u.load, u.load_rate);
+        let c = T::of;
+        [
+            x[1],
+            -c(self.a1) * x[0] - c(self.a0) * x[1] + c(self.b) * (u.u + d),
+        ]
+    }
 
     fn input_gain(&self) -> f64 {
         self.b
