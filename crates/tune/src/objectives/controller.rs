@@ -174,6 +174,11 @@ pub struct ControllerObjective {
     plants: Vec<Value>,
     weights: ControlWeights,
     aggregate: Aggregate,
+    /// The reference scenario validated on each plant, when every free parameter is a
+    /// controller's (`controller.…`): a candidate's scenario is then this one with its
+    /// own controller, so that [`Objective::cost_many`] runs the candidates of one plant
+    /// in lockstep ([`ControlScenario::evaluate_many`]).
+    held: Option<Vec<ControlScenario>>,
 }
 
 impl ControllerObjective {
@@ -189,13 +194,24 @@ impl ControllerObjective {
         if let Some(r) = robust {
             plants.extend(plant_variants(&template["plant"], r));
         }
-        Self {
+        let mut o = Self {
             template,
             names,
             plants,
             weights,
             aggregate: robust.map_or(Aggregate::Mean, |r| r.aggregate),
+            held: None,
+        };
+        if o.names.iter().all(|n| n.starts_with("controller.")) {
+            let reference: Option<Vec<f64>> =
+                o.names.iter().map(|n| get_path(&o.template, n)).collect();
+            o.held = reference.and_then(|x| {
+                (0..o.plants.len())
+                    .map(|i| o.scenario(&x, i).ok())
+                    .collect::<Option<Vec<_>>>()
+            });
         }
+        o
     }
 
     /// The scenario with the free parameters set to `x`, on plant `plant` (0 = nominal).
@@ -246,6 +262,45 @@ impl ControllerObjective {
 }
 
 impl Objective for ControllerObjective {
+    /// In lockstep per plant where every free parameter is a controller's; each cost is
+    /// [`Objective::cost`]'s, bit for bit.
+    fn cost_many(&self, xs: &[&[f64]]) -> Vec<f64> {
+        let Some(held) = &self.held else {
+            return xs.iter().map(|x| self.cost(x)).collect();
+        };
+        // per candidate, its figures on each plant so far (None: it failed)
+        let mut figures: Vec<Option<Vec<ControlMetrics>>> = vec![Some(Vec::new()); xs.len()];
+        for (plant, s) in held.iter().enumerate() {
+            let mut who = Vec::with_capacity(xs.len());
+            let mut controllers = Vec::with_capacity(xs.len());
+            for (i, x) in xs.iter().enumerate() {
+                if figures[i].is_none() {
+                    continue;
+                }
+                match self.scenario(x, plant) {
+                    Ok(c) => {
+                        who.push(i);
+                        controllers.push(c.closed_loop.controller);
+                    }
+                    Err(_) => figures[i] = None,
+                }
+            }
+            for (i, m) in who.into_iter().zip(s.evaluate_many(&controllers, 0)) {
+                match (m, &mut figures[i]) {
+                    (Ok(m), Some(v)) => v.push(m),
+                    _ => figures[i] = None,
+                }
+            }
+        }
+        figures
+            .into_iter()
+            .map(|ms| match ms {
+                Some(ms) => self.combine(ms.iter().map(|m| self.weights.cost(m))),
+                None => f64::NAN,
+            })
+            .collect()
+    }
+
     fn cost(&self, x: &[f64]) -> f64 {
         match self.per_plant(x) {
             Ok(ms) => self.combine(ms.iter().map(|m| self.weights.cost(m))),

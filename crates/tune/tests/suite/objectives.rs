@@ -120,6 +120,40 @@ fn batch_costs_equal_scalar_costs() {
     assert!(batch.iter().filter(|c| c.is_finite()).count() > 10);
 }
 
+/// The controller objective's batch path (the candidates of each plant in lockstep) gives
+/// exactly `cost` and `evaluate`'s costs, on the robust variant's five plants, for valid,
+/// invalid (δ < 0) and badly resolved candidates alike (a diverging one is
+/// `sim`'s `control_batch` tests').
+#[test]
+fn controller_batch_costs_equal_scalar_costs() {
+    use tune::Objective;
+    let spec = load("iadrc_pmdc_robust.json");
+    let job = spec.validate().unwrap();
+    let r = &job.reference;
+    let mut xs: Vec<Vec<f64>> = (0..6)
+        .map(|i| {
+            let f = 1.0 + 0.1 * (i as f64 - 2.0);
+            vec![r[0] * f, r[1] / f, r[2] * f, r[3] * f.sqrt(), r[4] * f]
+        })
+        .collect();
+    xs.push(vec![r[0], r[1], r[2], r[3], -1.0]); // δ < 0: invalid
+    xs.push(vec![5000.0, r[1], r[2], r[3], r[4]]); // ρ·h = 5: beyond RK4's stability, a large cost
+    let refs: Vec<&[f64]> = xs.iter().map(|x| x.as_slice()).collect();
+    let batch = job.objective.cost_many(&refs);
+    for (i, x) in xs.iter().enumerate() {
+        let (a, b) = (job.objective.cost(x), job.objective.evaluate(x).cost);
+        let c = batch[i];
+        let same = |p: f64, q: f64| p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan());
+        assert!(
+            same(a, c) && same(b, c),
+            "{i}: cost {a}, evaluate {b}, cost_many {c}"
+        );
+    }
+    assert!(batch[6].is_nan(), "{batch:?}");
+    assert!(batch[..6].iter().all(|c| c.is_finite()), "{batch:?}");
+    assert!(batch[7] > 10.0 * batch[0], "{batch:?}");
+}
+
 /// Over several noise seeds the cost is the mean (or the worst) of the single-seed costs.
 #[test]
 fn noise_seeds_average_or_take_the_worst() {
