@@ -204,6 +204,10 @@ impl Real for Traced {
     fn exp(self) -> Self {
         push(Op::Call("exp", vec![self.0]))
     }
+    /// The exported code calls the platform's `exp` for both.
+    fn fast_exp(self) -> Self {
+        self.exp()
+    }
     fn sat(self, m: Self) -> Self {
         push(Op::Call("sat", vec![self.0, m.0]))
     }
@@ -223,6 +227,10 @@ impl Real for Traced {
     }
     fn powf(self, p: Self) -> Self {
         push(Op::Call("pow", vec![self.0, p.0]))
+    }
+    /// The exported code calls the platform's `pow` for both.
+    fn fast_powf(self, p: Self) -> Self {
+        self.powf(p)
     }
     fn abs(self) -> Self {
         push(Op::Call("fabs", vec![self.0]))
@@ -663,6 +671,15 @@ mod tests {
             let (a, b) = (Traced::var("x0"), Traced::var("x1"));
             [a + b, a * b]
         });
+    }
+    /// The simulation's own tanh, exp and pow print as the platform's functions.
+    #[test]
+    fn fast_functions_print_as_the_platforms() {
+        let got = record(["y"], || {
+            let (x, p) = (Traced::var("x"), Traced::var("p"));
+            [x.fast_tanh() + x.fast_exp() * x.fast_powf(p)]
+        });
+        assert_eq!(text(&got), "y = tanh(x) + exp(x)*pow(x, p); ");
     }
     /// A value the model names as the output it is assigned to keeps that name (no
     /// `fh_2 = …; fh = fh_2;`).

@@ -27,7 +27,7 @@ pub use analysis::{
 pub use config::{checker, control_spec, error, limits, spec};
 use models::system;
 pub use models::{adrc, differentiator, nonlinear, plant};
-pub use numeric::{fast_tanh, lanes, num};
+pub use numeric::{fast_exp, fast_log, fast_pow, fast_tanh, lanes, num};
 pub use scenarios::{control_scenario, scenario};
 pub use signals::{measurement, noise, record, rng, signal};
 pub use simulation::{batch, closed_loop, input, integrate, run, sampled, stepping};

@@ -72,6 +72,10 @@ pub trait Real: Num + Neg<Output = Self> + std::fmt::Debug {
     fn fast_tanh(self) -> Self;
     /// `e^self` (the platform's libm `exp`/`expf`).
     fn exp(self) -> Self;
+    /// `e^self` as a batch kernel can compute it: in f64 the simulation's own
+    /// [`crate::fast_exp::exp`] (within 1 ulp of libm's, bit for bit with its SIMD lanes),
+    /// in f32 the platform's `expf`. Exported code calls the platform's `exp`.
+    fn fast_exp(self) -> Self;
     /// `self` limited to `[−m, m]` (`m > 0`): an actuator's saturation.
     fn sat(self, m: Self) -> Self;
     /// Han's `fal(self, α, δ)` ([`crate::nonlinear::fal`]); a code generator may print it
@@ -88,6 +92,11 @@ pub trait Real: Num + Neg<Output = Self> + std::fmt::Debug {
     }
     /// `self^p` (the platform's libm `pow`/`powf`).
     fn powf(self, p: Self) -> Self;
+    /// `self^p` for `self ≥ 0` as a batch kernel can compute it: in f64 the simulation's
+    /// own [`crate::fast_pow::pow`] (within 1 ulp of libm's for |p| ≤ 16, bit for bit
+    /// with its SIMD lanes; NaN for a negative `self`), in f32 the platform's `powf`.
+    /// Exported code calls the platform's `pow`.
+    fn fast_powf(self, p: Self) -> Self;
     /// Absolute value.
     fn abs(self) -> Self;
     /// `self·a + b`: in f64 rounded once, as `Sond::deriv` computes it (the platform's
@@ -115,7 +124,7 @@ pub trait Float: Real<Cond = bool> + PartialOrd {
 }
 
 macro_rules! real {
-    ($t:ty, $fast_tanh:path, $mul_add:expr) => {
+    ($t:ty, $fast_tanh:path, $fast_exp:path, $fast_powf:path, $mul_add:expr) => {
         impl Real for $t {
             type Cond = bool;
             #[inline(always)]
@@ -155,12 +164,20 @@ macro_rules! real {
                 <$t>::exp(self)
             }
             #[inline]
+            fn fast_exp(self) -> Self {
+                $fast_exp(self)
+            }
+            #[inline]
             fn sat(self, m: Self) -> Self {
                 self.clamp(-m, m)
             }
             #[inline]
             fn powf(self, p: Self) -> Self {
                 <$t>::powf(self, p)
+            }
+            #[inline]
+            fn fast_powf(self, p: Self) -> Self {
+                $fast_powf(self, p)
             }
             #[inline]
             fn abs(self) -> Self {
@@ -194,5 +211,17 @@ macro_rules! real {
         }
     };
 }
-real!(f32, f32::tanh, |x: f32, a: f32, b: f32| x * a + b);
-real!(f64, crate::fast_tanh::tanh, f64::mul_add);
+real!(
+    f32,
+    f32::tanh,
+    f32::exp,
+    f32::powf,
+    |x: f32, a: f32, b: f32| x * a + b
+);
+real!(
+    f64,
+    crate::fast_tanh::tanh,
+    crate::fast_exp::exp,
+    crate::fast_pow::pow,
+    f64::mul_add
+);

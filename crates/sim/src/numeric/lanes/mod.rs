@@ -23,6 +23,15 @@ pub(crate) mod x86;
 /// mantissa bits (round half to even).
 pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
+/// The 52 mantissa bits of an `f64`.
+pub(crate) const MANTISSA_BITS: u64 = (1 << 52) - 1;
+
+/// The bits of 1.0 (its exponent field, 1023).
+pub(crate) const ONE_BITS: u64 = 0x3ff0_0000_0000_0000;
+
+/// `2⁵²`: or-ing an integer `n < 2⁵²` into its mantissa bits gives `2⁵² + n`.
+pub(crate) const TWO_52: f64 = 4_503_599_627_370_496.0;
+
 /// The most lanes a [`Lane`] type holds (the widest batch kernel has 24).
 pub const MAX_LANES: usize = 32;
 
@@ -48,6 +57,11 @@ pub trait Lane: Real<Cond = Self::Mask> {
     fn or_sign_of(self, x: Self) -> Self;
     /// `2^k` for `self = k + ROUND_MAGIC`, an integer `k` in `[−1022, 1023]`.
     fn pow2_of_rounded(self) -> Self;
+    /// `(m, e)` from the bits of `self`: `m` its 52 mantissa bits under the exponent of 1
+    /// (in `[1, 2)`), `e` its exponent field less 1023 (an integer in `[−1023, 1024]`),
+    /// so that a positive normal `self = m·2^e`; the same bits for any input (the sign
+    /// is dropped; a subnormal, 0, inf or NaN gives the fields as they are).
+    fn split_exponent(self) -> (Self, Self);
     /// `self` is NaN.
     fn is_nan(self) -> Self::Mask;
     /// `m ? a : b`, lane by lane.
@@ -140,6 +154,13 @@ impl Lane for f64 {
     fn pow2_of_rounded(self) -> Self {
         let k = self.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
         f64::from_bits(k.wrapping_add(1023) << 52)
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let b = self.to_bits();
+        let m = f64::from_bits((b & MANTISSA_BITS) | ONE_BITS);
+        let e = f64::from_bits(((b >> 52) & 0x7ff) | TWO_52.to_bits()) - (TWO_52 + 1023.0);
+        (m, e)
     }
     #[inline(always)]
     fn is_nan(self) -> bool {

@@ -14,7 +14,7 @@
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-use super::{Lane, ROUND_MAGIC};
+use super::{Lane, MANTISSA_BITS, ONE_BITS, ROUND_MAGIC, TWO_52};
 use crate::num::{Num, Real};
 
 /// The arithmetic of a vector type `$t`, its negation (`|$x| $neg`: the sign bits
@@ -104,7 +104,8 @@ with_features!(
 
 /// The [`Real`] operations that every vector type computes the same way: a branch as a
 /// per-lane selection of both arms, libm's functions lane by lane (the same bits as
-/// `f64`'s, [`Lane::map`]), the SOND's tanh vectorised.
+/// `f64`'s, [`Lane::map`]), the fast tanh, exp and pow vectorised (the same bits as
+/// `f64`'s, written once over [`Lane`]).
 macro_rules! real_common {
     () => {
         #[inline(always)]
@@ -128,12 +129,20 @@ macro_rules! real_common {
             self.map(f64::exp)
         }
         #[inline(always)]
+        fn fast_exp(self) -> Self {
+            crate::fast_exp::exp_lanes(self)
+        }
+        #[inline(always)]
         fn sat(self, m: Self) -> Self {
             super::sat_lanes(self, m)
         }
         #[inline(always)]
         fn powf(self, p: Self) -> Self {
             self.zip_map(p, f64::powf)
+        }
+        #[inline(always)]
+        fn fast_powf(self, p: Self) -> Self {
+            crate::fast_pow::pow_lanes(self, p)
         }
         #[inline(always)]
         fn sqrt(self) -> Self {
@@ -257,6 +266,19 @@ macro_rules! lane_256 {
                 }
             }
             #[inline(always)]
+            fn split_exponent(self) -> (Self, Self) {
+                unsafe {
+                    let b = _mm256_castpd_si256(self.0);
+                    let bits = |v: u64| _mm256_set1_epi64x(v as i64);
+                    let m =
+                        _mm256_or_si256(_mm256_and_si256(b, bits(MANTISSA_BITS)), bits(ONE_BITS));
+                    let field = _mm256_and_si256(_mm256_srli_epi64::<52>(b), bits(0x7ff));
+                    let e = _mm256_castsi256_pd(_mm256_or_si256(field, bits(TWO_52.to_bits())));
+                    let e = _mm256_sub_pd(e, _mm256_set1_pd(TWO_52 + 1023.0));
+                    ($t(_mm256_castsi256_pd(m)), $t(e))
+                }
+            }
+            #[inline(always)]
             fn is_nan(self) -> $m {
                 unsafe { $m($cmp::<_CMP_UNORD_Q>(self.0, self.0)) }
             }
@@ -371,6 +393,18 @@ impl Lane for F8 {
             let k = _mm512_sub_epi64(_mm512_castpd_si512(self.0), magic);
             let e = _mm512_add_epi64(k, _mm512_set1_epi64(1023));
             F8(_mm512_castsi512_pd(_mm512_slli_epi64::<52>(e)))
+        }
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        unsafe {
+            let b = _mm512_castpd_si512(self.0);
+            let bits = |v: u64| _mm512_set1_epi64(v as i64);
+            let m = _mm512_or_si512(_mm512_and_si512(b, bits(MANTISSA_BITS)), bits(ONE_BITS));
+            let field = _mm512_and_si512(_mm512_srli_epi64::<52>(b), bits(0x7ff));
+            let e = _mm512_castsi512_pd(_mm512_or_si512(field, bits(TWO_52.to_bits())));
+            let e = _mm512_sub_pd(e, _mm512_set1_pd(TWO_52 + 1023.0));
+            (F8(_mm512_castsi512_pd(m)), F8(e))
         }
     }
     #[inline(always)]
@@ -515,6 +549,11 @@ impl<A: Lane, B: Lane> Lane for Pair<A, B> {
         Pair(self.0.pow2_of_rounded(), self.1.pow2_of_rounded())
     }
     #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let ((m0, e0), (m1, e1)) = (self.0.split_exponent(), self.1.split_exponent());
+        (Pair(m0, m1), Pair(e0, e1))
+    }
+    #[inline(always)]
     fn is_nan(self) -> Self::Mask {
         PairMask(self.0.is_nan(), self.1.is_nan())
     }
@@ -577,7 +616,7 @@ mod tests {
                 x.store(&mut o);
                 o
             };
-            let ops: [(&str, T, Scalar3); 23] = [
+            let ops: [(&str, T, Scalar3); 28] = [
                 ("add", va + vb, |a, b, _| a + b),
                 ("sub", va - vb, |a, b, _| a - b),
                 ("mul", va * vb, |a, b, _| a * b),
@@ -637,7 +676,20 @@ mod tests {
                 ("tanh", va.tanh(), |a, _, _| a.tanh()),
                 ("fast_tanh", va.fast_tanh(), |a, _, _| Real::fast_tanh(a)),
                 ("exp", va.exp(), |a, _, _| a.exp()),
+                ("fast_exp", va.fast_exp(), |a, _, _| Real::fast_exp(a)),
                 ("powf", va.abs().powf(vb), |a, b, _| a.abs().powf(b)),
+                ("fast_powf", va.abs().fast_powf(vb), |a, b, _| {
+                    Real::fast_powf(a.abs(), b)
+                }),
+                ("log_lanes", crate::fast_log::log_lanes(va), |a, _, _| {
+                    crate::fast_log::ln(a)
+                }),
+                ("split_exponent m", va.split_exponent().0, |a, _, _| {
+                    a.split_exponent().0
+                }),
+                ("split_exponent e", va.split_exponent().1, |a, _, _| {
+                    a.split_exponent().1
+                }),
                 ("sqrt", va.sqrt(), |a, _, _| a.sqrt()),
             ];
             for (name, got, want) in ops {
@@ -663,18 +715,97 @@ mod tests {
         }
     }
 
+    /// The vectorised exp, ln and pow of lane type `T` equal f64's, lane by lane, bit for
+    /// bit, over their whole ranges: exp over [−750, 720] (subnormal results, overflow),
+    /// ln and pow over every binade of x (bit patterns, subnormals included) with p in
+    /// [−20, 20], and the special values.
+    fn check_math<T: Lane>() {
+        let n = T::LANES;
+        let mut s = 0x5851_f42d_4c95_7f2du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -2.0,
+        ];
+        let mut v = vec![0.0; crate::lanes::MAX_LANES];
+        let mut w = vec![0.0; crate::lanes::MAX_LANES];
+        for i in 0..4000 {
+            for k in 0..n {
+                let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+                v[k] = match (i + k) % 8 {
+                    0 => special[(i / 8 + k) % special.len()],
+                    1..=3 => -750.0 + 1470.0 * u,
+                    _ => f64::from_bits(next() % f64::INFINITY.to_bits()),
+                };
+                w[k] = match (i + 2 * k) % 9 {
+                    0 => special[(i / 9 + k) % special.len()],
+                    _ => 40.0 * u - 20.0,
+                };
+            }
+            let (x, p) = (T::load(&v), T::load(&w));
+            let results = [
+                (
+                    "fast_exp",
+                    x.fast_exp(),
+                    v.iter().map(|&a| Real::fast_exp(a)).collect::<Vec<_>>(),
+                ),
+                (
+                    "ln",
+                    crate::fast_log::log_lanes(x),
+                    v.iter().map(|&a| crate::fast_log::ln(a)).collect(),
+                ),
+                (
+                    "fast_powf",
+                    x.fast_powf(p),
+                    v.iter()
+                        .zip(&w)
+                        .map(|(&a, &b)| Real::fast_powf(a, b))
+                        .collect(),
+                ),
+            ];
+            for (name, got, want) in results {
+                let mut g = vec![0.0; crate::lanes::MAX_LANES];
+                got.store(&mut g);
+                for k in 0..n {
+                    assert!(
+                        same(g[k], want[k]),
+                        "{name}({:e}, {:e}) = {:e} in a lane, {:e} in f64",
+                        v[k],
+                        w[k],
+                        g[k],
+                        want[k]
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn vector_lanes_compute_what_f64_computes() {
         check::<f64>();
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             check::<F4>();
+            check_math::<F4>();
             check::<Pair<F4, F4>>();
+            check_math::<Pair<F4, F4>>();
         } else {
             eprintln!("NOTE: this CPU lacks AVX2+FMA: the F4 lanes are not checked");
         }
         if std::is_x86_feature_detected!("avx512f") {
             check::<F8>();
+            check_math::<F8>();
             check::<Pair<Pair<F8, F8>, F8>>();
+            check_math::<Pair<Pair<F8, F8>, F8>>();
             check::<Pair<F8, F4>>();
         } else {
             eprintln!("NOTE: this CPU lacks AVX-512F: the F8 lanes are not checked");
@@ -682,6 +813,7 @@ mod tests {
         // V4 needs AVX2 and FMA too, which `Simd::Avx512` checks with VL
         if crate::batch::Simd::Avx512.resolve() == crate::batch::Simd::Avx512 {
             check::<V4>();
+            check_math::<V4>();
             check::<Pair<Pair<F8, F8>, V4>>();
         } else {
             eprintln!("NOTE: this CPU lacks AVX-512VL: the V4 lanes are not checked");
