@@ -30,8 +30,10 @@ use crate::lanes::{Lane, ROUND_MAGIC};
 use crate::numeric::double_double::{fast_two_sum, two_sum};
 
 /// Largest difference from libm's `exp`, in units in the last place of libm's result
-/// (measured: 1 on 4 million random points over [−746, 710] and the tests' grids, 0 on
-/// 99.9 % of them; subnormal results are counted in units of the smallest subnormal).
+/// (measured by the test: 1 on 5.3 million points — 2 million random over [−746, 710]
+/// and log-uniform magnitudes, a dense grid, every `k` boundary, the thresholds and
+/// 100 000 subnormal results —, 98.7 % of them libm's bits; a subnormal result is counted
+/// in units of the smallest subnormal).
 pub const MAX_ULP_EXP: f64 = 1.0;
 
 /// log₂e.

@@ -27,8 +27,9 @@ use crate::lanes::Lane;
 use crate::numeric::double_double::{fast_two_sum, two_prod, two_sum};
 
 /// Largest difference from libm's `ln`, in units in the last place of libm's result
-/// (measured: 1 on 4 million random points over every binade, subnormals included, and
-/// the tests' grids).
+/// (measured by the test: 1 on 3.9 million points — 2 million random over every binade
+/// and over (0, 4), dense around 1, both sides of every power of two and √2 step, the
+/// largest doubles and the subnormals —, 99.9 % of them libm's bits).
 pub const MAX_ULP_LN: f64 = 1.0;
 
 /// The double nearest ln 2.

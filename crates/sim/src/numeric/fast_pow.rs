@@ -38,9 +38,11 @@ use crate::numeric::double_double::two_prod;
 const EXP_RANGE: f64 = 746.0;
 
 /// Largest difference from libm's `pow`, in units in the last place of libm's result,
-/// for `x ≥ 0` and `p ∈ [−16, 16]` (measured: 1 on 4 million random points and the
-/// tests' grids, the models' powers 0.25 … 2 included; subnormal results counted in
-/// units of the smallest subnormal).
+/// for `x ≥ 0` and `p ∈ [−16, 16]` (measured by the test: 1 on 6.3 million points — every
+/// binade of x for 138 powers, x near 1 to |p| = 16, results at the overflow threshold
+/// and through the subnormals, 2 million random —, 98.7 % of them libm's bits; a
+/// subnormal result is counted in units of the smallest subnormal). Beyond |p| = 16 the
+/// logarithm's error grows with |p|: measured 2 ulp for |p| ≤ 64, 5 for |p| ≤ 256.
 pub const MAX_ULP_POW: f64 = 1.0;
 
 /// `x^p` lane by lane, within [`MAX_ULP_POW`] of libm's for `x ≥ 0`, `|p| ≤ 16`.

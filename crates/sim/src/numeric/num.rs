@@ -163,7 +163,7 @@ macro_rules! real {
             fn exp(self) -> Self {
                 <$t>::exp(self)
             }
-            #[inline]
+            #[inline(always)]
             fn fast_exp(self) -> Self {
                 $fast_exp(self)
             }
@@ -175,7 +175,7 @@ macro_rules! real {
             fn powf(self, p: Self) -> Self {
                 <$t>::powf(self, p)
             }
-            #[inline]
+            #[inline(always)]
             fn fast_powf(self, p: Self) -> Self {
                 $fast_powf(self, p)
             }

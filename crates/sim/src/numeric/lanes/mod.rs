@@ -2,14 +2,18 @@
 //! only, chosen at run time), or one `f64` (the scalar path). [`Real`] is the one number
 //! trait every model is written in (an integrator needs only its arithmetic, `Num`); a
 //! [`Lane`] adds what the batch kernels
-//! and the vectorised math ([`crate::fast_tanh`]) need beyond it: loading and storing
-//! lanes, per-lane selection, and the bit tricks of a vector `2^k`.
+//! and the vectorised math ([`crate::fast_tanh`], [`crate::fast_exp`], [`crate::fast_log`],
+//! [`crate::fast_pow`]) need beyond it: loading and storing lanes, per-lane selection, and
+//! the bit tricks of a vector `2^k` and of a mantissa and exponent.
 //!
 //! Every operation is the same IEEE operation on every lane type, fused multiply-add
 //! included (`f64::mul_add` rounds once, as `vfmadd` does, in hardware or in libm), so a
 //! lane of a vector computes what the scalar code computes, bit for bit. What a vector has
 //! no instruction for (libm's `tanh`, `exp`, `pow`) it computes lane by lane with the
-//! same libm function ([`Lane::map`]): the same bits, not yet the speed.
+//! same libm function ([`Lane::map`]): the same bits, not the speed. Their vectorised
+//! forms (`Real::fast_tanh`, `fast_exp`, `fast_powf`) are written once over [`Lane`], so
+//! a vector computes what `f64` computes there too, at vector speed, within a stated
+//! ulp bound of libm's.
 
 use std::ops::{BitAnd, BitOr, Not};
 

@@ -5,6 +5,8 @@
 //! `deriv` and tanh are written once over [`crate::lanes::Lane`]), so the results are
 //! bit-identical to the scalar path's.
 
+mod math;
 mod sond;
 
+pub use math::MathFn;
 pub use sond::{sond_batch, sond_batch_with, Simd};
