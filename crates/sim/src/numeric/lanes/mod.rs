@@ -2,14 +2,18 @@
 //! only, chosen at run time), or one `f64` (the scalar path). [`Real`] is the one number
 //! trait every model is written in (an integrator needs only its arithmetic, `Num`); a
 //! [`Lane`] adds what the batch kernels
-//! and the vectorised math ([`crate::fast_tanh`]) need beyond it: loading and storing
-//! lanes, per-lane selection, and the bit tricks of a vector `2^k`.
+//! and the vectorised math ([`crate::fast_tanh`], [`crate::fast_exp`], [`crate::fast_log`],
+//! [`crate::fast_pow`]) need beyond it: loading and storing lanes, per-lane selection, and
+//! the bit tricks of a vector `2^k` and of a mantissa and exponent.
 //!
 //! Every operation is the same IEEE operation on every lane type, fused multiply-add
 //! included (`f64::mul_add` rounds once, as `vfmadd` does, in hardware or in libm), so a
 //! lane of a vector computes what the scalar code computes, bit for bit. What a vector has
 //! no instruction for (libm's `tanh`, `exp`, `pow`) it computes lane by lane with the
-//! same libm function ([`Lane::map`]): the same bits, not yet the speed.
+//! same libm function ([`Lane::map`]): the same bits, not the speed. Their vectorised
+//! forms (`Real::fast_tanh`, `fast_exp`, `fast_powf`) are written once over [`Lane`], so
+//! a vector computes what `f64` computes there too, at vector speed, within a stated
+//! ulp bound of libm's.
 
 use std::ops::{BitAnd, BitOr, Not};
 
@@ -22,6 +26,15 @@ pub(crate) mod x86;
 /// `1.5·2⁵²`: adding it to `|v| < 2⁵¹` rounds `v` to an integer held in the low
 /// mantissa bits (round half to even).
 pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// The 52 mantissa bits of an `f64`.
+pub(crate) const MANTISSA_BITS: u64 = (1 << 52) - 1;
+
+/// The bits of 1.0 (its exponent field, 1023).
+pub(crate) const ONE_BITS: u64 = 0x3ff0_0000_0000_0000;
+
+/// `2⁵²`: or-ing an integer `n < 2⁵²` into its mantissa bits gives `2⁵² + n`.
+pub(crate) const TWO_52: f64 = 4_503_599_627_370_496.0;
 
 /// The most lanes a [`Lane`] type holds (the widest batch kernel has 24).
 pub const MAX_LANES: usize = 32;
@@ -48,6 +61,11 @@ pub trait Lane: Real<Cond = Self::Mask> {
     fn or_sign_of(self, x: Self) -> Self;
     /// `2^k` for `self = k + ROUND_MAGIC`, an integer `k` in `[−1022, 1023]`.
     fn pow2_of_rounded(self) -> Self;
+    /// `(m, e)` from the bits of `self`: `m` its 52 mantissa bits under the exponent of 1
+    /// (in `[1, 2)`), `e` its exponent field less 1023 (an integer in `[−1023, 1024]`),
+    /// so that a positive normal `self = m·2^e`; the same bits for any input (the sign
+    /// is dropped; a subnormal, 0, inf or NaN gives the fields as they are).
+    fn split_exponent(self) -> (Self, Self);
     /// `self` is NaN.
     fn is_nan(self) -> Self::Mask;
     /// `m ? a : b`, lane by lane.
@@ -140,6 +158,13 @@ impl Lane for f64 {
     fn pow2_of_rounded(self) -> Self {
         let k = self.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
         f64::from_bits(k.wrapping_add(1023) << 52)
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let b = self.to_bits();
+        let m = f64::from_bits((b & MANTISSA_BITS) | ONE_BITS);
+        let e = f64::from_bits(((b >> 52) & 0x7ff) | TWO_52.to_bits()) - (TWO_52 + 1023.0);
+        (m, e)
     }
     #[inline(always)]
     fn is_nan(self) -> bool {

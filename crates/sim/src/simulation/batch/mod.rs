@@ -7,7 +7,9 @@
 //! scalar path's.
 
 mod control;
+mod math;
 mod sond;
 
 pub use control::control_batch;
+pub use math::MathFn;
 pub use sond::{sond_batch, sond_batch_with, Simd};
