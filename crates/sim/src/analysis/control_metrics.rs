@@ -102,9 +102,9 @@ impl ControlAccumulator {
         out.expect("f64 has one lane")
     }
 
-    /// The same empty accumulator on lanes `T`.
+    /// An empty accumulator with the same settings (target, step and load times, band) on
+    /// lanes `T`: samples already pushed into `self` are not carried.
     pub(crate) fn lanes<T: Lane>(&self) -> ControlAccumulator<T> {
-        debug_assert!(self.prev.is_none(), "an empty accumulator");
         ControlAccumulator::splat(self.target, self.t_step, self.t_dist, self.band)
     }
 }

@@ -64,6 +64,12 @@ fn candidates(doc: &Value, t: &Tracking, l: &Law, o: &Observer, n: usize) -> Vec
         .collect()
 }
 
+/// Results as their exact text: `{:?}` of an `f64` round-trips, so two results print
+/// alike only if every figure has the same bits (−0 and 0 differ; a NaN prints alike).
+fn bits<T: std::fmt::Debug>(r: &T) -> String {
+    format!("{r:?}")
+}
+
 /// The scalar figures of each candidate: the scenario with its controller in place.
 fn scalar(
     s: &ControlScenario,
@@ -131,8 +137,8 @@ fn every_lane_equals_the_scalar_path_bit_for_bit() {
                     for (simd, widest) in paths() {
                         let got = s.evaluate_many_with(&cs, 0, simd, widest);
                         assert_eq!(
-                            got,
-                            want,
+                            bits(&got),
+                            bits(&want),
                             "{}+{}+{} {mode} {scheme:?}: {simd:?} ≤ {widest}",
                             t.kind(),
                             l.kind(),
@@ -160,7 +166,11 @@ fn a_diverging_lane_and_a_stranger_leave_their_neighbours_alone() {
     let law = &Law::examples()[0];
     let obs = &Observer::examples()[0];
     let mut cs = candidates(&doc, t, law, obs, 6);
+    // the same block kinds and actuator limit as its neighbours, so that it runs in
+    // their kernel (a lane that diverges while the others go on; 6 candidates also pad
+    // the 8-lane kernel)
     let mut bad = doc.clone();
+    bad["controller"]["u_max"] = json!(24.0);
     bad["controller"]["observer"]["beta1"] = json!(1e5);
     bad["controller"]["observer"]["beta2"] = json!(1e9);
     cs[2] = build(&bad).closed_loop.controller;
@@ -181,15 +191,18 @@ fn a_diverging_lane_and_a_stranger_leave_their_neighbours_alone() {
     assert!(want.iter().enumerate().all(|(i, m)| i == 2 || m.is_ok()));
     for (simd, widest) in paths() {
         assert_eq!(
-            s.evaluate_many_with(&cs, 0, simd, widest),
-            want,
+            bits(&s.evaluate_many_with(&cs, 0, simd, widest)),
+            bits(&want),
             "{simd:?} ≤ {widest}"
         );
     }
-    assert_eq!(s.evaluate_many(&cs, 0), want);
+    assert_eq!(bits(&s.evaluate_many(&cs, 0)), bits(&want));
     // alone, each is what it is in the batch
     for (c, w) in cs.iter().zip(&want) {
-        assert_eq!(&s.evaluate_many(std::slice::from_ref(c), 0)[0], w);
+        assert_eq!(
+            bits(&s.evaluate_many(std::slice::from_ref(c), 0)[0]),
+            bits(w)
+        );
     }
     assert!(s.evaluate_many(&[], 0).is_empty());
 }

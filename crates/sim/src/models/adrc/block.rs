@@ -9,6 +9,12 @@
 //! are the block's [`Block::constants`], under the names the generated code gives them:
 //! `td_…` for a tracking differentiator, `law_…` for a nominal law, `eso_…` for an
 //! observer (unique across the controller's blocks).
+//!
+//! Every per-candidate value must be read through `k`, never from `self` directly: the
+//! batch closed loop (`simulation/batch/control.rs`) runs a block of the first candidate
+//! and hands each lane its own candidate's values through `k` (a tape gathered once per
+//! batch), so a value read from `self` would give every lane the first candidate's.
+//! (`tests/suite/control_batch.rs` in sim catches it: each candidate has its own gains.)
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;

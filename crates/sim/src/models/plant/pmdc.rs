@@ -161,7 +161,13 @@ impl Pmdc {
     /// Load torque TL = Text + Fc·sgn(speed), in N·m.
     #[inline]
     pub fn load_torque(&self, speed: f64, text: f64) -> f64 {
-        text + self.params.fc * sign(speed)
+        self.load_of(speed, text)
+    }
+
+    /// [`Pmdc::load_torque`] over the number type (the scalar and the batch loops).
+    #[inline(always)]
+    fn load_of<T: Real>(&self, speed: T, text: T) -> T {
+        text + T::of(self.params.fc) * sign(speed)
     }
 
     /// Equivalent input disturbance d = (La/Kt)·dTL/dt + (Ra/Kt)·TL, in V.
@@ -173,8 +179,7 @@ impl Pmdc {
     /// [`Pmdc::disturbance`] over the number type (the scalar and the batch loops).
     #[inline(always)]
     fn disturbance_of<T: Real>(&self, speed: T, text: T, dtext: T) -> T {
-        let load = text + T::of(self.params.fc) * sign(speed);
-        T::of(self.la_kt) * dtext + T::of(self.ra_kt) * load
+        T::of(self.la_kt) * dtext + T::of(self.ra_kt) * self.load_of(speed, text)
     }
 
     /// The jump of x2 caused by a jump ΔT of the external torque (the exact effect of the

@@ -175,16 +175,17 @@ impl<T: Lane> Gains<T> for LaneGains<T> {
 }
 
 /// The loop `l` with each controller of `controllers` in place of its own, `steps` steps
-/// of `h` from rest, into a copy of the empty accumulator `acc`: result `i` is
+/// of `h` from rest, each into an empty accumulator with `acc`'s settings (samples already
+/// in `acc` are not carried): result `i` is
 /// `controllers[i]`'s figures or its own divergence, what [`ClosedLoop::figures`] gives
 /// for it, bit for bit.
 ///
 /// Candidates of the same block kinds (and actuator limit or none) go in pieces through the
 /// widest kernel `simd` has (AVX-512: 8 lanes, AVX2: 4), a remainder through the narrowest
-/// that holds it, padded with copies of its first candidate (lanes are independent);
+/// that holds it, padded with copies of its last candidate (lanes are independent);
 /// candidates of other kinds than the first's, or every candidate on a CPU without the
 /// lanes, one by one through the scalar path. `widest` caps the lanes of a piece (for
-/// testing every kernel).
+/// testing every kernel; below the narrowest kernel's width, the narrowest is used).
 pub fn control_batch<P: WithPlant>(
     l: &ClosedLoop<P>,
     controllers: &[Controller],
@@ -232,7 +233,7 @@ impl<P> OnPlant for Batch<'_, P> {
     fn on<Q: Plant>(self, plant: &Q) -> Self::Out {
         let on = On::new(self.l, plant);
         let scalar = |c: &Controller| {
-            let mut a = *self.acc;
+            let mut a = self.acc.lanes::<f64>();
             on.run(c, self.h, self.steps, &mut a).map(|()| a.finish())
         };
         let cs = self.controllers;
