@@ -229,4 +229,29 @@ mod tests {
         eprintln!("ln double-double: |ln x² − 2 ln x| at most {worst:e}");
         assert!(worst < 2f64.powi(-57), "{worst:e}");
     }
+
+    /// At every power of two, subnormal ones included, `hi + lo` is `k·ln 2` to within
+    /// the rounding of the check itself: an error that grows with the exponent (a wrong
+    /// low part of ln 2, a lost bit in the reduction) cancels in the test above, not here.
+    /// The reference's low part is ln 2 − `LN_2` from ln 2's first 60 digits (Python's
+    /// `decimal`: 2.3190468138462996154948554638754786504e-17), not the code's constant.
+    #[test]
+    fn powers_of_two_carry_k_ln2_in_both_parts() {
+        const LN2_LO_REF: f64 = 2.319_046_813_846_299_615_494_855_463_875_478_650_4e-17;
+        let mut worst = 0.0f64;
+        for k in -1074i32..=1023 {
+            let x = if k >= -1022 {
+                2f64.powi(k)
+            } else {
+                f64::from_bits(1u64 << (k + 1074))
+            };
+            let (h, l) = log_dd_lanes(x);
+            let kf = k as f64;
+            // h − k·LN_2 rounded once (a few ulps of h, so nearly exact), then the low parts
+            let d = (-kf).mul_add(std::f64::consts::LN_2, h) + (l - kf * LN2_LO_REF);
+            worst = worst.max(d.abs());
+        }
+        eprintln!("ln double-double at 2^k: |hi + lo − k·ln 2| at most {worst:e}");
+        assert!(worst < 1e-27, "{worst:e}");
+    }
 }
