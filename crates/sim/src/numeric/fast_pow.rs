@@ -42,7 +42,8 @@ const EXP_RANGE: f64 = 746.0;
 /// binade of x for 138 powers, x near 1 to |p| = 16, results at the overflow threshold
 /// and through the subnormals, 2 million random —, 98.7 % of them libm's bits; a
 /// subnormal result is counted in units of the smallest subnormal). Beyond |p| = 16 the
-/// logarithm's error grows with |p|: measured 2 ulp for |p| ≤ 64, 5 for |p| ≤ 256.
+/// logarithm's error grows with |p|: measured once (not a test) at 2 ulp for |p| ≤ 64, 5 for
+/// |p| ≤ 256.
 pub const MAX_ULP_POW: f64 = 1.0;
 
 /// `x^p` lane by lane, within [`MAX_ULP_POW`] of libm's for `x ≥ 0`, `|p| ≤ 16`.
