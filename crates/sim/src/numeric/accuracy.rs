@@ -1,6 +1,11 @@
 //! What the accuracy tests of the vectorised functions share: the distance of a result
 //! from libm's in units in the last place, the largest one seen, and a random stream.
 
+/// `a` and `b` are the same bits, or both NaN (of any payload).
+pub(crate) fn same_bits(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
 /// |a − b| in units of the spacing of doubles at b (at b = 0: the smallest subnormal);
 /// 0 if both are the same value or both NaN, infinite if only one is NaN or infinite.
 pub(crate) fn ulps(a: f64, b: f64) -> f64 {

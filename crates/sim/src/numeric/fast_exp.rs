@@ -122,7 +122,7 @@ pub fn exp(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::numeric::accuracy::{Rng, Worst};
+    use crate::numeric::accuracy::{same_bits, Rng, Worst};
 
     /// The threshold below which libm's `exp` is 0 and above which it is ∞.
     const ZERO_BELOW: f64 = -745.133_219_101_941_2;
@@ -207,10 +207,7 @@ mod tests {
             1.0,
         ] {
             let (got, want) = (exp(x), x.exp());
-            assert!(
-                got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
-                "exp({x}) = {got}, libm {want}"
-            );
+            assert!(same_bits(got, want), "exp({x}) = {got}, libm {want}");
         }
         assert_eq!(exp(1e-300), 1.0);
         assert_eq!(exp(-1e-300), 1.0);

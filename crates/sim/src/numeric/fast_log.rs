@@ -128,7 +128,7 @@ pub fn ln(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::numeric::accuracy::{Rng, Worst};
+    use crate::numeric::accuracy::{same_bits, Rng, Worst};
 
     #[test]
     fn ln_is_within_the_stated_bound_of_libm() {
@@ -202,10 +202,7 @@ mod tests {
             0.5,
         ] {
             let (got, want) = (ln(x), x.ln());
-            assert!(
-                got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
-                "ln({x}) = {got}, libm {want}"
-            );
+            assert!(same_bits(got, want), "ln({x}) = {got}, libm {want}");
         }
     }
 

@@ -77,7 +77,7 @@ pub fn pow(x: f64, p: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::numeric::accuracy::{ulps, Rng, Worst};
+    use crate::numeric::accuracy::{same_bits, ulps, Rng, Worst};
 
     /// The largest power the bound is stated for.
     const P_MAX: f64 = 16.0;
@@ -188,9 +188,7 @@ mod tests {
                 let (got, want) = (pow(x, p), x.powf(p));
                 let ordinary = want.is_finite() && want != 0.0 && want != 1.0;
                 assert!(
-                    got.to_bits() == want.to_bits()
-                        || (got.is_nan() && want.is_nan())
-                        || (ordinary && ulps(got, want) <= MAX_ULP_POW),
+                    same_bits(got, want) || (ordinary && ulps(got, want) <= MAX_ULP_POW),
                     "pow({x:e}, {p:e}) = {got:e}, libm {want:e}"
                 );
             }

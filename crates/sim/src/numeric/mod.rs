@@ -5,7 +5,7 @@
 //! tanh, and exp, ln and pow (with their double-double helpers).
 
 #[cfg(test)]
-mod accuracy;
+pub(crate) mod accuracy;
 mod double_double;
 pub mod fast_exp;
 pub mod fast_log;

@@ -600,9 +600,7 @@ mod tests {
     /// The f64 operation a lane operation is checked against.
     type Scalar3 = fn(f64, f64, f64) -> f64;
 
-    fn same(a: f64, b: f64) -> bool {
-        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
-    }
+    use crate::numeric::accuracy::same_bits as same;
 
     /// Every operation of lane type `T` equals the f64 operation, lane by lane, bit for bit.
     fn check<T: Lane>() {

@@ -115,7 +115,7 @@ mod tests {
                     for (x, g) in xs.iter().zip(&got) {
                         let w = want(*x);
                         assert!(
-                            g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()),
+                            crate::numeric::accuracy::same_bits(*g, w),
                             "{f:?} on {simd:?} × {lanes} at {x:e}: {g:e}, scalar {w:e}"
                         );
                     }
