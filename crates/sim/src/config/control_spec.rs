@@ -14,6 +14,7 @@ use crate::noise::{Noise, SampleGrid};
 use crate::plant::{DtlHandling, PlantParams, TorqueProfile, TorqueSpec};
 use crate::refine::RefinementSettings;
 use crate::spec::{Problems, SCHEMA_VERSION};
+use crate::ParamError;
 
 /// A controller scenario as written in a config file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -392,31 +393,14 @@ impl ControlScenarioSpec {
     /// The controller's parts and label, or their problems recorded in `c`.
     fn controller(&self, c: &mut Checker) -> Option<(Parts, String)> {
         let s = &self.controller;
-        let (tracking, law, observer) = (s.tracking.build(), s.law.build(), s.observer.build());
-        if let Some(b0) = s.b0 {
-            c.number("controller.b0", b0, b0 > 0.0, "must be > 0");
-        }
-        if let Some(m) = s.u_max {
-            c.number("controller.u_max", m, m > 0.0, "must be > 0 V");
-        }
+        let parts = (s.tracking.build(), s.law.build(), s.observer.build());
+        check_gains(s.b0, s.u_max, c);
         if let Some(l) = &s.label {
             if l.trim().is_empty() {
                 c.fail("controller.label", "must not be empty");
             }
         }
-        let (tracking, law, observer) = match (tracking, law, observer) {
-            (Ok(t), Ok(l), Ok(o)) => (t, l, o),
-            (t, l, o) => {
-                for (prefix, r) in [
-                    ("controller.tracking", t.err()),
-                    ("controller.law", l.err()),
-                    ("controller.observer", o.err()),
-                ] {
-                    c.params(prefix, r.unwrap_or_default());
-                }
-                return None;
-            }
-        };
+        let (tracking, law, observer) = parts_of(parts, c)?;
         let label = s
             .label
             .clone()
@@ -427,3 +411,120 @@ impl ControlScenarioSpec {
 
 /// The validated parts of a controller (b0 waits for the plant's gain).
 type Parts = (Tracking, Law, Observer);
+
+/// The three blocks as built, each validated or refused with its problems.
+type Built = (
+    Result<Tracking, Vec<ParamError>>,
+    Result<Law, Vec<ParamError>>,
+    Result<Observer, Vec<ParamError>>,
+);
+
+/// The rules of the controller's own numbers (its blocks' are the blocks').
+fn check_gains(b0: Option<f64>, u_max: Option<f64>, c: &mut Checker) {
+    if let Some(b0) = b0 {
+        c.number("controller.b0", b0, b0 > 0.0, "must be > 0");
+    }
+    if let Some(m) = u_max {
+        c.number("controller.u_max", m, m > 0.0, "must be > 0 V");
+    }
+}
+
+/// The three blocks, or their problems recorded in `c` under their config paths.
+fn parts_of(built: Built, c: &mut Checker) -> Option<Parts> {
+    match built {
+        (Ok(t), Ok(l), Ok(o)) => Some((t, l, o)),
+        (t, l, o) => {
+            for (prefix, r) in [
+                ("controller.tracking", t.err()),
+                ("controller.law", l.err()),
+                ("controller.observer", o.err()),
+            ] {
+                c.params(prefix, r.unwrap_or_default());
+            }
+            None
+        }
+    }
+}
+
+/// Where a number of a controller config lives: in one of its blocks (by the block's
+/// field name) or in the controller itself (`b0`, `u_max`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerField {
+    /// `controller.tracking.<name>`.
+    Tracking(&'static str),
+    /// `controller.law.<name>`.
+    Law(&'static str),
+    /// `controller.observer.<name>`.
+    Observer(&'static str),
+    /// `controller.b0`.
+    B0,
+    /// `controller.u_max`.
+    UMax,
+}
+
+impl ControllerField {
+    /// The field at `path` (dot-separated, from the scenario's root: `controller.law.k11`)
+    /// of `controller`, if it is one of its numbers (a block's parameter of its kind, b0,
+    /// or u_max where it has a limit).
+    pub fn at(controller: &Controller, path: &str) -> Option<Self> {
+        let find = |params: Vec<crate::adrc::Parameter>, name: &str| {
+            params.into_iter().find(|p| p.name == name).map(|p| p.name)
+        };
+        match path.strip_prefix("controller.")?.split_once('.') {
+            Some(("tracking", n)) => find(controller.tracking.parameters(), n).map(Self::Tracking),
+            Some(("law", n)) => find(controller.law.parameters(), n).map(Self::Law),
+            Some(("observer", n)) => find(controller.observer.parameters(), n).map(Self::Observer),
+            Some(_) => None,
+            None => match path {
+                "controller.b0" => Some(Self::B0),
+                "controller.u_max" => controller.u_max.map(|_| Self::UMax),
+                _ => None,
+            },
+        }
+    }
+}
+
+/// `controller` with each number of `set` (a field and its value) replaced, checked by
+/// the rules a config's controller is validated by (with the same messages): what
+/// editing those fields in its scenario's config and validating the scenario again gives
+/// for its controller, without the config. A field twice: the last value.
+pub fn edited(
+    controller: &Controller,
+    set: &[(ControllerField, f64)],
+) -> Result<Controller, Problems> {
+    use ControllerField as F;
+    let value = |field: fn(&'static str) -> F| {
+        move |name: &'static str, v: f64| {
+            set.iter()
+                .rev()
+                .find(|(f, _)| *f == field(name))
+                .map_or(v, |(_, x)| *x)
+        }
+    };
+    let own = |field: F, v: f64| {
+        set.iter()
+            .rev()
+            .find(|(f, _)| *f == field)
+            .map_or(v, |(_, x)| *x)
+    };
+    let b0 = own(F::B0, controller.b0);
+    let u_max = controller.u_max.map(|m| own(F::UMax, m));
+    let mut c = Checker::default();
+    let parts = (
+        controller.tracking.with_parameters(value(F::Tracking)),
+        controller.law.with_parameters(value(F::Law)),
+        controller.observer.with_parameters(value(F::Observer)),
+    );
+    check_gains(Some(b0), u_max, &mut c);
+    let parts = parts_of(parts, &mut c);
+    match parts {
+        Some((tracking, law, observer)) if c.0.is_empty() => Ok(Controller {
+            tracking,
+            law,
+            observer,
+            b0,
+            u_max,
+        }),
+        _ => Err(Problems(c.0)),
+    }
+}

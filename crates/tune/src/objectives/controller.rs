@@ -8,9 +8,10 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use sim::adrc::Controller;
 use sim::control_metrics::ControlMetrics;
 use sim::control_scenario::ControlScenario;
-use sim::control_spec::ControlScenarioSpec;
+use sim::control_spec::{edited, ControlScenarioSpec, ControllerField};
 
 use crate::objective::{Evaluation, Objective};
 
@@ -174,11 +175,19 @@ pub struct ControllerObjective {
     plants: Vec<Value>,
     weights: ControlWeights,
     aggregate: Aggregate,
-    /// The reference scenario validated on each plant, when every free parameter is a
-    /// controller's (`controller.…`): a candidate's scenario is then this one with its
-    /// own controller, so that [`Objective::cost_many`] runs the candidates of one plant
-    /// in lockstep ([`ControlScenario::evaluate_many`]).
-    held: Option<Vec<ControlScenario>>,
+    /// When every free parameter is a number of the controller (a block's parameter,
+    /// `b0`, `u_max`): the reference scenario validated once on each plant, and where
+    /// each free parameter goes in its controller. A candidate is then this scenario
+    /// with its gains set on the validated controller ([`control_spec::edited`]: the
+    /// rules of the config, without re-reading it), and [`Objective::cost_many`] runs
+    /// the candidates of one plant in lockstep ([`ControlScenario::evaluate_many`]).
+    held: Option<Held>,
+}
+
+/// The validated reference scenario on each plant, and the free parameters' fields.
+struct Held {
+    scenarios: Vec<ControlScenario>,
+    fields: Vec<ControllerField>,
 }
 
 impl ControllerObjective {
@@ -202,16 +211,28 @@ impl ControllerObjective {
             aggregate: robust.map_or(Aggregate::Mean, |r| r.aggregate),
             held: None,
         };
-        if o.names.iter().all(|n| n.starts_with("controller.")) {
-            let reference: Option<Vec<f64>> =
-                o.names.iter().map(|n| get_path(&o.template, n)).collect();
-            o.held = reference.and_then(|x| {
-                (0..o.plants.len())
-                    .map(|i| o.scenario(&x, i).ok())
-                    .collect::<Option<Vec<_>>>()
-            });
-        }
+        o.held = o.held();
         o
+    }
+
+    /// The reference scenario on each plant and the free fields, if every free path is
+    /// a number of the controller and the reference is valid on every plant.
+    fn held(&self) -> Option<Held> {
+        let reference: Vec<f64> = self
+            .names
+            .iter()
+            .map(|n| get_path(&self.template, n))
+            .collect::<Option<_>>()?;
+        let scenarios = (0..self.plants.len())
+            .map(|i| self.scenario_from_config(&reference, i).ok())
+            .collect::<Option<Vec<_>>>()?;
+        let controller = &scenarios[0].closed_loop.controller;
+        let fields = self
+            .names
+            .iter()
+            .map(|n| ControllerField::at(controller, n))
+            .collect::<Option<_>>()?;
+        Some(Held { scenarios, fields })
     }
 
     /// The scenario with the free parameters set to `x`, on plant `plant` (0 = nominal).
@@ -225,11 +246,38 @@ impl ControllerObjective {
         doc
     }
 
-    /// The validated scenario for `x` on plant `plant`.
+    /// The validated scenario for `x` on plant `plant`: the reference scenario with the
+    /// candidate's controller where the free parameters are all the controller's, else
+    /// [`Self::document`] validated.
     pub fn scenario(&self, x: &[f64], plant: usize) -> Result<ControlScenario, String> {
+        match &self.held {
+            Some(held) => {
+                let mut s = held.scenarios[plant].clone();
+                s.closed_loop.controller = self.controller(held, x, plant)?;
+                Ok(s)
+            }
+            None => self.scenario_from_config(x, plant),
+        }
+    }
+
+    /// [`Self::document`] read and validated as a config is (what [`Self::scenario`]
+    /// gives, the slow way).
+    pub fn scenario_from_config(&self, x: &[f64], plant: usize) -> Result<ControlScenario, String> {
         let spec: ControlScenarioSpec =
             serde_json::from_value(self.document(x, plant)).map_err(|e| e.to_string())?;
         spec.validate().map_err(|e| e.to_string())
+    }
+
+    /// The candidate `x`'s controller on plant `plant`, its gains set on the held one. A
+    /// number that is not finite is refused as the config path refuses it (JSON has no
+    /// NaN or infinity).
+    fn controller(&self, held: &Held, x: &[f64], plant: usize) -> Result<Controller, String> {
+        if let Some((n, v)) = self.names.iter().zip(x).find(|(_, v)| !v.is_finite()) {
+            return Err(format!("{n}: {v} is not a finite number"));
+        }
+        let set: Vec<(ControllerField, f64)> =
+            held.fields.iter().copied().zip(x.iter().copied()).collect();
+        edited(&held.scenarios[plant].closed_loop.controller, &set).map_err(|e| e.to_string())
     }
 
     /// Number of plants each candidate runs on.
@@ -270,17 +318,17 @@ impl Objective for ControllerObjective {
         };
         // per candidate, its figures on each plant so far (None: it failed)
         let mut figures: Vec<Option<Vec<ControlMetrics>>> = vec![Some(Vec::new()); xs.len()];
-        for (plant, s) in held.iter().enumerate() {
+        for (plant, s) in held.scenarios.iter().enumerate() {
             let mut who = Vec::with_capacity(xs.len());
             let mut controllers = Vec::with_capacity(xs.len());
             for (i, x) in xs.iter().enumerate() {
                 if figures[i].is_none() {
                     continue;
                 }
-                match self.scenario(x, plant) {
+                match self.controller(held, x, plant) {
                     Ok(c) => {
                         who.push(i);
-                        controllers.push(c.closed_loop.controller);
+                        controllers.push(c);
                     }
                     Err(_) => figures[i] = None,
                 }

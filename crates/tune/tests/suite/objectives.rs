@@ -154,6 +154,75 @@ fn controller_batch_costs_equal_scalar_costs() {
     assert!(batch[7] > 10.0 * batch[0], "{batch:?}");
 }
 
+/// A candidate's scenario set on the held, validated loop (`ControllerObjective::scenario`)
+/// is the one its config gives (`scenario_from_config`: the document edited and validated
+/// again), on every plant of the robust variant, for free parameters in each block and in
+/// the controller itself (b0, u_max): equal scenarios where the config accepts the
+/// candidate, refused where it refuses it (with the same message where the numbers are
+/// finite: JSON cannot hold the others).
+#[test]
+fn candidates_on_the_held_loop_are_the_configs() {
+    let mut spec = load("iadrc_pmdc_robust.json");
+    let tune::spec::ObjectiveSpec::Controller { scenario, .. } = &mut spec.objective else {
+        panic!("a controller objective")
+    };
+    scenario.controller.b0 = Some(1.7);
+    scenario.controller.u_max = Some(40.0);
+    let mut extra: Vec<tune::FreeParam> = serde_json::from_value(serde_json::json!([
+        { "name": "controller.observer.beta2", "lower": 100.0, "upper": 5000.0 },
+        { "name": "controller.observer.alpha", "lower": 0.1, "upper": 0.99 },
+        { "name": "controller.b0", "lower": 0.5, "upper": 5.0 },
+        { "name": "controller.u_max", "lower": 1.0, "upper": 100.0 }
+    ]))
+    .unwrap();
+    spec.free.append(&mut extra);
+    let job = spec.validate().unwrap();
+    let tune::job::JobObjective::Controller(o) = &job.objective else {
+        panic!("a controller objective")
+    };
+    let r = job.reference.clone();
+    assert_eq!(r.len(), 9);
+    let with = |i: usize, v: f64| {
+        let mut x = r.clone();
+        x[i] = v;
+        x
+    };
+    let mut xs = vec![r.clone()];
+    for (i, f) in [(0, 1.3), (2, 0.7), (5, 1.1), (6, 0.9), (7, 1.2), (8, 0.5)] {
+        xs.push(with(i, r[i] * f));
+    }
+    let refused = [
+        with(4, -1.0),          // δ < 0
+        with(6, 1.5),           // SMESO's α outside (0, 1)
+        with(7, 0.0),           // b0 = 0
+        with(8, -3.0),          // u_max < 0
+        with(1, f64::NAN),      // not a number
+        with(3, f64::INFINITY), // not finite
+    ];
+    xs.extend(refused.iter().cloned());
+    let (mut accepted, mut rejected) = (0, 0);
+    for (i, x) in xs.iter().enumerate() {
+        for plant in 0..o.plants() {
+            let held = o.scenario(x, plant);
+            let config = o.scenario_from_config(x, plant);
+            match (&held, &config) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!(a, b, "candidate {i}, plant {plant}");
+                    accepted += 1;
+                }
+                (Err(a), Err(b)) => {
+                    if x.iter().all(|v| v.is_finite()) {
+                        assert_eq!(a, b, "candidate {i}, plant {plant}");
+                    }
+                    rejected += 1;
+                }
+                _ => panic!("candidate {i}, plant {plant}: {held:?} vs {config:?}"),
+            }
+        }
+    }
+    assert_eq!((accepted, rejected), (7 * 5, 6 * 5));
+}
+
 /// Over several noise seeds the cost is the mean (or the worst) of the single-seed costs.
 #[test]
 fn noise_seeds_average_or_take_the_worst() {

@@ -60,6 +60,22 @@ macro_rules! block_enums {
                 $with!(self, b => Block::constants(b))
             }
 
+            /// The same kind of block with each parameter set to `value(name, current)`,
+            /// validated as a config's block is: what editing the block's fields in a
+            /// config and validating it again gives, without the config (a tuner's
+            /// candidate on a validated loop). `|_, v| v` gives the block back.
+            pub fn with_parameters(
+                &self,
+                value: impl Fn(&'static str, f64) -> f64,
+            ) -> Result<Self, Vec<crate::ParamError>> {
+                match self {
+                    $( $choice::$variant(b) => {
+                        let params: $params = rebuilt(Block::parameters(b), value)?;
+                        <$model as Block>::validate(&params).map($choice::$variant)
+                    } )+
+                }
+            }
+
             /// One block of every registered kind, built from its [`Block::EXAMPLE`] (for
             /// the tests that run every block; panics if an example breaks a rule, which
             /// the registry's test rules out).
@@ -75,6 +91,27 @@ macro_rules! block_enums {
     )+ };
 }
 super::blocks!(block_enums $);
+
+/// A block's config parameters `P` from its [`Block::parameters`] (every field of `P`, by
+/// its config name), each set to `value(name, current)`: read by serde as a config's
+/// fields are, from the pairs themselves (no JSON).
+fn rebuilt<P: serde::de::DeserializeOwned>(
+    current: Vec<Parameter>,
+    value: impl Fn(&'static str, f64) -> f64,
+) -> Result<P, Vec<crate::ParamError>> {
+    use serde::de::value::{Error, MapDeserializer};
+    let pairs = current
+        .into_iter()
+        .map(|p| (p.name, value(p.name, p.value)));
+    P::deserialize(MapDeserializer::<_, Error>::new(pairs)).map_err(|_| {
+        // `tests::parameters_rebuild_every_block` rules this out for every registered block
+        vec![crate::ParamError {
+            name: "parameters",
+            value: f64::NAN,
+            rule: "the block's parameter list does not rebuild its config (a registry bug)",
+        }]
+    })
+}
 
 impl Tracking {
     /// What its `deriv` computes, for the generated code's comment.
@@ -248,5 +285,82 @@ mod tests {
                 assert!(!kinds[..i].contains(k), "{k} twice");
             }
         }
+    }
+
+    /// `with_parameters` is what editing a block's fields in a config and validating it
+    /// gives (the config path: `…Spec` from JSON, `build`), for every registered block,
+    /// with each parameter in turn scaled (accepted or refused alike, with the same
+    /// problems) and with none changed (the block itself).
+    #[test]
+    fn parameters_rebuild_every_block() {
+        use crate::control_spec::{LawSpec, ObserverSpec, TrackingSpec};
+        use serde::de::DeserializeOwned;
+        use std::fmt::Debug;
+
+        fn config<S: DeserializeOwned>(kind: &str, p: &[Parameter], set: (&str, f64)) -> S {
+            let mut doc = serde_json::json!({ "kind": kind });
+            for q in p {
+                let v = if q.name == set.0 { set.1 } else { q.value };
+                doc[q.name] = serde_json::json!(v);
+            }
+            serde_json::from_value(doc).expect("a block's parameters are its config's fields")
+        }
+        fn check<B: PartialEq + Debug>(
+            kind: &str,
+            block: &B,
+            p: Vec<Parameter>,
+            rebuild: impl Fn(&dyn Fn(&'static str, f64) -> f64) -> Result<B, Vec<crate::ParamError>>,
+            built: impl Fn((&str, f64)) -> Result<B, Vec<crate::ParamError>>,
+        ) -> [usize; 2] {
+            assert_eq!(rebuild(&|_, v| v).as_ref(), Ok(block), "{kind}");
+            let mut outcomes = [0; 2]; // accepted, refused
+            for q in &p {
+                for f in [1.5, 0.25, -1.0, 0.0] {
+                    let v = q.value * f;
+                    let ours = rebuild(&|n, x| if n == q.name { v } else { x });
+                    outcomes[usize::from(ours.is_err())] += 1;
+                    assert_eq!(ours, built((q.name, v)), "{kind}.{} = {v}", q.name);
+                }
+            }
+            outcomes
+        }
+        let mut outcomes = Vec::new();
+        for t in Tracking::examples() {
+            let p = t.parameters();
+            outcomes.push(check(
+                t.kind(),
+                &t,
+                p.clone(),
+                |v| t.with_parameters(v),
+                |s| config::<TrackingSpec>(t.kind(), &p, s).build(),
+            ));
+        }
+        for l in Law::examples() {
+            let p = l.parameters();
+            outcomes.push(check(
+                l.kind(),
+                &l,
+                p.clone(),
+                |v| l.with_parameters(v),
+                |s| config::<LawSpec>(l.kind(), &p, s).build(),
+            ));
+        }
+        for o in Observer::examples() {
+            let p = o.parameters();
+            outcomes.push(check(
+                o.kind(),
+                &o,
+                p.clone(),
+                |v| o.with_parameters(v),
+                |s| config::<ObserverSpec>(o.kind(), &p, s).build(),
+            ));
+        }
+        let [accepted, refused] = outcomes
+            .iter()
+            .fold([0, 0], |a, o| [a[0] + o[0], a[1] + o[1]]);
+        assert!(
+            accepted > 20 && refused > 20,
+            "{accepted} accepted, {refused} refused"
+        );
     }
 }
