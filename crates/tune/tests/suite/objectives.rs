@@ -255,3 +255,56 @@ fn noise_seeds_average_or_take_the_worst() {
     let refs: Vec<&[f64]> = vec![&x, &x];
     assert_eq!(job.objective.cost_many(&refs), vec![got, got]);
 }
+
+/// A controller tune on the batch path gives the same run on 1, 2 and 3 threads: the pool
+/// cuts the swarm into different chunks (so the candidates meet different lane widths and
+/// paddings), and each candidate's cost does not depend on it. The robust variant's
+/// five plants, 2 s of the scenario, a 10-particle swarm for 3 iterations and a short
+/// polish.
+#[test]
+fn a_controller_tune_is_the_same_on_any_thread_count() {
+    struct Keep(Vec<(u64, f64, Vec<f64>)>);
+    impl tune::Monitor for Keep {
+        fn iteration(&mut self, r: &tune::LogRecord) -> tune::Flow {
+            self.0
+                .push((r.evaluations, r.best_cost, r.best_parameters.clone()));
+            tune::Flow::Continue
+        }
+        fn checkpoint(&mut self, _: &tune::Checkpoint) -> Result<(), String> {
+            Ok(())
+        }
+    }
+    let mut spec = load("iadrc_pmdc_robust.json");
+    let tune::spec::ObjectiveSpec::Controller { scenario, .. } = &mut spec.objective else {
+        panic!("a controller objective")
+    };
+    scenario.horizon = 2.0;
+    scenario.torque = serde_json::from_value(
+        serde_json::json!({ "kind": "step", "time": 1.0, "torque": 2.0, "rise_time": 0.0 }),
+    )
+    .unwrap();
+    spec.solver = serde_json::from_value(serde_json::json!({
+        "kind": "pso_nm",
+        "pso": { "particles": 10, "iterations": 3 },
+        "polish": { "iterations": 6, "initial_step": 0.05, "sd_tolerance": 1e-12 }
+    }))
+    .unwrap();
+    spec.checkpoint_every = 0;
+    let job = spec.validate().unwrap();
+    let runs: Vec<_> = [1, 2, 3]
+        .into_iter()
+        .map(|threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut log = Keep(Vec::new());
+            let out = job.run().start(&pool, &mut log).unwrap();
+            (out.best, out.best_cost.to_bits(), out.evaluations, log.0)
+        })
+        .collect();
+    assert!(runs[0].2 >= 40, "{} evaluations", runs[0].2);
+    assert!(f64::from_bits(runs[0].1).is_finite());
+    assert_eq!(runs[0], runs[1], "1 vs 2 threads");
+    assert_eq!(runs[0], runs[2], "1 vs 3 threads");
+}
