@@ -157,3 +157,132 @@ fn the_bundled_front_is_its_records_simulated_again() {
         }
     }
 }
+
+/// A polynomial (highest power first) at the complex point (re, im).
+fn poly_at(c: &[f64], (zr, zi): (f64, f64)) -> (f64, f64) {
+    c.iter().fold((0.0, 0.0), |(ar, ai), &k| {
+        (ar * zr - ai * zi + k, ar * zi + ai * zr)
+    })
+}
+
+/// num(z)/den(z)/(jω): the derivative estimate over the true derivative, as the
+/// responses are written.
+fn tf_over_jw(num: &[f64], den: &[f64], z: (f64, f64), w: f64) -> (f64, f64) {
+    let (nr, ni) = poly_at(num, z);
+    let (dr, di) = poly_at(den, z);
+    let d2 = dr * dr + di * di;
+    let (qr, qi) = ((nr * dr + ni * di) / d2, (ni * dr - nr * di) / d2);
+    (qi / w, -qr / w) // (qr + j·qi)/(jω)
+}
+
+/// The README's "Into python-control or MATLAB": its `freq` command writes transfer
+/// functions that are the responses it writes (G(jω)/(jω) = `analytic`, Gz(e^{jωTs})/(jω)
+/// = `discrete`, at every point of every linearised method, to 1e-9 of the gain), and its
+/// Python lines run on that file: with python-control where it is installed, else against
+/// a stand-in `control` module that checks what `tf` is given (lists of numbers, a
+/// period).
+#[test]
+fn the_readmes_transfer_functions_are_the_responses_and_its_python_runs() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let cmd = "cargo run --release -- freq configs/honest/case2_sampled_500hz.json --out freq";
+    assert!(readme.contains(cmd), "the README shows `{cmd}`");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("freq");
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(["freq", "configs/honest/case2_sampled_500hz.json", "--out"])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("freq.json")).unwrap()).unwrap();
+    let nums = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let mut checked = 0;
+    for m in doc["methods"].as_array().unwrap() {
+        let tf = &m["transfer_functions"];
+        if tf.is_null() {
+            continue;
+        }
+        for (form, frd) in [("continuous", &m["analytic"]), ("discrete", &m["discrete"])] {
+            let (num, den) = (nums(&tf[form]["num"]), nums(&tf[form]["den"]));
+            let ts = tf[form]["ts"].as_f64();
+            assert_eq!(ts.is_some(), form == "discrete", "{}: {form}", m["label"]);
+            let (w, re, im) = (
+                nums(&frd["omega_rad_s"]),
+                nums(&frd["re"]),
+                nums(&frd["im"]),
+            );
+            assert!(
+                w.len() > 20,
+                "{}: {form} has {} points",
+                m["label"],
+                w.len()
+            );
+            for i in 0..w.len() {
+                let z = match ts {
+                    None => (0.0, w[i]),
+                    Some(ts) => ((w[i] * ts).cos(), (w[i] * ts).sin()),
+                };
+                let (r, q) = tf_over_jw(&num, &den, z, w[i]);
+                let gain = (re[i] * re[i] + im[i] * im[i]).sqrt();
+                let err = ((r - re[i]).powi(2) + (q - im[i]).powi(2)).sqrt();
+                assert!(
+                    err <= 1e-9 * gain,
+                    "{} {form} at {} rad/s: {r}+{q}j vs {}+{}j",
+                    m["label"],
+                    w[i],
+                    re[i],
+                    im[i]
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 100, "{checked} points");
+
+    // the Python lines, where the README's relative path `freq/` resolves
+    let marker = "<!-- readme:tf-python -->\n```python\n";
+    let start = readme.find(marker).expect("the README's Python block") + marker.len();
+    let code = &readme[start..start + readme[start..].find("```").unwrap()];
+    if !crate::common::available("python3") {
+        return;
+    }
+    let real = Command::new("python3")
+        .args(["-c", "import control"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !real {
+        std::fs::write(
+            dir.path().join("control.py"),
+            "def tf(num, den, *ts):\n    \
+             assert num and den and all(isinstance(x, (int, float)) for x in num + den), (num, den)\n    \
+             assert len(ts) <= 1 and all(t > 0 for t in ts), ts\n    \
+             return (num, den, ts)\n",
+        )
+        .unwrap();
+    }
+    let script = format!(
+        "{code}\nassert len(tf['continuous']['den']) == 3\nprint('ok', {})\n",
+        if real { "G, Gz" } else { "len(Gz[1])" }
+    );
+    let o = Command::new("python3")
+        .arg("-c")
+        .arg(&script)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success() && String::from_utf8_lossy(&o.stdout).starts_with("ok"),
+        "python: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
