@@ -166,8 +166,8 @@ fn lines(ry: &[(f64, f64)]) -> Vec<String> {
     ry.iter().map(|(r, y)| format!("{r:e} {y:e}")).collect()
 }
 
-/// The tuned IADRC's INLSEF and SMESO without its SOND TD (so that their exported code
-/// is checked bit for bit, not within the SOND's tanh bound).
+/// The tuned IADRC's INLSEF and SMESO without its SOND TD (so that their exported code is
+/// checked on its own, without the SOND's tanh).
 fn inlsef_smeso() -> Value {
     let mut c =
         bundled("tuned/iadrc_pmdc.json")["config"]["objective"]["scenario"]["controller"].clone();
@@ -187,15 +187,26 @@ fn cases() -> Vec<(&'static str, Value)> {
     ]
 }
 
-/// What the double-precision exports must match Rust to: bit for bit without a SOND
-/// (the same operations in the same order, libm's functions on both sides),
-/// [`DOUBLE_BOUND`] of the control's scale `s` with one.
+/// What the double-precision exports must match Rust to, for a control of scale `s`: bit
+/// for bit for the linear sets (no TD or a linear TD, PD, LESO: the same IEEE operations in
+/// the same order on both sides, no libm function), [`DOUBLE_BOUND`] of `s` for the sets with
+/// a nonlinear block (SOND TD, INLSEF, SMESO, NLSEF), where Rust runs the simulation's own
+/// tanh, exp and pow and the exported code the platform's.
 fn double_bound(case: &str, s: f64) -> f64 {
-    if case == "iadrc_pmdc" {
-        DOUBLE_BOUND * s
-    } else {
-        0.0
+    match case {
+        "linear" | "linear_td" => 0.0,
+        "iadrc_pmdc" | "inlsef_smeso" | "classic" => DOUBLE_BOUND * s,
+        other => panic!("{other}: say which contract its blocks have"),
     }
+}
+
+/// `max |got − want|`, or infinity where an exported value is not finite (a NaN would
+/// otherwise pass any bound: `f64::max` drops it).
+fn export_diff(got: &[f64], want: &[f64]) -> f64 {
+    if got.iter().any(|u| !u.is_finite()) {
+        return f64::INFINITY;
+    }
+    max_abs_diff(got, want)
 }
 
 /// Bound of the float C controller against the Rust double reference, relative to the
@@ -226,16 +237,19 @@ fn data(rec: &Value, scheme: Scheme, length: Length) -> Data {
     Data { ry, want }
 }
 
-/// Relative bound of the double-precision exports: the SOND TD's tanh is sond's own in
-/// Rust (within 8 ulp of libm's) and its multiply-adds fused, every other operation is the
-/// same in the same order. Measured: 0 (bit for bit, asserted) for the sets without a SOND;
-/// for the tuned IADRC 5.8e-15 (RK4) and 6.6e-14 (Euler) of max |u|, the tanh's
-/// last-ulp differences amplified by the
-/// steep fractional powers while the errors are near 0 (in the first 2 s).
+/// Relative bound of the double-precision exports of the nonlinear sets: Rust's SOND TD
+/// runs `fast_tanh` (within 8 ulp of libm's), its INLSEF `fast_exp` and
+/// `fast_powf`, its SMESO and NLSEF `fast_powf` (within 1 ulp of libm's), and its
+/// multiply-adds fused; the exports call the platform's `tanh`, `exp` and `pow`, every
+/// other operation the same in the same order. The last-ulp differences are amplified by
+/// the steep fractional powers while the errors are near 0 (the first 2 s). Measured, of
+/// max |u|, the largest of C (6 s), Python and Octave (2 s), RK4 / Euler / Heun: the tuned
+/// IADRC 3.5e-14 / 6.8e-14 / 2.3e-13, INLSEF+SMESO 1.2e-15 / 1.9e-14 / 5.4e-14, the classic
+/// ADRC (NLSEF's fal) 7.4e-16 under each.
 const DOUBLE_BOUND: f64 = 1e-12;
 
 /// The C header compiles with the system compiler (warnings as errors) and, fed the
-/// same samples, its double controller matches Rust to 1e-12 of the control's scale and
+/// same samples, its double controller matches Rust to `double_bound` and
 /// its float controller within `float_bound`, under RK4 and under Euler; the two schemes
 /// give different controls (the choice is honoured).
 #[test]
@@ -271,8 +285,8 @@ fn c_controllers_match_rust_in_double_and_float() {
             compile_c(&main, &exe, name);
             let (dbl, flt) = two_columns(&run_with_lines(&mut Command::new(&exe), &lines(&d.ry)));
             let s = scale(&d.want);
-            let dd = max_abs_diff(&dbl, &d.want);
-            let df = max_abs_diff(&flt, &d.want);
+            let dd = export_diff(&dbl, &d.want);
+            let df = export_diff(&flt, &d.want);
             eprintln!(
                 "{name} {}: {} samples, max |u| = {s:.4} V; |C double − Rust| = {dd:e} ({:.1e} of \
                  the scale); |C float − Rust| = {df:e} ({:.1e} of the scale)",
@@ -299,8 +313,8 @@ fn c_controllers_match_rust_in_double_and_float() {
     }
 }
 
-/// The Python module imports with python3 and its `step` matches Rust to 1e-12 of the
-/// control's scale, under every scheme, over the short run ([`Length::Short`]).
+/// The Python module imports with python3 and its `step` matches Rust to `double_bound`,
+/// under every scheme, over the short run ([`Length::Short`]).
 #[test]
 fn python_controllers_match_rust() {
     if !available("python3") {
@@ -331,7 +345,7 @@ fn python_controllers_match_rust() {
             let out = run_with_lines(Command::new("python3").args(["-c", &script]), &lines(&d.ry));
             let got = one_column(&out);
             let s = scale(&d.want);
-            let dd = max_abs_diff(&got, &d.want);
+            let dd = export_diff(&got, &d.want);
             eprintln!(
                 "{name} {}: |Python − Rust| = {dd:e} ({:.1e} of the scale {s:.4})",
                 scheme.name(),
@@ -346,7 +360,7 @@ fn python_controllers_match_rust() {
 }
 
 /// The MATLAB function file runs in GNU Octave where it is installed and matches Rust to
-/// 1e-12 of the control's scale there, over the short run ([`Length::Short`]); where it
+/// `double_bound` there, over the short run ([`Length::Short`]); where it
 /// is not, its block structure is checked.
 /// The Octave runs (interpreted, a few seconds each) go in parallel, one thread each.
 #[test]
@@ -388,7 +402,7 @@ fn matlab_controllers_run_in_octave_and_match_rust() {
     });
     for ((name, scheme, _, _, d), got) in runs.iter().zip(results) {
         let s = scale(&d.want);
-        let dd = max_abs_diff(&got, &d.want);
+        let dd = export_diff(&got, &d.want);
         eprintln!(
             "{name} {}: |Octave − Rust| = {dd:e} ({:.1e} of the scale {s:.4})",
             scheme.name(),

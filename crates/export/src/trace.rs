@@ -247,6 +247,10 @@ impl Real for Traced {
     fn sig(self, p: Self) -> Self {
         push(Op::Call("sig", vec![self.0, p.0]))
     }
+    /// The exported code calls its `sig` (the platform's `pow`) for both.
+    fn fast_sig(self, p: Self) -> Self {
+        self.sig(p)
+    }
 }
 
 /// Run `model` on a fresh trace and print what it computes as statements that assign

@@ -37,8 +37,8 @@ pub fn fal<T: Real>(e: T, alpha: T, delta: T) -> T {
 pub fn fal_body<T: Real>(e: T, alpha: T, delta: T) -> T {
     T::pick(
         e.abs().le(delta),
-        || e / delta.powf(T::of(1.0) - alpha),
-        || sig(e, alpha),
+        || e / delta.fast_powf(T::of(1.0) - alpha),
+        || e.fast_sig(alpha),
     )
 }
 

@@ -114,6 +114,13 @@ pub trait Real: Num + Neg<Output = Self> + std::fmt::Debug {
     fn sig(self, p: Self) -> Self {
         self.sign() * self.abs().powf(p)
     }
+    /// `sig(self, p)` through [`Real::fast_powf`]: what the ADRC blocks compute (in f64
+    /// and in lanes the simulation's own pow, bit for bit the same; in f32 the platform's
+    /// `powf`). A code generator prints it as `sig` (the platform's `pow`), as [`Real::sig`].
+    #[inline(always)]
+    fn fast_sig(self, p: Self) -> Self {
+        self.sign() * self.abs().fast_powf(p)
+    }
 }
 
 /// A number that computes (`f32`, `f64`): comparisons are `bool`s, and a value can be

@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 use super::block::{self, Block, Constant, LawBlock, Parameter, Unit};
 use crate::error::{check, first, ParamError};
-use crate::nonlinear::sig;
 use crate::num::Real;
 
 /// INLSEF gains (the paper's Section VI values in [`InlsefParams::PAPER`]).
@@ -203,16 +202,16 @@ pub fn inlsef_u0<T: Real>(
 ) -> T {
     let one = T::of(1.0);
     let k1 = (c("law_k11", p.k11)
-        + c("law_k12", p.k12) / (one + (c("law_mu1", p.mu1) * e0 * e0).exp()))
+        + c("law_k12", p.k12) / (one + (c("law_mu1", p.mu1) * e0 * e0).fast_exp()))
     .named("k1");
     let k2 = (c("law_k21", p.k21)
-        + c("law_k22", p.k22) / (one + (c("law_mu2", p.mu2) * e1 * e1).exp()))
+        + c("law_k22", p.k22) / (one + (c("law_mu2", p.mu2) * e1 * e1).fast_exp()))
     .named("k2");
-    let ki =
-        (c("law_k3", p.k3) / (one + (c("law_mu3", p.mu3) * integral * integral).exp())).named("ki");
-    let un = (k1 * sig(e0, c("law_alpha1", p.alpha1))
-        + k2 * sig(e1, c("law_alpha2", p.alpha2))
-        + ki * sig(integral, c("law_alpha3", p.alpha3)))
+    let ki = (c("law_k3", p.k3) / (one + (c("law_mu3", p.mu3) * integral * integral).fast_exp()))
+        .named("ki");
+    let un = (k1 * e0.fast_sig(c("law_alpha1", p.alpha1))
+        + k2 * e1.fast_sig(c("law_alpha2", p.alpha2))
+        + ki * integral.fast_sig(c("law_alpha3", p.alpha3)))
     .named("un");
     let delta = c("law_delta", p.delta);
     delta * (un / delta).tanh()

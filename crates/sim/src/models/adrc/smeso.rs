@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 use super::block::{self, Block, Constant, ObserverBlock, Parameter, Unit};
 use crate::error::{broken, check, first, ParamError};
-use crate::nonlinear::sig;
 use crate::num::Real;
 
 use super::leso::eso_deriv;
@@ -179,8 +178,8 @@ impl ObserverBlock for Smeso {
 /// (`eso_k_alpha`).
 #[inline(always)]
 pub fn smeso_g<T: Real>(p: &SmesoParams, c: impl Fn(&'static str, f64) -> T, e: T) -> T {
-    c("eso_k_alpha", p.k_alpha) * sig(e, c("eso_alpha", p.alpha))
-        + c("eso_k_beta", p.k_beta) * e.abs().powf(c("eso_beta", p.beta)) * e
+    c("eso_k_alpha", p.k_alpha) * e.fast_sig(c("eso_alpha", p.alpha))
+        + c("eso_k_beta", p.k_beta) * e.abs().fast_powf(c("eso_beta", p.beta)) * e
 }
 
 /// SMESO's z' written once over the number type: the extended observer driven by g(y − z1).
