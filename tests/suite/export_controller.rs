@@ -237,15 +237,17 @@ fn data(rec: &Value, scheme: Scheme, length: Length) -> Data {
     Data { ry, want }
 }
 
-/// Relative bound of the double-precision exports of the nonlinear sets: Rust's SOND TD
-/// runs `fast_tanh` (within 8 ulp of libm's), its INLSEF `fast_exp` and
-/// `fast_powf`, its SMESO and NLSEF `fast_powf` (within 1 ulp of libm's), and its
-/// multiply-adds fused; the exports call the platform's `tanh`, `exp` and `pow`, every
-/// other operation the same in the same order. The last-ulp differences are amplified by
-/// the steep fractional powers while the errors are near 0 (the first 2 s). Measured, of
-/// max |u|, the largest of C (6 s), Python and Octave (2 s), RK4 / Euler / Heun: the tuned
-/// IADRC 3.5e-14 / 6.8e-14 / 2.3e-13, INLSEF+SMESO 1.2e-15 / 1.9e-14 / 5.4e-14, the classic
-/// ADRC (NLSEF's fal) 7.4e-16 under each.
+/// Relative bound of the double-precision exports of the nonlinear sets: Rust's SOND TD and
+/// INLSEF run `fast_tanh` (within 8 ulp of libm's), its INLSEF `fast_exp` and `fast_powf`,
+/// its SMESO and NLSEF `fast_powf` (within 1 ulp of libm's), and its multiply-adds fused;
+/// the exports call the platform's `tanh`, `exp` and `pow`, every other operation the same
+/// in the same order. The last-ulp differences are amplified by the steep fractional powers
+/// while the errors are near 0 (the first 2 s). Measured, of max |u|, the largest of C
+/// (6 s), Python and Octave (2 s), RK4 / Euler / Heun: the tuned IADRC 1.7e-14 / 6.8e-14 /
+/// 2.0e-13, INLSEF+SMESO 1.2e-15 / 2.5e-14 / 3.2e-15, the classic ADRC (NLSEF's fal) 7.4e-16
+/// under each. Checked once by hand on the C export: one gain (k11, or NLSEF's β1) off by
+/// 1e-12 of itself breaks the bound in every set and scheme (2.6e-12 to 6.0e-12 of max |u|);
+/// off by 1e-13 it does not (an error that small is below what the bound can see).
 const DOUBLE_BOUND: f64 = 1e-12;
 
 /// The C header compiles with the system compiler (warnings as errors) and, fed the

@@ -64,9 +64,9 @@ pub trait Real: Num + Neg<Output = Self> + std::fmt::Debug {
     fn named(self, _name: &'static str) -> Self {
         self
     }
-    /// Hyperbolic tangent, the platform's libm `tanh`/`tanhf` (as the ADRC law uses it).
+    /// Hyperbolic tangent, the platform's libm `tanh`/`tanhf`.
     fn tanh(self) -> Self;
-    /// Hyperbolic tangent as the SOND computes it: in f64 the simulation's own
+    /// Hyperbolic tangent as the SOND and the INLSEF compute it: in f64 the simulation's own
     /// [`crate::fast_tanh::tanh`] (within 8 ulp of libm's, bit for bit with its SIMD
     /// lanes), in f32 the platform's `tanhf`. Exported code calls the platform's `tanh`.
     fn fast_tanh(self) -> Self;

@@ -214,7 +214,7 @@ pub fn inlsef_u0<T: Real>(
         + ki * integral.fast_sig(c("law_alpha3", p.alpha3)))
     .named("un");
     let delta = c("law_delta", p.delta);
-    delta * (un / delta).tanh()
+    delta * (un / delta).fast_tanh()
 }
 
 #[cfg(test)]
