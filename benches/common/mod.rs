@@ -27,12 +27,26 @@ impl Monitor for Quiet {
 
 /// `j` as a PSO of `particles` × 200 iterations on `pool`, always to the end (no early
 /// stop, no checkpoint).
+#[allow(dead_code)] // each bench including this module uses its own share of it
 pub fn pso_run(j: &tune::Job, particles: usize, pool: &rayon::ThreadPool) -> tune::Outcome {
+    pso_run_for(j, particles, 200, pool)
+}
+
+/// `j` as a PSO of `particles` × `iterations` on `pool`, always to the end (no early
+/// stop, no checkpoint): the job's own objective, space, reference and seed, whatever
+/// solver its config names.
+#[allow(dead_code)]
+pub fn pso_run_for(
+    j: &tune::Job,
+    particles: usize,
+    iterations: u64,
+    pool: &rayon::ThreadPool,
+) -> tune::Outcome {
     let mut run = j.run();
     run.solver = SolverSettings::Pso {
         pso: PsoSettings {
             particles,
-            iterations: 200,
+            iterations,
             ..PsoSettings::default()
         },
     };
