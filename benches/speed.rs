@@ -563,6 +563,18 @@ fn scaling_row(report: &mut Report) {
     // iteration, so that the estimate errs long), for 2.4 s
     let short = time(2, &pools[0]);
     let iterations = ((2.4 * 3.0 / short).ceil() as u64).clamp(3, 1000);
+    // how much two shared cores give just then: two copies of the scalar C at once
+    // against one alone, before and after the timed runs
+    let pair = || {
+        let exe = c_ref::build(c_ref::SOND)?;
+        slowdown(
+            false,
+            || Ok(c_ref::run(&exe)?.rate),
+            || c_ref::run_pair(&exe),
+        )
+        .map(|p| p.1)
+    };
+    let before = pair();
     let mut t = [Vec::new(), Vec::new()];
     for round in 0..3 {
         let order = if round % 2 == 0 { [0, 1] } else { [1, 0] };
@@ -570,6 +582,21 @@ fn scaling_row(report: &mut Report) {
             t[k].push(time(iterations, &pools[k]));
         }
     }
+    let after = pair();
+    let context = match (before, after) {
+        (Ok(b), Ok(a)) => Some(
+            Row::new(
+                "the same time: the slower of two copies of `sond_limit.c` running at once, against one alone, just before / after the scaling runs",
+                format!("{b:.3}× / {a:.3}×"),
+            )
+            .figure(Figure::new("scaling.c_pair_slowdown_before", b, "ratio"))
+            .figure(Figure::new("scaling.c_pair_slowdown_after", a, "ratio")),
+        ),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("the C pair beside the scaling row: {e}");
+            None
+        }
+    };
     let (m1, m2) = (median(&mut t[0]), median(&mut t[1]));
     let (b1, b2) = (t[0][0], t[1][0]);
     let plants = match &j.spec.objective {
@@ -590,6 +617,7 @@ fn scaling_row(report: &mut Report) {
         .figure(Figure::new("scaling.speedup", m1 / m2, "ratio").target(Target::AtLeast(1.85)))
         .figure(Figure::new("scaling.speedup_best", b1 / b2, "ratio")),
     );
+    report.rows.extend(context);
 }
 
 /// The retired target's row: a 40-particle × 200-iteration SOND PSO on 1 and 2 threads
