@@ -187,7 +187,7 @@ macro_rules! overrides {
 overrides!(
     /// `--set` for the commands that read scenario configs.
     ConfigArgs,
-    "Override a field of the scenario config before validation, e.g. `--set step=0.001` or `--set methods[5].method.rho=20` (or `methods.5.method.rho=20`); for a tuned record, a field of its scenario. The value is JSON (a bare word is a string); a path segment in double quotes may contain dots"
+    "Override a field of the scenario config before validation, e.g. `--set step=0.001` or `--set methods[5].method.rho=20` (or `methods.5.method.rho=20`); for a tuned record, a field of the scenario it runs, whose tuned method is `methods[0]` (with --reference the reference one is `methods[1]`), e.g. `--set methods[0].method.rho=20`. The value is JSON (a bare word is a string); a path segment in double quotes may contain dots"
 );
 
 overrides!(

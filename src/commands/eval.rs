@@ -276,8 +276,16 @@ fn markdown(rows: &[Row]) -> String {
 /// Read a tuned record (through the input size limit and the strict JSON reader:
 /// a repeated key is refused with its path, as in every config).
 pub fn load_record(path: &Path) -> Result<TunedRecord> {
-    let mut r: TunedRecord = app::config::load_json(path, &[])?;
     let name = path.display().to_string();
+    let text = app::fsutil::read_input(path)?;
+    super::validate::expect_kind(
+        &name,
+        &text,
+        "tuned",
+        "`sond tune` makes a tuned record from a tuning config (configs/tune/); `sond compare` \
+         and `sond simulate` run scenario and controller configs",
+    )?;
+    let mut r: TunedRecord = app::config::parse_json(&name, &text, &[])?;
     app::records::attach_tune(&mut r.config, &app::records::base_of(path), &name)?;
     Ok(r)
 }

@@ -43,6 +43,13 @@ pub fn load_job(file: Option<&Path>, overrides: &[Override]) -> Result<(String, 
 pub(crate) fn load_spec(file: &Path, overrides: &[Override]) -> Result<(String, TuneSpec)> {
     let name = file.display().to_string();
     let text = read_input(file)?;
+    super::validate::expect_kind(
+        &name,
+        &text,
+        "tune",
+        "a tuning config names an objective and its free parameters (configs/tune/); \
+         `sond compare` and `sond simulate` run scenario and controller configs",
+    )?;
     let mut spec = parse_json_as(&name, &text, overrides, tune_spec)?;
     app::records::attach_tune(&mut spec, &app::records::base_of(file), &name)?;
     Ok((name, spec))
@@ -99,8 +106,9 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
     let plain = !std::io::stderr().is_terminal();
     let mut last_line = std::time::Instant::now();
     bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} it  {msg}  ETA {eta}")
-            .expect("static template"),
+        // the time to go is ours (`msg`), from the stopping rules in force: indicatif's
+        // {eta} knows only the iteration count, not the wall-time limit
+        ProgressStyle::with_template("{bar:30} {pos}/{len} it  {msg}").expect("static template"),
     );
     eprintln!(
         "tuning {} ({source}) on {threads} thread(s); log {}",
@@ -111,18 +119,20 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode> {
     let mut watch = |rec: &LogRecord| {
         let dt = (rec.elapsed_s - start_s).max(1e-9);
         let rate = (rec.evaluations - start_evals) as f64 / dt;
+        // at most this long to go: the iterations left at the rate so far, cut by the
+        // wall-time limit (a stall may end the run sooner still)
+        let per_it = dt / (rec.iteration.saturating_sub(start_it).max(1)) as f64;
+        let mut eta = iterations.saturating_sub(rec.iteration) as f64 * per_it;
+        if let Some(w) = wall {
+            eta = eta.min((w - rec.elapsed_s).max(0.0));
+        }
         bar.set_position(rec.iteration);
         bar.set_message(format!(
-            "{}  evals {}  best {:.6e}  {:.0} evals/s",
+            "{}  evals {}  best {:.6e}  {:.0} evals/s  at most {eta:.0} s to go",
             rec.stage, rec.evaluations, rec.best_cost, rate
         ));
         if plain && last_line.elapsed().as_secs_f64() >= args.progress_every {
             last_line = std::time::Instant::now();
-            let per_it = dt / (rec.iteration.saturating_sub(start_it).max(1)) as f64;
-            let mut eta = iterations.saturating_sub(rec.iteration) as f64 * per_it;
-            if let Some(w) = wall {
-                eta = eta.min((w - rec.elapsed_s).max(0.0));
-            }
             eprintln!(
                 "progress: iteration {} of at most {iterations} ({}), {} evaluations, best cost \
                  {:.6e}, {rate:.0} evals/s, {:.1} s elapsed, at most {eta:.1} s to go",

@@ -31,6 +31,34 @@ pub fn kind_of(doc: &Value) -> Option<&'static str> {
     }
 }
 
+/// What a kind of file is, for messages.
+fn kind_text(kind: &str) -> &'static str {
+    match kind {
+        "tuned" => "a tuned record (`tuned`)",
+        "tune" => "a tuning config (`objective`, `free`)",
+        "controller" => "a controller config (`controller`, `plant`)",
+        _ => "a scenario config (`methods`)",
+    }
+}
+
+/// Refuse a file that is plainly of another kind than `want` (told by its top-level
+/// fields, [`kind_of`]) by what it is, before its fields are read as `want`'s, whose
+/// first unknown field would otherwise be the whole message. A file whose kind cannot be
+/// told, or that is not JSON, is left to the reader's own errors.
+pub fn expect_kind(name: &str, text: &str, want: &str, what_to_do: &str) -> Result<()> {
+    let Ok(doc) = serde_json::from_str::<Value>(text) else {
+        return Ok(());
+    };
+    match kind_of(&doc) {
+        Some(kind) if kind != want => anyhow::bail!(
+            "{name}: this is {}, not {}: {what_to_do}",
+            kind_text(kind),
+            kind_text(want)
+        ),
+        _ => Ok(()),
+    }
+}
+
 /// The outcome for one file with the `--set` overrides applied: its kind (if told) and
 /// every problem.
 pub fn validate_text(

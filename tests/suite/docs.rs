@@ -383,6 +383,9 @@ fn set_examples(help: &str) -> Vec<String> {
         .collect()
 }
 
+/// The `--set` example the scenario commands' help gives for a tuned record.
+const RECORD_EXAMPLE: &str = "methods[0].method.rho=20";
+
 #[test]
 fn every_set_example_in_every_help_applies_to_the_files_of_its_command() {
     let scenario = "configs/paper/case1.json";
@@ -393,6 +396,9 @@ fn every_set_example_in_every_help_applies_to_the_files_of_its_command() {
         ("compare", vec![scenario]),
         ("freq", vec![scenario]),
         ("tune", vec![tuning]),
+        ("design", vec!["configs/tune/design_noise_spectrum.json", tuning]),
+        ("front", vec![tuning]),
+        ("sensitivity", vec![tuning]),
         ("simulate", vec![controller]),
         ("validate", vec![scenario, controller, tuning]),
     ] {
@@ -407,6 +413,9 @@ fn every_set_example_in_every_help_applies_to_the_files_of_its_command() {
             "sond {command} --help shows no --set example"
         );
         for example in found {
+            if example == RECORD_EXAMPLE {
+                continue; // the example for a tuned record: run on one below
+            }
             // each example must hold for at least one of the command's kinds of file
             let results: Vec<(bool, String)> = files
                 .iter()
@@ -434,5 +443,23 @@ fn every_set_example_in_every_help_applies_to_the_files_of_its_command() {
             checked += 1;
         }
     }
-    assert!(checked >= 9, "{checked} examples checked");
+    assert!(checked >= 15, "{checked} examples checked");
+    // the example the help gives for a tuned record runs on one, in the commands that take
+    // records through the scenario path
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_string_lossy().into_owned();
+    for args in [vec!["compare"], vec!["freq", "--out", &out]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+            .args(&args)
+            .args(["tuned/sond_paper_case1.json", "--reference"])
+            .args(["--set", RECORD_EXAMPLE])
+            .current_dir(ROOT)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "sond {args:?} on a record with its --help's example: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
 }

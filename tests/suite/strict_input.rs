@@ -94,3 +94,45 @@ fn a_file_over_the_size_limit_is_refused_by_name() {
     refused(&sond(&["eval", big]), &why);
     refused(&sond(&["compare", big]), &why);
 }
+
+/// A file of another kind than the command reads is refused by what it is (exit 1), not
+/// by its first field the command's kind lacks ("unknown field `horizon`").
+#[test]
+fn a_file_of_another_kind_is_named_as_what_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_string_lossy().into_owned();
+    for (args, is, not) in [
+        (
+            vec![
+                "export",
+                "configs/paper/case1.json",
+                "--format",
+                "c",
+                "--out",
+                &out,
+            ],
+            "is a scenario config",
+            "not a tuned record",
+        ),
+        (
+            vec!["eval", "configs/tune/sond_paper_case1.json"],
+            "is a tuning config",
+            "not a tuned record",
+        ),
+        (
+            vec!["tune", "configs/iadrc/paper_pmdc.json", "--out", &out],
+            "is a controller config",
+            "not a tuning config",
+        ),
+        (
+            vec!["sensitivity", "configs/paper/case1.json"],
+            "is a scenario config",
+            "not a tuning config",
+        ),
+    ] {
+        let o = sond(&args);
+        refused(&o, &[is, not]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("unknown field"), "{args:?}: {err}");
+    }
+}
