@@ -108,3 +108,42 @@ fn eval_plot_draws_the_tuned_set_beside_the_reference() {
         "the error panel marks the metrics window"
     );
 }
+
+/// The tick labels of an SVG: the text elements' contents that are numbers.
+fn numeric_labels(svg: &str) -> Vec<String> {
+    svg.split("</text>")
+        .filter_map(|t| t.rsplit('>').next())
+        .map(|t| t.trim().to_string())
+        .filter(|t| t.parse::<f64>().is_ok())
+        .collect()
+}
+
+/// `plot-log` on iadrc_pmdc's log, whose best cost stays within one decade (0.46 … 0.64 with
+/// the reference): the log cost axis has ticks inside the decade (it had none, the spread
+/// axis's 1.0e-1 being the only label of the tenths), each label distinct.
+#[test]
+fn a_convergence_cost_axis_within_a_decade_is_labelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(["plot-log", "tuned/iadrc_pmdc.log.ndjson", "--out"])
+        .arg(dir.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("sond runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(dir.path().join("iadrc_pmdc.convergence.svg")).unwrap();
+    let mut tenths: Vec<String> = numeric_labels(&svg)
+        .into_iter()
+        .filter(|l| l.ends_with("e-1"))
+        .collect();
+    tenths.sort();
+    tenths.dedup();
+    assert!(
+        tenths.len() >= 4,
+        "labels 1 … 9 × 10^-1 on the cost axis: {tenths:?}"
+    );
+}
