@@ -391,6 +391,10 @@ pub struct PlotLogArgs {
     /// Output directory (default: beside the log).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Also draw the best parameters' traces (`<name>.parameters.svg|png`, a panel per
+    /// parameter, on a log axis where its values span a decade or more).
+    #[arg(long)]
+    pub parameters: bool,
 }
 
 /// `sond simulate`.

@@ -1,4 +1,5 @@
-//! `sond plot-log`: the convergence curve of a tuning log.
+//! `sond plot-log`: the convergence curve of a tuning log, and with `--parameters` the
+//! best parameters' traces.
 
 use std::io::{BufRead, Read};
 use std::process::ExitCode;
@@ -126,5 +127,74 @@ pub fn run(args: &PlotLogArgs) -> Result<ExitCode> {
     for f in plot::save(&fig, &dir, &format!("{name}.convergence"))? {
         eprintln!("wrote {}", f.display());
     }
+    if args.parameters {
+        let names = parameter_names(&records, &record)?;
+        let panels = names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| {
+                let series = by_stage(&|r| r.best_parameters[k]);
+                let (lo, hi) = series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|q| q.1))
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                        (l.min(v), h.max(v))
+                    });
+                Panel {
+                    // a parameter searched over decades reads on a log axis
+                    log_y: lo > 0.0 && hi >= 10.0 * lo,
+                    ..Panel::new(format!("best {n}"), "iteration", n, series)
+                }
+            })
+            .collect();
+        let fig = Figure {
+            title: format!("best parameters so far: {name}"),
+            columns: 2,
+            panels,
+        };
+        for f in plot::save(&fig, &dir, &format!("{name}.parameters"))? {
+            eprintln!("wrote {}", f.display());
+        }
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The free parameters' names: the log's own (`parameter_names`), else those of the tuned
+/// record beside it (`config.free`, the space's order), else p1, p2, …; every record must
+/// hold as many parameters as there are names.
+fn parameter_names(records: &[LogRecord], record: &std::path::Path) -> Result<Vec<String>> {
+    let n = records[0].best_parameters.len();
+    let from_log = records
+        .iter()
+        .find(|r| !r.parameter_names.is_empty())
+        .map(|r| r.parameter_names.clone());
+    let from_record = || {
+        let text = std::fs::read_to_string(record).ok()?;
+        let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+        let names: Option<Vec<String>> = v["config"]["free"]
+            .as_array()?
+            .iter()
+            .map(|f| f["name"].as_str().map(str::to_string))
+            .collect();
+        names.filter(|names| names.len() == n)
+    };
+    let names = from_log
+        .or_else(from_record)
+        .unwrap_or_else(|| (1..=n).map(|i| format!("p{i}")).collect());
+    if let Some(r) = records
+        .iter()
+        .find(|r| r.best_parameters.len() != names.len())
+    {
+        bail!(
+            "--parameters: iteration {} has {} parameters where the log names {} ({})",
+            r.iteration,
+            r.best_parameters.len(),
+            names.len(),
+            names.join(", ")
+        );
+    }
+    if names.is_empty() {
+        bail!("--parameters: the log's records hold no parameters");
+    }
+    Ok(names)
 }

@@ -147,3 +147,83 @@ fn a_convergence_cost_axis_within_a_decade_is_labelled() {
         "labels 1 … 9 × 10^-1 on the cost axis: {tenths:?}"
     );
 }
+
+/// A log line of `sond tune` with these parameters (and names, if any).
+fn log_line(iteration: u64, stage: &str, params: &[f64], names: &[&str]) -> String {
+    serde_json::json!({
+        "iteration": iteration, "stage": stage, "evaluations": 10 * iteration,
+        "best_cost": 1.0 / iteration as f64, "best_parameters": params,
+        "parameter_names": names, "spread": 0.5 / iteration as f64, "elapsed_s": 0.1,
+    })
+    .to_string()
+}
+
+fn plot_log(log: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sond"))
+        .arg("plot-log")
+        .arg(log)
+        .args(extra)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("sond runs")
+}
+
+/// `plot-log --parameters` draws a panel per parameter, named from the log, on a log axis
+/// where the values span decades (a: 1 … 1000) and a linear one where not (b: 2 … 3); a log
+/// whose lines disagree on the parameters' count is refused with the iteration named.
+#[test]
+fn plot_log_parameters_draws_a_panel_per_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.log.ndjson");
+    let lines = [
+        log_line(1, "pso", &[1.0, 2.0], &["a", "b"]),
+        log_line(2, "pso", &[30.0, 2.5], &["a", "b"]),
+        log_line(3, "nelder_mead", &[1000.0, 3.0], &["a", "b"]),
+    ];
+    std::fs::write(&log, lines.join("\n")).unwrap();
+    // without the flag, no parameter figure
+    let out = plot_log(&log, &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!dir.path().join("run.parameters.svg").exists());
+    let out = plot_log(&log, &["--parameters"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(dir.path().join("run.parameters.svg")).unwrap();
+    assert!(
+        svg.contains("best a") && svg.contains("best b"),
+        "a panel each"
+    );
+    let labels = numeric_labels(&svg);
+    for decade in ["1.0e1", "1.0e2"] {
+        assert!(
+            labels.iter().any(|l| l == decade),
+            "a's log axis: {labels:?}"
+        );
+    }
+    assert!(
+        labels.iter().any(|l| l == "2.5"),
+        "b's linear axis: {labels:?}"
+    );
+    let png = std::fs::read(dir.path().join("run.parameters.png")).unwrap();
+    assert_eq!(png_size(&png), (1800, 50 + 380));
+
+    std::fs::write(
+        &log,
+        [lines[0].clone(), log_line(2, "pso", &[3.0], &[])].join("\n"),
+    )
+    .unwrap();
+    let out = plot_log(&log, &["--parameters"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--parameters: iteration 2 has 1 parameters where the log names 2 (a, b)"),
+        "{err}"
+    );
+}
