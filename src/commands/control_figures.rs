@@ -70,7 +70,7 @@ pub fn write_one(s: &ControlScenario, q: &[ControlSample], dir: &Path) -> Result
             Panel::new(
                 "z3 against the actual total disturbance f = ÿ − b0·u",
                 "t [s]",
-                &format!("[{}]", sig.accel_unit),
+                &format!("total disturbance f, z3 [{}]", sig.accel_unit),
                 vec![
                     Series::dashed("f (plant model)", series(q, |p| p.total_disturbance)),
                     Series::line("z3", series(q, |p| p.z3)),
@@ -79,7 +79,11 @@ pub fn write_one(s: &ControlScenario, q: &[ControlSample], dir: &Path) -> Result
             Panel::new(
                 "tracking errors",
                 "t [s]",
-                "error",
+                // e1 is a rate's error: its unit is named apart
+                &format!(
+                    "errors r − y, e0 [{}]; e1 [{}]",
+                    sig.output_unit, sig.rate_unit
+                ),
                 vec![
                     Series::line(
                         format!("r − y [{}]", sig.output_unit),

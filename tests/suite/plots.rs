@@ -96,6 +96,21 @@ fn eval_plot_draws_the_tuned_set_beside_the_reference() {
             .unwrap_or_else(|e| panic!("{name}.png: {e}"));
         assert!(png.len() > 20_000, "{name}.png has content");
     }
+    // every Fig. 9 axis names its quantity and its unit (the PMDC motor's signals)
+    let fig9 = std::fs::read_to_string(
+        dir.path()
+            .join("iadrc-paper-pmdc_iadrc_pmdc_tuned_fig9.svg"),
+    )
+    .unwrap();
+    for axis in [
+        "speed [rad/s]",
+        "acceleration [rad/s²]",
+        "total disturbance f, z3 [rad/s³]",
+        "errors r − y, e0 [rad/s]; e1 [rad/s²]",
+        "u [V]",
+    ] {
+        assert!(fig9.contains(axis), "Fig. 9 has the axis `{axis}`");
+    }
     let svg = std::fs::read_to_string(dir.path().join(format!("{stem}_overlay.svg"))).unwrap();
     for label in ["SOND tuned", "SOND ref", "true derivative", "[units/s]"] {
         assert!(svg.contains(label), "the overlay names `{label}`");
