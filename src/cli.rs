@@ -159,7 +159,8 @@ pub struct FreqArgs {
     /// Lowest frequency in Hz.
     #[arg(long, default_value_t = 0.5)]
     pub f_min: f64,
-    /// Highest frequency in Hz.
+    /// Highest frequency in Hz (of a sampled-data scenario's update, the log grid runs on
+    /// to its Nyquist frequency).
     #[arg(long, default_value_t = 500.0)]
     pub f_max: f64,
     /// Number of log-spaced frequencies.

@@ -223,6 +223,42 @@ fn sampled_window(f: f64, ts: f64) -> f64 {
     (8.0 / (f * ts)).ceil().max(2000.0)
 }
 
+/// The `--points` log-spaced frequencies from `--f-min` to `--f-max`.
+fn log_grid(args: &FreqArgs) -> Vec<f64> {
+    let n = args.points;
+    (0..n)
+        .map(|i| args.f_min * (args.f_max / args.f_min).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+/// The frequencies of a sampled update's response at `ts`: those of `base` below the
+/// Nyquist frequency f_N = 1/(2·ts), the log grid's steps continued beyond `--f-max` up
+/// to f_N where `--f-max` stops short of it (at most `--points` more), and f_N itself (a sampled sine stream
+/// measures just below it, at the last whole number of periods its window resolves).
+fn sampled_grid(base: &[f64], args: &FreqArgs, ts: f64) -> Vec<f64> {
+    let nyquist = 0.5 / ts;
+    // a point within rounding of f_N is f_N
+    let below = nyquist * (1.0 - 1e-9);
+    let mut f: Vec<f64> = base.iter().copied().filter(|f| *f < below).collect();
+    if args.f_max < below {
+        // the grid's own steps, or (were they to take more than --points of them) --points
+        // steps evenly spread: the grid at most doubles, as admission counts
+        let ratio = (args.f_max / args.f_min).powf(1.0 / (args.points - 1) as f64);
+        let span = (nyquist / args.f_max).ln();
+        let steps = (span / ratio.ln()).ceil().min(args.points as f64).max(1.0) as usize;
+        let step = (span / steps as f64).max(ratio.ln());
+        f.extend(
+            (1..=steps)
+                .map(|k| args.f_max * (step * k as f64).exp())
+                .filter(|f| *f < below),
+        );
+    }
+    if args.f_min < nyquist {
+        f.push(nyquist);
+    }
+    f
+}
+
 /// The sine streams' size under the commands' limits, from the settings alone: each
 /// stream's steps under `max_steps` (which bounds its grid), and all of them (every
 /// method, frequency and amplitude) under `max_job_work`, before any frequency is
@@ -274,11 +310,7 @@ fn admit(s: &sim::Scenario, args: &FreqArgs) -> Result<()> {
         if let sim::stepping::Mode::Sampled { ts, .. } = s.mode {
             for (i, e) in s.methods.iter().enumerate() {
                 let settle = sampled_settle(&e.method, ts);
-                for k in 0..args.points {
-                    let f = args.f_min * (args.f_max / args.f_min).powf(k as f64 / (points - 1.0));
-                    if f >= 0.5 / ts {
-                        continue;
-                    }
+                for f in sampled_grid(&log_grid(args), args, ts) {
                     let steps = settle + sampled_window(f, ts);
                     let at = format!("methods[{i}].method");
                     let what = format!("samples of its sampled sine stream at {} Hz", figure(f));
@@ -326,10 +358,7 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
         bail!("--amplitudes: each must be > 0 (got {a})");
     }
     admit(&s, args)?;
-    let n = args.points;
-    let freqs: Vec<f64> = (0..n)
-        .map(|i| args.f_min * (args.f_max / args.f_min).powf(i as f64 / (n - 1) as f64))
-        .collect();
+    let freqs = log_grid(args);
     let sampled_ts = match s.mode {
         sim::stepping::Mode::Sampled { ts, .. } => Some(ts),
         sim::stepping::Mode::Continuous => None,
@@ -359,12 +388,11 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
         // Sampled-data: the update itself, up to the Nyquist frequency.
         let (mut discrete, mut sampled, mut discrete_tf) = (None, Vec::new(), None);
         if let Some(ts) = sampled_ts {
-            let below = |f: &&f64| **f < 0.5 / ts;
             let mut unstable = None;
             if let Some(d) = sim::discrete_response::DiscreteLinear::of(m, s.scheme, ts) {
-                let fs: Vec<f64> = dense.iter().filter(below).copied().collect();
+                let fs = sampled_grid(&dense, args, ts);
                 let mut f = if d.is_stable() {
-                    let z: Vec<_> = fs.iter().map(|f| d.response(TAU * f)).collect();
+                    let (fs, z) = closed_form(&fs, ts, |w| d.response(w));
                     let mut f = frd(None, &fs, &z, None);
                     f.step_s = Some(vec![ts; fs.len()]);
                     f
@@ -385,8 +413,8 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
                 discrete_tf = Some(d.transfer_function());
             } else if let Some(filter) = m.filter() {
                 // a discrete-time baseline: its closed form from its taps or matrices
-                let fs: Vec<f64> = dense.iter().filter(below).copied().collect();
-                let z: Vec<_> = fs.iter().map(|f| filter.response(TAU * f)).collect();
+                let (fs, z) =
+                    closed_form(&sampled_grid(&dense, args, ts), ts, |w| filter.response(w));
                 let mut f = frd(None, &fs, &z, None);
                 f.step_s = Some(vec![ts; fs.len()]);
                 discrete = Some(f);
@@ -399,9 +427,8 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
                     sampled.push(f);
                     continue;
                 }
-                let points: Result<Vec<(f64, (f64, f64))>, _> = freqs
+                let points: Result<Vec<(f64, (f64, f64))>, _> = sampled_grid(&freqs, args, ts)
                     .iter()
-                    .filter(below)
                     .map(|f| {
                         sim::discrete_response::sampled_stream(
                             m,
@@ -537,6 +564,25 @@ pub fn run(args: &FreqArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// A closed-form response `h(ω)` on the frequencies `fs` (which end at the Nyquist
+/// frequency of `ts`); where it is singular at f_N (a pole on z = −1 would make the update
+/// unstable, but a zero in the denominator's evaluation is not ruled out), the point
+/// just below it instead.
+fn closed_form(fs: &[f64], ts: f64, h: impl Fn(f64) -> (f64, f64)) -> (Vec<f64>, Vec<(f64, f64)>) {
+    let nyquist = 0.5 / ts;
+    fs.iter()
+        .map(|&f| {
+            let z = h(TAU * f);
+            if f >= nyquist && !(z.0.is_finite() && z.1.is_finite()) {
+                let f = nyquist * (1.0 - 1e-6);
+                (f, h(TAU * f))
+            } else {
+                (f, z)
+            }
+        })
+        .unzip()
+}
+
 fn render_csv(r: &Report) -> String {
     let mut out =
         "method,kind,amplitude,frequency_hz,omega_rad_s,re,im,gain_db,phase_deg,thd,step_s\n"
@@ -610,6 +656,19 @@ fn bode(r: &Report) -> Figure {
             mag.push(Series::line(name.clone(), zip(&e.frequency_hz, &e.gain_db)));
             phase.push(Series::line(name, zip(&e.frequency_hz, &e.phase_deg)));
         }
+        // the sampled update's Nyquist frequency, a vertical line over each panel's data
+        let ts = m
+            .discrete
+            .iter()
+            .chain(&m.sampled)
+            .find_map(|f| f.step_s.as_ref()?.first().copied());
+        if let Some(ts) = ts {
+            for lines in [&mut mag, &mut phase] {
+                if let Some(marker) = nyquist_marker(lines, 0.5 / ts) {
+                    lines.push(marker);
+                }
+            }
+        }
         let title = match &m.linearisation {
             Some(l) => format!(
                 "{}: ωn = {:.1} rad/s, ξ = {:.4}, bandwidth {:.1} Hz",
@@ -643,6 +702,23 @@ fn bode(r: &Report) -> Figure {
         panels,
         columns: 2,
     }
+}
+
+/// A dashed vertical line at `f_n` spanning the y values of `lines` (none without data).
+fn nyquist_marker(lines: &[Series], f_n: f64) -> Option<Series> {
+    let (lo, hi) = lines
+        .iter()
+        .flat_map(|s| s.points.iter().map(|q| q.1))
+        .filter(|y| y.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
+            (l.min(y), h.max(y))
+        });
+    (lo <= hi).then(|| {
+        Series::dashed(
+            format!("Nyquist f_N = {f_n} Hz"),
+            vec![(f_n, lo), (f_n, hi)],
+        )
+    })
 }
 
 fn zip(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {

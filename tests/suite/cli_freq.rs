@@ -190,3 +190,60 @@ fn freq_gives_a_filters_closed_form_response_and_transfer_function() {
         201
     );
 }
+
+/// On a sampled-data scenario the sampled update's grid ends at the Nyquist frequency
+/// whatever `--f-max` is: at 10 kHz the default `--f-max 500` stopped it at 500 Hz (and a
+/// larger one at the last log point below 5000 Hz); now the closed form in z is given at
+/// f_N = 5000 Hz itself, the sine stream through the run just below it (the last whole
+/// number of periods its window resolves), the log steps continued from 500 Hz up to it,
+/// and the Bode plot marks f_N.
+#[test]
+fn freq_ends_the_sampled_grid_at_nyquist() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args([
+            "freq",
+            "configs/signals/encoder_speed_profile.json",
+            "--set",
+            r#"methods=[{"method": {"kind": "kalman", "states": 3, "q_over_r": 1e6}}]"#,
+            "--points",
+            "7",
+            "--out",
+        ])
+        .arg(dir.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("freq.json")).unwrap())
+            .unwrap();
+    let col = |x: &serde_json::Value, k: &str| -> Vec<f64> {
+        x[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let m = &v["methods"][0];
+    let (d, s) = (&m["discrete"], &m["sampled"][0]);
+    let (fd, fs) = (col(d, "frequency_hz"), col(s, "frequency_hz"));
+    // 0.5 … 500 Hz in 6 steps of 10^0.5: and on, 1581 Hz and 5000 Hz
+    assert_eq!(fd.len(), 9, "{fd:?}");
+    assert_eq!(*fd.last().unwrap(), 5000.0, "{fd:?}");
+    assert!((fd[7] - 500.0 * 10f64.sqrt()).abs() < 1e-9, "{fd:?}");
+    assert!(fd.windows(2).all(|w| w[0] < w[1]), "{fd:?}");
+    let last = *fs.last().unwrap();
+    assert!(last < 5000.0 && last > 4990.0, "{fs:?}");
+    assert_eq!(fs.len(), fd.len());
+    // the closed form at f_N and the stream just below it: finite, and the same gain
+    // within what 5 Hz of a smooth roll-off changes (the Kalman filter's −76 dB there)
+    let (gd, gs) = (col(d, "gain_db"), col(s, "gain_db"));
+    let (a, b) = (*gd.last().unwrap(), *gs.last().unwrap());
+    assert!(a.is_finite() && (a - b).abs() < 0.1, "{a} dB vs {b} dB");
+    let svg = std::fs::read_to_string(dir.path().join("bode.svg")).unwrap();
+    assert!(
+        svg.contains("Nyquist f_N = 5000 Hz"),
+        "the Bode plot marks f_N"
+    );
+}
