@@ -232,10 +232,11 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Tick labels with enough digits to tell ticks `range/5` apart.
+/// Tick labels with enough digits to tell the ticks apart: plotters puts at most 10 on an
+/// axis (its default), 1, 2 or 5 × 10^k apart, so at least `range/10`.
 fn tick_formatter(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
     let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
-    let decimals = (-(span / 5.0).log10()).ceil().clamp(0.0, 12.0) as usize;
+    let decimals = (-(span / 10.0).log10()).ceil().clamp(0.0, 12.0) as usize;
     let sci = lo.abs().max(hi.abs()) >= 1e5 || (span < 1e-4 && lo.abs().max(hi.abs()) < 1e-3);
     move |v: &f64| {
         if sci {

@@ -58,14 +58,25 @@ fn slug(s: &str) -> String {
         .to_string()
 }
 
-/// The error's range over the samples at or after the settle time inside the metric
-/// window, padded by 10 % (none if there are no such samples).
-fn settled_range(s: &Scenario, samples: &[Sample]) -> Option<(f64, f64)> {
-    let from = s.window.settle_time.max(s.window.start);
-    let (lo, hi) = samples
+/// The time from which the settled indices count: the settle time, within the window.
+fn settled_from(s: &Scenario) -> f64 {
+    s.window.settle_time.max(s.window.start)
+}
+
+/// The range of the values `fs` of `runs`' samples at or after the settle time inside
+/// the metric window, padded by 10 % (none if there are no such samples): a start-up
+/// transient does not flatten the rest.
+fn settled_range(
+    s: &Scenario,
+    runs: &[&[Sample]],
+    fs: &[fn(&Sample) -> f64],
+) -> Option<(f64, f64)> {
+    let from = settled_from(s);
+    let (lo, hi) = runs
         .iter()
+        .flat_map(|r| r.iter())
         .filter(|q| q.t >= from && q.t < s.window.end)
-        .map(Sample::error)
+        .flat_map(|q| fs.iter().map(move |f| f(q)))
         .filter(|e| e.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), e| {
             (a.min(e), b.max(e))
@@ -74,6 +85,36 @@ fn settled_range(s: &Scenario, samples: &[Sample]) -> Option<(f64, f64)> {
         let pad = 0.1 * (hi - lo);
         (lo - pad, hi + pad)
     })
+}
+
+/// The samples of the start-up, before the settle time (none when the indices count
+/// from the first sample).
+fn start_up<'a>(s: &Scenario, samples: &'a [Sample]) -> &'a [Sample] {
+    let from = settled_from(s);
+    let n = samples.iter().take_while(|q| q.t <= from).count();
+    if n < 2 || samples.first().is_some_and(|q| q.t >= from) {
+        &[]
+    } else {
+        &samples[..n]
+    }
+}
+
+fn truth(q: &Sample) -> f64 {
+    q.truth
+}
+
+fn estimate(q: &Sample) -> f64 {
+    q.estimate
+}
+
+/// The start-up's own panel, fitted to all of it (what the settled ranges leave out).
+fn start_up_panel(s: &Scenario, lines: Vec<Series>) -> Panel {
+    Panel::new(
+        format!("start-up, t ≤ {} s (its whole range)", settled_from(s)),
+        "t [s]",
+        "dr/dt [units/s]",
+        lines,
+    )
 }
 
 /// Write the per-method figures and the overlay for scenario `s` into `dir`.
@@ -86,7 +127,7 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
         } else {
             step.clone()
         };
-        let fig = Figure {
+        let mut fig = Figure {
             title: format!(
                 "{}{}: {} ({})",
                 t.label,
@@ -109,19 +150,24 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                         Series::line("tracked", series(&t.samples, |q| q.tracked)),
                     ],
                 ),
-                Panel::new(
-                    "derivative",
-                    "t [s]",
-                    "dr/dt [units/s]",
-                    vec![
-                        Series::dashed("true derivative", series(&t.samples, |q| q.truth)),
-                        Series::line("estimate", series(&t.samples, |q| q.estimate)),
-                    ],
-                ),
                 Panel {
-                    // the range of the samples the settled indices cover: a start-up
-                    // transient does not flatten the rest
-                    y_range: settled_range(s, &t.samples),
+                    y_range: settled_range(s, &[&t.samples], &[truth, estimate]),
+                    ..Panel::new(
+                        format!(
+                            "derivative (range from t ≥ {} s)",
+                            settled_from(s)
+                        ),
+                        "t [s]",
+                        "dr/dt [units/s]",
+                        vec![
+                            Series::dashed("true derivative", series(&t.samples, truth)),
+                            Series::line("estimate", series(&t.samples, estimate)),
+                        ],
+                    )
+                },
+                Panel {
+                    // the range of the samples the settled indices cover
+                    y_range: settled_range(s, &[&t.samples], &[Sample::error]),
                     shade: Some((
                         s.window.start,
                         s.window.end,
@@ -130,7 +176,7 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                     ..Panel::new(
                         format!(
                             "error e = true − estimate (range from t ≥ {} s; indices on [{}, {}) s)",
-                            s.window.settle_time.max(s.window.start),
+                            settled_from(s),
                             s.window.start,
                             s.window.end
                         ),
@@ -141,6 +187,16 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                 },
             ],
         };
+        let early = start_up(s, &t.samples);
+        if !early.is_empty() {
+            fig.panels.push(start_up_panel(
+                s,
+                vec![
+                    Series::dashed("true derivative", series(early, truth)),
+                    Series::line("estimate", series(early, estimate)),
+                ],
+            ));
+        }
         written.extend(plot::save(
             &fig,
             dir,
@@ -150,14 +206,24 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
     if let Some(first) = traces.first() {
         let mut lines = vec![Series::dashed(
             "true derivative",
-            series(&first.samples, |q| q.truth),
+            series(&first.samples, truth),
         )];
         lines.extend(
             traces
                 .iter()
-                .map(|t| Series::line(t.label, series(&t.samples, |q| q.estimate))),
+                .map(|t| Series::line(t.label, series(&t.samples, estimate))),
         );
-        let fig = Figure {
+        let runs: Vec<&[Sample]> = traces.iter().map(|t| t.samples.as_slice()).collect();
+        let mut early = vec![Series::dashed(
+            "true derivative",
+            series(start_up(s, &first.samples), truth),
+        )];
+        early.extend(
+            traces
+                .iter()
+                .map(|t| Series::line(t.label, series(start_up(s, &t.samples), estimate))),
+        );
+        let mut fig = Figure {
             title: format!(
                 "all estimates: {} ({}){}",
                 s.name,
@@ -169,13 +235,22 @@ pub fn write(s: &Scenario, traces: &[Trace<'_>], dir: &Path) -> Result<Vec<PathB
                 }
             ),
             columns: 1,
-            panels: vec![Panel::new(
-                "derivative estimates",
-                "t [s]",
-                "dr/dt [units/s]",
-                lines,
-            )],
+            panels: vec![Panel {
+                y_range: settled_range(s, &runs, &[truth, estimate]),
+                ..Panel::new(
+                    format!(
+                        "derivative estimates (range from t ≥ {} s)",
+                        settled_from(s)
+                    ),
+                    "t [s]",
+                    "dr/dt [units/s]",
+                    lines,
+                )
+            }],
         };
+        if !start_up(s, &first.samples).is_empty() {
+            fig.panels.push(start_up_panel(s, early));
+        }
         written.extend(plot::save(
             &fig,
             dir,

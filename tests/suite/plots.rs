@@ -34,8 +34,9 @@ fn figures_for_every_method_and_the_overlay() {
     let methods = ["hgtd", "red", "hcnd", "rcnd", "reucaod", "sond"];
     for (stem, height) in methods
         .iter()
-        .map(|m| (format!("paper_case1_{m}"), 50 + 3 * 380))
-        .chain([("paper_case1_overlay".to_string(), 50 + 380)])
+        // input, derivative, error and the start-up before the settle time (0.5 s)
+        .map(|m| (format!("paper_case1_{m}"), 50 + 4 * 380))
+        .chain([("paper_case1_overlay".to_string(), 50 + 2 * 380)])
     {
         let png = std::fs::read(dir.path().join(format!("{stem}.png"))).unwrap();
         assert_eq!(png_size(&png), (900, height), "{stem}.png");
@@ -52,6 +53,11 @@ fn figures_for_every_method_and_the_overlay() {
         assert!(
             svg.matches("<polyline").count() >= 2,
             "{stem}.svg has lines"
+        );
+        // the derivative's range is the settled samples', the start-up has its own panel
+        assert!(
+            svg.contains("(range from t ≥ 0.5 s)") && svg.contains("start-up, t ≤ 0.5 s"),
+            "{stem}.svg: settled range and start-up panel"
         );
     }
     let svg = std::fs::read_to_string(dir.path().join("paper_case1_hcnd.svg")).unwrap();
