@@ -159,7 +159,8 @@ pub struct FreqArgs {
     /// Lowest frequency in Hz.
     #[arg(long, default_value_t = 0.5)]
     pub f_min: f64,
-    /// Highest frequency in Hz.
+    /// Highest frequency in Hz (of a sampled-data scenario's update, the log grid runs on
+    /// to its Nyquist frequency).
     #[arg(long, default_value_t = 500.0)]
     pub f_max: f64,
     /// Number of log-spaced frequencies.
@@ -391,6 +392,10 @@ pub struct PlotLogArgs {
     /// Output directory (default: beside the log).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Also draw the best parameters' traces (`<name>.parameters.svg|png`, a panel per
+    /// parameter, on a log axis where its values span a decade or more).
+    #[arg(long)]
+    pub parameters: bool,
 }
 
 /// `sond simulate`.
