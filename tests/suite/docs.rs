@@ -396,7 +396,10 @@ fn every_set_example_in_every_help_applies_to_the_files_of_its_command() {
         ("compare", vec![scenario]),
         ("freq", vec![scenario]),
         ("tune", vec![tuning]),
-        ("design", vec!["configs/tune/design_noise_spectrum.json", tuning]),
+        (
+            "design",
+            vec!["configs/tune/design_noise_spectrum.json", tuning],
+        ),
         ("front", vec![tuning]),
         ("sensitivity", vec![tuning]),
         ("simulate", vec![controller]),

@@ -97,7 +97,13 @@ fn paths() -> Vec<(Simd, usize)> {
             );
             continue;
         }
-        for widest in [4, 8] {
+        // AVX-512's kernels are 4, 8 and 16 lanes wide, AVX2's 4 and 8
+        let widths: &[usize] = match simd {
+            Simd::Avx512 => &[4, 8, 16],
+            Simd::Avx2 => &[4, 8],
+            _ => &[4],
+        };
+        for &widest in widths {
             v.push((simd, widest));
         }
     }
@@ -105,7 +111,7 @@ fn paths() -> Vec<(Simd, usize)> {
 }
 
 /// Every block kind, both modes, every scheme (of the plant, and of the sampled
-/// controller): 11 candidates (a full piece and a remainder of each kernel), lane by lane
+/// controller): 19 candidates (a full piece and a remainder of each kernel), lane by lane
 /// the scalar path's figures, bit for bit.
 #[test]
 fn every_lane_equals_the_scalar_path_bit_for_bit() {
@@ -124,7 +130,7 @@ fn every_lane_equals_the_scalar_path_bit_for_bit() {
                 ] {
                     let doc = document(mode.clone(), scheme);
                     let s = build(&doc);
-                    let cs = candidates(&doc, &t, &l, &o, 11);
+                    let cs = candidates(&doc, &t, &l, &o, 19);
                     let want = scalar(&s, &cs);
                     assert!(
                         want.iter().any(|m| m.is_ok()),

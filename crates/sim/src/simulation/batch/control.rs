@@ -26,7 +26,7 @@ use crate::plant::{OnPlant, Plant, WithPlant};
 const MAX_READS: usize = 16;
 
 /// The widest kernel's lanes.
-const WIDEST: usize = 8;
+const WIDEST: usize = 16;
 
 /// The constants one block function reads, in the order it reads them, each a lane of
 /// the candidates' values.
@@ -181,7 +181,7 @@ impl<T: Lane> Gains<T> for LaneGains<T> {
 /// for it, bit for bit.
 ///
 /// Candidates of the same block kinds (and actuator limit or none) go in pieces through the
-/// widest kernel `simd` has (AVX-512: 8 lanes, AVX2: 4), a remainder through the narrowest
+/// widest kernel `simd` has (AVX-512: 16 lanes, AVX2: 8), a remainder through the narrowest
 /// that holds it, padded with copies of its last candidate (lanes are independent);
 /// candidates of other kinds than the first's, or every candidate on a CPU without the
 /// lanes, one by one through the scalar path. `widest` caps the lanes of a piece (for
@@ -218,11 +218,14 @@ struct Batch<'a, P> {
 }
 
 /// The widths of the kernels on `simd`, narrowest first (each width is another
-/// compiled copy of the loop: two, and the scalar path).
+/// compiled copy of the loop: four, and the scalar path). The widest run two vectors
+/// side by side (16 lanes on AVX-512, 8 on AVX2): the loop's chains of dependent
+/// operations (the double-double logarithm of every power) leave the vector units idle
+/// half the time on one vector, and a second independent one fills them.
 fn widths(simd: Simd) -> &'static [usize] {
     match simd.resolve() {
-        Simd::Avx512 => &[4, 8],
-        Simd::Avx2 => &[4],
+        Simd::Avx512 => &[4, 8, 16],
+        Simd::Avx2 => &[4, 8],
         _ => &[1],
     }
 }
@@ -304,12 +307,14 @@ fn kernels<P, Q: Plant>(
     steps: usize,
     acc: &ControlAccumulator,
 ) -> Option<Lanes> {
-    use crate::lanes::x86::{avx2, avx512, F4, F8};
+    use crate::lanes::x86::{avx2, avx512, Pair, F4, F8};
     // each kernel compiled with its lanes' features (a CPU without them, which
     // `Simd::resolve` has ruled out, would get the scalar path)
     match (simd.resolve(), lanes.len()) {
         (Simd::Avx512 | Simd::Avx2, 4) => avx2(call::<F4, P, Q>(on, lanes, h, steps, acc)).ok()?,
+        (Simd::Avx2, 8) => avx2(call::<Pair<F4, F4>, P, Q>(on, lanes, h, steps, acc)).ok()?,
         (Simd::Avx512, 8) => avx512(call::<F8, P, Q>(on, lanes, h, steps, acc)).ok()?,
+        (Simd::Avx512, 16) => avx512(call::<Pair<F8, F8>, P, Q>(on, lanes, h, steps, acc)).ok()?,
         _ => None,
     }
 }
