@@ -39,6 +39,11 @@ pub enum Command {
     /// The lag/noise trade-off: each family tuned on lag + λ·noise for a sweep of λ, the
     /// fronts on one plot, the config's reference set (Table I's) placed against them.
     Front(FrontArgs),
+    /// Tune one tuning config at every point of a sweep config (a grid or a list of field
+    /// overrides: weights, seeds, scenarios, plant numbers), one record per job, sharded
+    /// across processes or machines (Slurm job arrays, Kubernetes Indexed Jobs) and merged
+    /// into one summary and front.
+    Sweep(SweepArgs),
     /// At a parameter point (default: the reference, the paper's), each index's normalised
     /// gradient and Hessian by finite differences, its eigen-directions (identifiable
     /// combinations and ridges), and whether the point is stationary for it.
@@ -324,6 +329,67 @@ pub struct SensitivityArgs {
     /// Worker threads for the evaluations (default: all cores); results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
+}
+
+/// `sond sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Run a sweep (or one shard of it), or merge shards.
+    #[command(subcommand)]
+    pub command: SweepCommand,
+}
+
+/// `sond sweep run` / `sond sweep merge`.
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Run the jobs of a sweep config, or of one shard of it, one after another (each on
+    /// every thread), writing <out>/<sweep>-NNN.json (the tuned record) and its log per job,
+    /// then the shard's manifest <out>/<sweep>.shard-K-of-N.json. The shard is --shard K/N,
+    /// else SLURM_ARRAY_TASK_ID (less SLURM_ARRAY_TASK_MIN) of SLURM_ARRAY_TASK_COUNT, else
+    /// JOB_COMPLETION_INDEX of --shards N, else the whole sweep (shard 1 of 1).
+    Run(SweepRunArgs),
+    /// Merge the shard manifests found in the directories (every shard of one sweep, once
+    /// each) and the records beside them into a summary JSON, with the front of the
+    /// sweep's two figures (and its plot: <file stem>_front.svg and .png beside it).
+    Merge(SweepMergeArgs),
+}
+
+/// `sond sweep run`.
+#[derive(Debug, Args)]
+pub struct SweepRunArgs {
+    /// The sweep config (configs/sweeps/*.json).
+    #[arg(value_name = "SWEEP")]
+    pub config: PathBuf,
+    /// Run only shard K of N, K counted from 1 (job i, from 0, is in shard i mod N + 1);
+    /// the scheduler's variables are then not read.
+    #[arg(long, value_name = "K/N", value_parser = app::sweep::Shard::parse)]
+    pub shard: Option<app::sweep::Shard>,
+    /// The number of shards: required with JOB_COMPLETION_INDEX (a Kubernetes Indexed Job's
+    /// `completions`), checked against --shard or SLURM_ARRAY_TASK_COUNT otherwise.
+    #[arg(long, value_name = "N")]
+    pub shards: Option<usize>,
+    /// Directory for the records, logs and the shard's manifest (shared by every shard, or
+    /// one per shard: `sond sweep merge` takes several).
+    #[arg(long, default_value = "out/sweep", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Worker threads for the candidates (default: all cores); results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// List the shard's jobs and their overrides (every job validated) without running them.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// `sond sweep merge`.
+#[derive(Debug, Args)]
+pub struct SweepMergeArgs {
+    /// Directories holding shard manifests and their records.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// The summary JSON to write (every job by index: overrides, cost, figures, free
+    /// parameters; and the front).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
 }
 
 /// `sond front`.

@@ -17,6 +17,7 @@ mod schema;
 mod sensitivity;
 mod serve;
 mod simulate;
+mod sweep;
 mod table;
 mod text_table;
 mod tune;
@@ -36,6 +37,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval(args) => eval::run(&args),
         Command::Design(args) => design::run(&args),
         Command::Front(args) => front::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Sensitivity(args) => sensitivity::run(&args),
         Command::PlotLog(args) => plot_log::run(&args),
         Command::Simulate(args) => simulate::run(&args),

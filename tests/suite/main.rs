@@ -22,4 +22,5 @@ mod schema;
 mod serve;
 mod simulate;
 mod strict_input;
+mod sweep;
 mod validate;

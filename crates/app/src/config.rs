@@ -110,6 +110,15 @@ impl Override {
         Ok(Self { path, value })
     }
 
+    /// The override of the field at `path` (written as for [`Override::parse`]) with
+    /// `value`: a sweep's grid and list points are overrides too.
+    pub fn new(path: &str, value: Value) -> Result<Self, String> {
+        Ok(Self {
+            path: split_path(path).map_err(|e| format!("`{path}`: {e}"))?,
+            value,
+        })
+    }
+
     /// Apply to a JSON document: objects gain missing keys (so that a misspelt field
     /// is caught as unknown by validation), arrays are indexed by number.
     pub fn apply(&self, root: &mut Value) -> Result<()> {

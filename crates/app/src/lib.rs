@@ -15,3 +15,4 @@ pub mod runner;
 pub mod schema;
 pub mod schema_check;
 pub mod strict_json;
+pub mod sweep;

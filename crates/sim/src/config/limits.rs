@@ -86,6 +86,11 @@ impl Limits {
     }
 }
 
+/// The most jobs one sweep config (`sond sweep`) expands to, its grid's product of value
+/// counts or its list's length, checked before any job is built: each job is a whole
+/// tuning run, so ten thousand is far more than a cluster's day of them.
+pub const MAX_SWEEP_JOBS: u64 = 10_000;
+
 impl Default for Limits {
     fn default() -> Self {
         Limits::CLI

@@ -1,0 +1,14 @@
+//! Sweeps (`sond sweep`): a sweep config, a grid or a list of `--set`-style overrides of one
+//! tuning config, expanded into independent tuning jobs ([`spec`]); the jobs split into
+//! shards that separate processes (a Slurm job array, a Kubernetes Indexed Job) run, each
+//! writing its records and a manifest ([`shard`]); and the manifests merged into one summary
+//! and front, refusing a missing, repeated or foreign shard ([`merge`]). The jobs themselves
+//! run through [`crate::runner::run_job`], as `sond tune`'s do.
+
+pub mod merge;
+pub mod shard;
+pub mod spec;
+
+pub use merge::{merge, FrontPoint, Manifest, ManifestJob, Summary, SummaryJob};
+pub use shard::{Shard, ShardEnv};
+pub use spec::{load, Axis, FrontSpec, Sweep, SweepJob, SweepSpec};

@@ -1,0 +1,230 @@
+//! `sond sweep run` and `sond sweep merge`: a sweep config's jobs (or one shard of them)
+//! run through `runner::run_job`, one after another, each on every thread (the tuner's
+//! results do not depend on the thread count, and one job's candidates already fill the
+//! machine, so jobs side by side would only share the cores and each take longer); then the
+//! shard's manifest. Merging reads the manifests and records (`app::sweep::merge`) and
+//! writes the summary and the front's plot. Exits 130 when interrupted (the job's best so
+//! far is written, no manifest), 3 when a job fails.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use app::exit::INTERRUPTED;
+use app::fsutil::{ensure_dir, write_atomic};
+use app::runner::{run_job, stop_on_ctrl_c, threads};
+use app::sweep::{shard, Manifest, ManifestJob, ShardEnv, Summary};
+use tune::{Flow, LogRecord};
+
+use super::text_table::{self, left, right};
+use crate::cli::{SweepArgs, SweepCommand, SweepMergeArgs, SweepRunArgs};
+use crate::plot::{self, Figure, Panel, Series};
+
+/// Run `sond sweep …`.
+pub fn run(args: &SweepArgs) -> Result<ExitCode> {
+    match &args.command {
+        SweepCommand::Run(a) => run_shard(a),
+        SweepCommand::Merge(a) => merge(a),
+    }
+}
+
+fn run_shard(args: &SweepRunArgs) -> Result<ExitCode> {
+    let sweep = app::sweep::load(&args.config)?;
+    let (shard, source) = shard::choose(args.shard, args.shards, &ShardEnv::from_process())?;
+    let mine: Vec<_> = sweep.jobs.iter().filter(|j| shard.holds(j.index)).collect();
+    let threads = threads(args.threads);
+    eprintln!(
+        "sweep {} ({}, base {}): {} jobs; {shard} ({source}): {} of them, one after another on \
+         {threads} thread(s), into {}",
+        sweep.spec.name,
+        args.config.display(),
+        sweep.base.display(),
+        sweep.jobs.len(),
+        mine.len(),
+        args.out.display()
+    );
+    if args.dry_run {
+        for j in &mine {
+            println!("{}  {}", j.name, point(&j.overrides));
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    ensure_dir(&args.out)?;
+    let stop = stop_on_ctrl_c();
+    let mut done = Vec::with_capacity(mine.len());
+    for (n, j) in mine.iter().enumerate() {
+        let files = super::tune::files(&args.out, &j.name, Some(&sweep.base));
+        let mut watch = |_: &LogRecord| {
+            if stop.load(Ordering::SeqCst) {
+                Flow::Interrupt
+            } else {
+                Flow::Continue
+            }
+        };
+        let t0 = Instant::now();
+        let r = run_job(&j.job, &files, threads, None, &mut watch).with_context(|| {
+            format!(
+                "sweep {}: job {} ({})",
+                sweep.spec.name,
+                j.name,
+                point(&j.overrides)
+            )
+        })?;
+        eprintln!(
+            "[{}/{}] {}: cost {}, {:.1} s  ({})",
+            n + 1,
+            mine.len(),
+            j.name,
+            r.tuned.cost.map_or("failed".into(), |c| format!("{c:.6e}")),
+            t0.elapsed().as_secs_f64(),
+            point(&j.overrides)
+        );
+        if r.interrupted {
+            eprintln!(
+                "interrupted: {} holds job {}'s best so far; the manifest of {shard} is not written \
+                 (run the shard again to complete it)",
+                files.record.display(),
+                j.name
+            );
+            return Ok(ExitCode::from(INTERRUPTED));
+        }
+        done.push(ManifestJob {
+            index: j.index,
+            name: j.name.clone(),
+            overrides: j.overrides.iter().cloned().collect::<BTreeMap<_, _>>(),
+            record: format!("{}.json", j.name),
+            record_hash: r.config_hash.clone(),
+        });
+    }
+    let manifest = Manifest {
+        schema_version: app::sweep::merge::MANIFEST_VERSION,
+        sweep: sweep.spec.name.clone(),
+        sweep_hash: sweep.hash.clone(),
+        jobs_total: sweep.jobs.len(),
+        shard: shard.index + 1,
+        shards: shard.count,
+        front: sweep.spec.front.clone(),
+        jobs: done,
+    };
+    let path = args.out.join(shard.manifest_name(&sweep.spec.name));
+    write_atomic(
+        &path,
+        (serde_json::to_string_pretty(&manifest)? + "\n").as_bytes(),
+    )?;
+    eprintln!("wrote {}", path.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A point's overrides as one line.
+fn point(overrides: &[(String, serde_json::Value)]) -> String {
+    let parts: Vec<String> = overrides.iter().map(|(p, v)| format!("{p}={v}")).collect();
+    parts.join(" ")
+}
+
+fn merge(args: &SweepMergeArgs) -> Result<ExitCode> {
+    let summary = app::sweep::merge(&args.dirs)?;
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        ensure_dir(dir)?;
+    }
+    write_atomic(
+        &args.out,
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    println!("{}", report(&summary));
+    eprintln!("wrote {}", args.out.display());
+    if summary.front.is_some() {
+        for p in draw(&summary, &args.out)? {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report(s: &Summary) -> String {
+    let on_front = |i: usize| {
+        s.front
+            .as_ref()
+            .is_some_and(|f| f.iter().any(|p| p.index == i))
+    };
+    let mut header = vec!["job".to_string(), "cost".into(), "cost ratio".into()];
+    if let Some(f) = &s.front_figures {
+        header.extend([f.x.clone(), f.y.clone(), "front".into()]);
+    }
+    header.push("point".into());
+    let mut cols = vec![left(0), right(2), right(2)];
+    if s.front_figures.is_some() {
+        cols.extend([right(2), right(2), left(2)]);
+    }
+    cols.push(left(2));
+    let num = |v: Option<f64>| v.map_or("–".to_string(), |c| format!("{c:.4e}"));
+    let mut grid = vec![header];
+    for j in &s.jobs {
+        let mut row = vec![j.name.clone(), num(j.cost), num(j.cost_ratio)];
+        if let Some(f) = &s.front_figures {
+            row.extend([
+                num(j.figures.get(&f.x).copied()),
+                num(j.figures.get(&f.y).copied()),
+                if on_front(j.index) {
+                    "*".into()
+                } else {
+                    String::new()
+                },
+            ]);
+        }
+        let pt: Vec<(String, serde_json::Value)> = j
+            .overrides
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        row.push(point(&pt));
+        grid.push(row);
+    }
+    let mut out = format!("sweep {}: {} jobs\n", s.sweep, s.jobs.len());
+    out.push_str(&text_table::lines(&cols, &grid).join("\n"));
+    if let (Some(f), Some(front)) = (&s.front_figures, &s.front) {
+        out.push_str(&format!(
+            "\nfront ({} and {} both minimised): {} of {} jobs are on it (*)",
+            f.x,
+            f.y,
+            front.len(),
+            s.jobs.len()
+        ));
+    }
+    out
+}
+
+/// The front as a line through its points, beside the summary: `<stem>_front.svg|png`;
+/// log axes where every point is positive.
+fn draw(s: &Summary, out: &Path) -> Result<[std::path::PathBuf; 2]> {
+    let (Some(f), Some(front)) = (&s.front_figures, &s.front) else {
+        unreachable!("called with a front");
+    };
+    let pts: Vec<(f64, f64)> = front.iter().map(|p| (p.x, p.y)).collect();
+    let log = pts.iter().all(|&(x, y)| x > 0.0 && y > 0.0);
+    let mut panel = Panel::new(
+        format!(
+            "non-dominated jobs of the sweep ({} of {})",
+            front.len(),
+            s.jobs.len()
+        ),
+        &f.x,
+        &f.y,
+        vec![Series::line("front", pts)],
+    );
+    panel.log_x = log;
+    panel.log_y = log;
+    let fig = Figure {
+        title: format!("sond sweep: {}", s.sweep),
+        panels: vec![panel],
+        columns: 1,
+    };
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
+    plot::save(&fig, &dir, &format!("{stem}_front"))
+}
