@@ -17,7 +17,9 @@ use app::schema_check::check;
 /// The kind of a config or record, told by its top-level fields.
 pub fn kind_of(doc: &Value) -> Option<&'static str> {
     let o = doc.as_object()?;
-    if o.contains_key("tuned") || o.contains_key("termination") {
+    if o.contains_key("base") && (o.contains_key("grid") || o.contains_key("list")) {
+        Some("sweep")
+    } else if o.contains_key("tuned") || o.contains_key("termination") {
         Some("tuned")
     } else if o.contains_key("objective") || o.contains_key("free") {
         Some("tune")
@@ -72,8 +74,8 @@ pub fn validate_text(
             vec![Problem {
                 path: "(top level)".into(),
                 message: "cannot tell the kind of file: expected a scenario config (`methods`), a \
-                          controller config (`controller`), a tuning config (`objective`) or a \
-                          tuned record (`tuned`)"
+                          controller config (`controller`), a tuning config (`objective`), a \
+                          tuned record (`tuned`) or a sweep config (`base` and `grid` or `list`)"
                     .into(),
             }],
         );
@@ -110,6 +112,14 @@ pub fn validate_text(
                 Ok(()) => s.validate().err(),
             }
         }),
+        // expanded as `sond sweep run` expands it: every job built and validated
+        "sweep" => match app::sweep::load_text(name, text, o, base) {
+            Ok(_) => Vec::new(),
+            Err(e) => vec![Problem {
+                path: "(sweep)".into(),
+                message: format!("{e:#}"),
+            }],
+        },
         _ => semantic::<tune::TunedRecord, _>(name, text, o, |r| {
             match app::records::attach_tune(&mut r.config, base, name) {
                 Err(e) => read(e),

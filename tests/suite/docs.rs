@@ -236,11 +236,9 @@ fn shown_commands() -> Vec<Shown> {
     out
 }
 
-fn help(sub: Option<&str>) -> String {
+fn help(sub: &[&str]) -> String {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_sond"));
-    if let Some(s) = sub {
-        cmd.arg(s);
-    }
+    cmd.args(sub);
     let o = cmd.arg("--help").output().unwrap();
     assert!(o.status.success());
     String::from_utf8(o.stdout).unwrap()
@@ -254,7 +252,7 @@ fn every_command_line_shown_is_accepted_by_the_binary() {
         "only {} command lines found: is the parser broken?",
         shown.len()
     );
-    let top = help(None);
+    let top = help(&[]);
     let mut problems = Vec::new();
     let mut helps = std::collections::BTreeMap::new();
     for s in &shown {
@@ -271,8 +269,27 @@ fn every_command_line_shown_is_accepted_by_the_binary() {
             problems.push(format!("{}: `sond {sub}` is not a command", s.at));
             continue;
         }
-        let h = helps.entry(sub.clone()).or_insert_with(|| help(Some(sub)));
-        for a in &s.args[1..] {
+        let h = helps
+            .entry(sub.clone())
+            .or_insert_with(|| help(&[sub.as_str()]))
+            .clone();
+        // a command with subcommands (`sond sweep run`): the subcommand's help
+        let (sub, h, rest) = match s.args.get(1) {
+            Some(nested) if h.contains("Commands:") => {
+                if !h.contains(&format!("\n  {nested} ")) {
+                    problems.push(format!("{}: `sond {sub} {nested}` is not a command", s.at));
+                    continue;
+                }
+                let both = format!("{sub} {nested}");
+                let h = helps
+                    .entry(both.clone())
+                    .or_insert_with(|| help(&[sub.as_str(), nested.as_str()]))
+                    .clone();
+                (both, h, &s.args[2..])
+            }
+            _ => (sub.clone(), h, &s.args[1..]),
+        };
+        for a in rest {
             let flag = a.trim_matches(['[', ']']).split('=').next().unwrap();
             if flag.starts_with("--") && flag.len() > 2 && !h.contains(flag) {
                 problems.push(format!("{}: `sond {sub}` has no option {flag}", s.at));

@@ -34,7 +34,7 @@ fn checked_in_schemas_are_generated_from_the_types() {
         );
         n += 1;
     }
-    assert_eq!(n, 4);
+    assert_eq!(n, 5);
 }
 
 /// Parse → serialise → parse gives the same typed value, for every bundled file.
@@ -54,4 +54,5 @@ fn bundled_files_round_trip_through_their_types() {
     round::<sim::control_spec::ControlScenarioSpec>("configs/iadrc/paper_pmdc.json");
     round::<tune::TuneSpec>("configs/tune/sond_paper_case1.json");
     round::<tune::TunedRecord>("tuned/sond_paper_case1.json");
+    round::<app::sweep::SweepSpec>("configs/sweeps/sond_lag_noise.json");
 }

@@ -1,6 +1,6 @@
 //! `sond sweep run` and `sond sweep merge` end to end: the bundled sweep run whole and as
-//! three shards in three processes (each chosen another way: `--shard`, Slurm's variables,
-//! a Kubernetes index), merged to the same summary and front with the same records; and the
+//! three shards in three processes (each chosen another way: `--shard`, the bundled sbatch
+//! script under Slurm's variables, a Kubernetes index), merged to the same summary and front with the same records; and the
 //! refusals of a missing, repeated or foreign shard, a missing record and a bad sweep point.
 
 use std::path::Path;
@@ -9,6 +9,9 @@ use std::process::{Child, Command, Output, Stdio};
 const SWEEP: &str = "configs/sweeps/sond_lag_noise.json";
 const NAME: &str = "sond_lag_noise";
 const JOBS: usize = 6;
+
+/// Environment variables given to a process.
+type Env = Vec<(&'static str, &'static str)>;
 
 /// The scheduler variables a test must not inherit from wherever it runs.
 const SCHEDULER_VARS: [&str; 5] = [
@@ -86,26 +89,40 @@ fn a_sweep_run_whole_and_as_three_shards_merges_to_the_same_records_and_front() 
         a.extend_from_slice(extra);
         a.into_iter().map(String::from).collect::<Vec<_>>()
     };
-    // three processes side by side, each finding its shard another way
-    let shards: Vec<(Vec<String>, Vec<(&str, &str)>)> = vec![
+    // three processes side by side, each finding its shard another way: --shard, a
+    // Kubernetes completion index (here), Slurm's array variables (below)
+    let shards: Vec<(Vec<String>, Env)> = vec![
         (run(&s1, "1", &["--shard", "1/3"]), vec![]),
-        (
-            run(&s2, "1", &[]),
-            vec![
-                ("SLURM_ARRAY_TASK_ID", "2"),
-                ("SLURM_ARRAY_TASK_MIN", "1"),
-                ("SLURM_ARRAY_TASK_COUNT", "3"),
-            ],
-        ),
         (
             run(&s3, "1", &["--shards", "3"]),
             vec![("JOB_COMPLETION_INDEX", "2")],
         ),
     ];
-    let children: Vec<Child> = shards
+    let mut children: Vec<Child> = shards
         .iter()
         .map(|(a, env)| spawn(&a.iter().map(String::as_str).collect::<Vec<_>>(), env))
         .collect();
+    // and the bundled sbatch script as Slurm runs array task 1 of --array=0-2
+    children.insert(
+        1,
+        Command::new("bash")
+            .arg("docs/cluster/sweep.sbatch")
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .envs([
+                ("SOND", env!("CARGO_BIN_EXE_sond")),
+                ("OUT", s2.as_str()),
+                ("SLURM_ARRAY_TASK_ID", "1"),
+                ("SLURM_ARRAY_TASK_MIN", "0"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+                ("SLURM_CPUS_PER_TASK", "1"),
+            ])
+            .env_remove("JOB_COMPLETION_INDEX")
+            .env_remove("SLURM_ARRAY_TASK_STEP")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("bash runs the sbatch script"),
+    );
     let whole = run(&all, "2", &[]);
     ok(
         &sond(&whole.iter().map(String::as_str).collect::<Vec<_>>()),
@@ -245,4 +262,46 @@ fn a_bad_sweep_point_is_named_where_the_sweep_config_writes_it() {
     let (success, err) = sweep(serde_json::json!([{"path": "seed", "values": [1, 2]}]));
     assert!(success, "{err}");
     assert!(err.contains("2 jobs"), "{err}");
+}
+
+/// The bundled Kubernetes Job runs the bundled sweep: an Indexed Job whose `completions` is
+/// the `--shards` it gives sond, with arguments the binary accepts (checked by a dry run of
+/// its first completion index).
+#[test]
+fn the_kubernetes_job_runs_the_sweep_in_as_many_shards_as_completions() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cluster/sweep-job.yaml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let value = |key: &str| {
+        text.lines()
+            .find_map(|l| l.trim().strip_prefix(&format!("{key}: ")))
+            .unwrap_or_else(|| panic!("no {key}"))
+            .trim_matches('"')
+            .to_string()
+    };
+    assert_eq!(value("apiVersion"), "batch/v1");
+    assert_eq!(value("kind"), "Job");
+    assert_eq!(value("completionMode"), "Indexed");
+    assert_eq!(value("parallelism"), value("completions"));
+    assert_eq!(value("command"), r#"["sond"]"#);
+    // the container's arguments: the `- ` items under `args:`
+    let args: Vec<String> = text
+        .lines()
+        .skip_while(|l| l.trim() != "args:")
+        .skip(1)
+        .map_while(|l| l.trim().strip_prefix("- "))
+        .map(|a| a.trim_matches('"').to_string())
+        .collect();
+    let shards = args.iter().position(|a| a == "--shards").expect("--shards");
+    assert_eq!(args[shards + 1], value("completions"));
+    let mut dry: Vec<&str> = args.iter().map(String::as_str).collect();
+    dry.push("--dry-run");
+    let o = command(&dry, &[("JOB_COMPLETION_INDEX", "0")])
+        .output()
+        .unwrap();
+    ok(&o, "the Job's arguments");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("shard 1 of {}", value("completions"))),
+        "{err}"
+    );
 }

@@ -135,6 +135,7 @@ fn every_bundled_config_and_record_is_valid() {
         "configs/tune",
         "configs/iadrc",
         "configs/adrc",
+        "configs/sweeps",
         "tuned",
     ] {
         let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);

@@ -5,7 +5,7 @@
 use serde_json::Value;
 
 /// The kinds of file sond reads, with their schema.
-pub const KINDS: [&str; 4] = ["scenario", "controller", "tune", "tuned"];
+pub const KINDS: [&str; 5] = ["scenario", "controller", "tune", "tuned", "sweep"];
 
 /// The schema of file kind `kind` (one of [`KINDS`]).
 pub fn schema(kind: &str) -> Option<Value> {
@@ -14,6 +14,7 @@ pub fn schema(kind: &str) -> Option<Value> {
         "controller" => schemars::schema_for!(sim::control_spec::ControlScenarioSpec),
         "tune" => schemars::schema_for!(tune::spec::TuneSpec),
         "tuned" => schemars::schema_for!(tune::TunedRecord),
+        "sweep" => schemars::schema_for!(crate::sweep::SweepSpec),
         _ => return None,
     };
     Some(s.to_value())
@@ -26,6 +27,7 @@ pub fn describe(kind: &str) -> &'static str {
         "controller" => "controller config (sond simulate)",
         "tune" => "tuning config (sond tune)",
         "tuned" => "tuned record (sond tune's output)",
+        "sweep" => "sweep config (sond sweep run)",
         _ => "unknown",
     }
 }

@@ -11,4 +11,4 @@ pub mod spec;
 
 pub use merge::{merge, FrontPoint, Manifest, ManifestJob, Summary, SummaryJob};
 pub use shard::{Shard, ShardEnv};
-pub use spec::{load, Axis, FrontSpec, Sweep, SweepJob, SweepSpec};
+pub use spec::{load, load_text, Axis, FrontSpec, Sweep, SweepJob, SweepSpec};

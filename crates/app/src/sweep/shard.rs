@@ -194,6 +194,9 @@ pub fn choose(
 mod tests {
     use super::*;
 
+    /// Environment variables by name.
+    type Vars = [(&'static str, &'static str)];
+
     fn env(vars: &[(&str, &str)]) -> ShardEnv {
         let get = |k: &str| {
             vars.iter()
@@ -263,7 +266,7 @@ mod tests {
         // --shard wins and the environment is not read
         assert_eq!(pick(Some("1/2"), None, &slurm).unwrap(), s(0, 2));
         // refused, each with a message
-        let refused: [(Option<&str>, Option<usize>, &[(&str, &str)]); 9] = [
+        let refused: [(Option<&str>, Option<usize>, &Vars); 9] = [
             (None, None, &k8s),                                // no --shards
             (None, Some(3), &[("JOB_COMPLETION_INDEX", "3")]), // index past the count
             (None, None, &[("SLURM_ARRAY_TASK_ID", "1")]),     // no count

@@ -116,14 +116,25 @@ enum Origin {
 /// returns; an error names the sweep file, where in it, and the base config's rule.
 pub fn load(file: &Path) -> Result<Sweep> {
     let name = file.display().to_string();
-    let spec: SweepSpec = parse_json(&name, &read_input(file)?, &[])?;
+    load_text(
+        &name,
+        &read_input(file)?,
+        &[],
+        &crate::records::base_of(file),
+    )
+}
+
+/// [`load`] of the sweep config `text` (called `name` in messages) with `overrides` applied
+/// to it (`sond validate --set`), its base relative to the directory `dir`.
+pub fn load_text(name: &str, text: &str, overrides: &[Override], dir: &Path) -> Result<Sweep> {
+    let spec: SweepSpec = parse_json(name, text, overrides)?;
     let count = check(&spec).map_err(|(field, rule)| anyhow!("{name}: {field}: {rule}"))?;
-    let base = crate::records::base_of(file).join(&spec.base);
+    let base = dir.join(&spec.base);
     let base_name = base.display().to_string();
     let base_text = read_input(&base).map_err(|e| anyhow!("{name}: base: {e:#}"))?;
     let doc: Value = parse_json(&base_name, &base_text, &[])?;
     let expand = Expand {
-        sweep: &name,
+        sweep: name,
         base: &base,
         base_name: &base_name,
         doc: &doc,
@@ -359,7 +370,7 @@ impl Expand<'_> {
 /// Whether the error's field path is the override's path (written either way: dots or
 /// `[N]`).
 fn field_is(path: &str, field: &str) -> bool {
-    let norm = |s: &str| s.replace('[', ".").replace(']', "").replace('"', "");
+    let norm = |s: &str| s.replace('[', ".").replace([']', '"'], "");
     norm(path) == norm(field)
 }
 
