@@ -378,6 +378,11 @@ pub struct SweepRunArgs {
     /// List the shard's jobs and their overrides (every job validated) without running them.
     #[arg(long)]
     pub dry_run: bool,
+    /// Continue a shard that was stopped (Ctrl-C, a preempted or requeued task): a job whose
+    /// complete record is in --out with this job's config hash is kept as it is, an
+    /// interrupted one continues from its checkpoint, the others run.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// `sond sweep merge`.

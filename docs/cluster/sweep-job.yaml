@@ -36,6 +36,8 @@ spec:
             - /data/sweep
             - --threads
             - "4"
+            # a restarted pod keeps its finished jobs and continues the one it was in
+            - --resume
           resources:
             requests:
               cpu: "4"

@@ -21,4 +21,5 @@ SOND=${SOND:-sond}
 SWEEP=${SWEEP:-configs/sweeps/sond_lag_noise.json}
 OUT=${OUT:-out/sweep}
 
-"$SOND" sweep run "$SWEEP" --out "$OUT" --threads "${SLURM_CPUS_PER_TASK:-1}"
+# --resume: a requeued (preempted) task keeps its finished jobs and continues the one it was in
+"$SOND" sweep run "$SWEEP" --out "$OUT" --threads "${SLURM_CPUS_PER_TASK:-1}" --resume

@@ -4,7 +4,7 @@
 //! machine, so jobs side by side would only share the cores and each take longer); then the
 //! shard's manifest. Merging reads the manifests and records (`app::sweep::merge`) and
 //! writes the summary and the front's plot. Exits 130 when interrupted (the job's best so
-//! far is written, no manifest), 3 when a job fails.
+//! far and its checkpoint are written, no manifest; `--resume` continues), 3 when a job fails.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -15,9 +15,9 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use app::exit::INTERRUPTED;
 use app::fsutil::{ensure_dir, write_atomic};
-use app::runner::{run_job, stop_on_ctrl_c, threads};
-use app::sweep::{shard, Manifest, ManifestJob, ShardEnv, Summary};
-use tune::{Flow, LogRecord};
+use app::runner::{read_checkpoint, record_hash, run_job, stop_on_ctrl_c, threads, JobFiles};
+use app::sweep::{shard, Manifest, ManifestJob, ShardEnv, Summary, SweepJob};
+use tune::{Flow, Job, LogRecord, Termination, TunedRecord};
 
 use super::text_table::{self, left, right};
 use crate::cli::{SweepArgs, SweepCommand, SweepMergeArgs, SweepRunArgs};
@@ -57,6 +57,28 @@ fn run_shard(args: &SweepRunArgs) -> Result<ExitCode> {
     let mut done = Vec::with_capacity(mine.len());
     for (n, j) in mine.iter().enumerate() {
         let files = super::tune::files(&args.out, &j.name, Some(&sweep.base));
+        if let Some(r) = args.resume.then(|| finished(&j.job, &files)).flatten() {
+            eprintln!(
+                "[{}/{}] {}: complete already ({}), cost {}",
+                n + 1,
+                mine.len(),
+                j.name,
+                files.record.display(),
+                r.tuned.cost.map_or("failed".into(), |c| format!("{c:.6e}")),
+            );
+            done.push(entry(j, r.config_hash));
+            continue;
+        }
+        let resume = if args.resume && files.checkpoint.exists() {
+            Some(read_checkpoint(&files.checkpoint).with_context(|| {
+                format!(
+                    "sweep {}: job {}: --resume (remove the checkpoint to run the job afresh)",
+                    sweep.spec.name, j.name
+                )
+            })?)
+        } else {
+            None
+        };
         let mut watch = |_: &LogRecord| {
             if stop.load(Ordering::SeqCst) {
                 Flow::Interrupt
@@ -65,7 +87,7 @@ fn run_shard(args: &SweepRunArgs) -> Result<ExitCode> {
             }
         };
         let t0 = Instant::now();
-        let r = run_job(&j.job, &files, threads, None, &mut watch).with_context(|| {
+        let r = run_job(&j.job, &files, threads, resume, &mut watch).with_context(|| {
             format!(
                 "sweep {}: job {} ({})",
                 sweep.spec.name,
@@ -85,19 +107,13 @@ fn run_shard(args: &SweepRunArgs) -> Result<ExitCode> {
         if r.interrupted {
             eprintln!(
                 "interrupted: {} holds job {}'s best so far; the manifest of {shard} is not written \
-                 (run the shard again to complete it)",
+                 (the same command with --resume continues the shard from there)",
                 files.record.display(),
                 j.name
             );
             return Ok(ExitCode::from(INTERRUPTED));
         }
-        done.push(ManifestJob {
-            index: j.index,
-            name: j.name.clone(),
-            overrides: j.overrides.iter().cloned().collect::<BTreeMap<_, _>>(),
-            record: format!("{}.json", j.name),
-            record_hash: r.config_hash.clone(),
-        });
+        done.push(entry(j, r.config_hash));
     }
     let manifest = Manifest {
         schema_version: app::sweep::merge::MANIFEST_VERSION,
@@ -116,6 +132,30 @@ fn run_shard(args: &SweepRunArgs) -> Result<ExitCode> {
     )?;
     eprintln!("wrote {}", path.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// A job's line in its shard's manifest.
+fn entry(j: &SweepJob, record_hash: Option<String>) -> ManifestJob {
+    ManifestJob {
+        index: j.index,
+        name: j.name.clone(),
+        overrides: j.overrides.iter().cloned().collect::<BTreeMap<_, _>>(),
+        record: format!("{}.json", j.name),
+        record_hash,
+    }
+}
+
+/// The record of `job` in `files` if it is complete: this job's (same name and config
+/// hash), not interrupted, not diverged. Anything else (no file, unreadable, another
+/// config) is run again.
+fn finished(job: &Job, files: &JobFiles) -> Option<TunedRecord> {
+    let text = app::fsutil::read_input(&files.record).ok()?;
+    let r: TunedRecord = serde_json::from_str(&text).ok()?;
+    let complete = r.name == job.spec.name
+        && !r.interrupted
+        && r.termination != Termination::Diverged
+        && r.config_hash.as_deref() == Some(record_hash(job, files).as_str());
+    complete.then_some(r)
 }
 
 /// A point's overrides as one line.
@@ -197,13 +237,19 @@ fn report(s: &Summary) -> String {
 }
 
 /// The front as a line through its points, beside the summary: `<stem>_front.svg|png`;
-/// log axes where every point is positive.
+/// an axis is logarithmic where its figures are positive and span a decade or more.
 fn draw(s: &Summary, out: &Path) -> Result<[std::path::PathBuf; 2]> {
     let (Some(f), Some(front)) = (&s.front_figures, &s.front) else {
         unreachable!("called with a front");
     };
     let pts: Vec<(f64, f64)> = front.iter().map(|p| (p.x, p.y)).collect();
-    let log = pts.iter().all(|&(x, y)| x > 0.0 && y > 0.0);
+    let decades = |v: Vec<f64>| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        lo > 0.0 && hi >= 10.0 * lo
+    };
+    let log_x = decades(pts.iter().map(|p| p.0).collect());
+    let log_y = decades(pts.iter().map(|p| p.1).collect());
     let mut panel = Panel::new(
         format!(
             "non-dominated jobs of the sweep ({} of {})",
@@ -214,8 +260,8 @@ fn draw(s: &Summary, out: &Path) -> Result<[std::path::PathBuf; 2]> {
         &f.y,
         vec![Series::line("front", pts)],
     );
-    panel.log_x = log;
-    panel.log_y = log;
+    panel.log_x = log_x;
+    panel.log_y = log_y;
     let fig = Figure {
         title: format!("sond sweep: {}", s.sweep),
         panels: vec![panel],

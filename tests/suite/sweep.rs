@@ -32,6 +32,11 @@ fn command(args: &[&str], env: &[(&str, &str)]) -> Command {
     c
 }
 
+/// Owned arguments as the `&str`s a command takes.
+fn strs(a: &[String]) -> Vec<&str> {
+    a.iter().map(String::as_str).collect()
+}
+
 fn sond(args: &[&str]) -> Output {
     command(args, &[]).output().expect("sond runs")
 }
@@ -98,10 +103,7 @@ fn a_sweep_run_whole_and_as_three_shards_merges_to_the_same_records_and_front() 
             vec![("JOB_COMPLETION_INDEX", "2")],
         ),
     ];
-    let mut children: Vec<Child> = shards
-        .iter()
-        .map(|(a, env)| spawn(&a.iter().map(String::as_str).collect::<Vec<_>>(), env))
-        .collect();
+    let mut children: Vec<Child> = shards.iter().map(|(a, env)| spawn(&strs(a), env)).collect();
     // and the bundled sbatch script as Slurm runs array task 1 of --array=0-2
     children.insert(
         1,
@@ -124,10 +126,7 @@ fn a_sweep_run_whole_and_as_three_shards_merges_to_the_same_records_and_front() 
             .expect("bash runs the sbatch script"),
     );
     let whole = run(&all, "2", &[]);
-    ok(
-        &sond(&whole.iter().map(String::as_str).collect::<Vec<_>>()),
-        "the whole sweep",
-    );
+    ok(&sond(&strs(&whole)), "the whole sweep");
     for (k, c) in children.into_iter().enumerate() {
         ok(&c.wait_with_output().unwrap(), &format!("shard {}", k + 1));
     }
@@ -288,9 +287,15 @@ fn the_kubernetes_job_runs_the_sweep_in_as_many_shards_as_completions() {
         .lines()
         .skip_while(|l| l.trim() != "args:")
         .skip(1)
+        .filter(|l| !l.trim().starts_with('#'))
         .map_while(|l| l.trim().strip_prefix("- "))
         .map(|a| a.trim_matches('"').to_string())
         .collect();
+    assert_eq!(
+        args.last().map(String::as_str),
+        Some("--resume"),
+        "{args:?}"
+    );
     let shards = args.iter().position(|a| a == "--shards").expect("--shards");
     assert_eq!(args[shards + 1], value("completions"));
     let mut dry: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -304,4 +309,79 @@ fn the_kubernetes_job_runs_the_sweep_in_as_many_shards_as_completions() {
         err.contains(&format!("shard 1 of {}", value("completions"))),
         "{err}"
     );
+}
+
+/// An interrupted shard writes no manifest and exits 130; `--resume` keeps its complete
+/// jobs, continues the interrupted one from its checkpoint and runs the rest, ending with
+/// the records and the manifest of a shard that was never interrupted.
+#[test]
+fn an_interrupted_shard_resumes_to_what_an_uninterrupted_one_writes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (whole, cut) = (tmp.path().join("whole"), tmp.path().join("cut"));
+    let args = |out: &Path, more: &[&'static str]| {
+        let mut a: Vec<String> = ["sweep", "run", SWEEP, "--shard", "2/3", "--threads", "1"]
+            .map(String::from)
+            .to_vec();
+        a.extend(["--out".to_string(), out.to_str().unwrap().to_string()]);
+        a.extend(more.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |a: &[String]| sond(&strs(a));
+    ok(&run(&args(&whole, &[])), "the uninterrupted shard");
+
+    // shard 2 of 3 holds jobs 1 and 4: interrupt job 1 once it has logged a few iterations
+    let a = args(&cut, &[]);
+    let child = spawn(&strs(&a), &[]);
+    let log = cut.join(format!("{NAME}-001.log.ndjson"));
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 12 {
+        assert!(t0.elapsed().as_secs() < 60, "the job never logged");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let manifest = format!("{NAME}.shard-2-of-3.json");
+    assert!(
+        !cut.join(&manifest).exists(),
+        "an interrupted shard writes no manifest"
+    );
+    assert!(!cut.join(format!("{NAME}-004.json")).exists());
+    let first: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(cut.join(format!("{NAME}-001.json"))).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        first["interrupted"], true,
+        "the job ended before the signal arrived"
+    );
+
+    let o = run(&args(&cut, &["--resume"]));
+    ok(&o, "the resumed shard");
+    for i in [1, 4] {
+        let name = format!("{NAME}-{i:03}.json");
+        assert_eq!(
+            record(&cut.join(&name)),
+            record(&whole.join(&name)),
+            "{name}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(cut.join(&manifest)).unwrap(),
+        std::fs::read_to_string(whole.join(&manifest)).unwrap()
+    );
+    // and once more: every job is complete, nothing runs again
+    let o = run(&args(&cut, &["--resume"]));
+    ok(&o, "the shard resumed again");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("complete already").count(), 2, "{err}");
 }

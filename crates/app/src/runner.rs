@@ -109,6 +109,17 @@ fn truncate_log(path: &Path, n: u64) -> Result<()> {
     write_atomic(path, kept.as_bytes())
 }
 
+/// The config hash of the record [`run_job`] writes for `job` to `files`: the job's config
+/// with its measured records' paths made relative to the record's directory, stamped
+/// (`tune::integrity::ConfigStamp`). A record on the disk carrying it is that job's.
+pub fn record_hash(job: &Job, files: &JobFiles) -> String {
+    let mut spec = job.spec.clone();
+    if let Some(from) = &files.records_from {
+        crate::records::rebase(&mut spec, from, &crate::records::base_of(&files.record));
+    }
+    tune::integrity::ConfigStamp::of(&spec).hash
+}
+
 /// Run `job` on `threads` worker threads, from the start or from `resume` (whose log is
 /// cut back to the checkpoint's iteration first), writing the log, the checkpoints and
 /// finally the record. `watch` sees every log record once it is written and may stop
@@ -183,8 +194,8 @@ pub fn run_job(
             from,
             &crate::records::base_of(&files.record),
         );
-        record.config_hash = Some(tune::integrity::ConfigStamp::of(&record.config).hash);
     }
+    record.config_hash = Some(record_hash(job, files));
     let text = serde_json::to_string_pretty(&record)?;
     write_atomic(&files.record, text.as_bytes()).context(RunFailed)?;
     if !record.interrupted && files.checkpoint.exists() {

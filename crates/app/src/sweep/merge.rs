@@ -148,6 +148,15 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Summary> {
                     m.schema_version
                 );
             }
+            if m.jobs_total as u64 > sim::limits::MAX_SWEEP_JOBS || m.jobs.len() > m.jobs_total {
+                bail!(
+                    "{name}: jobs_total: {} jobs ({} listed): a sweep has at most {} jobs and a \
+                     shard no more than its sweep",
+                    m.jobs_total,
+                    m.jobs.len(),
+                    sim::limits::MAX_SWEEP_JOBS
+                );
+            }
             read.push((path, m));
         }
     }
