@@ -57,7 +57,8 @@ fn run_shard(args: &SweepRunArgs) -> Result<ExitCode> {
     let mut done = Vec::with_capacity(mine.len());
     for (n, j) in mine.iter().enumerate() {
         let files = super::tune::files(&args.out, &j.name, Some(&sweep.base));
-        if let Some(r) = args.resume.then(|| finished(&j.job, &files)).flatten() {
+        let job = j.job()?;
+        if let Some(r) = args.resume.then(|| finished(&job, &files)).flatten() {
             eprintln!(
                 "[{}/{}] {}: complete already ({}), cost {}",
                 n + 1,
@@ -87,7 +88,7 @@ fn run_shard(args: &SweepRunArgs) -> Result<ExitCode> {
             }
         };
         let t0 = Instant::now();
-        let r = run_job(&j.job, &files, threads, resume, &mut watch).with_context(|| {
+        let r = run_job(&job, &files, threads, resume, &mut watch).with_context(|| {
             format!(
                 "sweep {}: job {} ({})",
                 sweep.spec.name,

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use sim::limits::MAX_SWEEP_JOBS;
 use tune::integrity::{canonical_text, sha256_hex, ConfigStamp};
-use tune::Job;
+use tune::{Job, TuneSpec};
 
 use crate::config::{invalid, parse_json, tune_spec, DocError, Override};
 use crate::fsutil::read_input;
@@ -76,7 +76,8 @@ pub struct FrontSpec {
     pub y: String,
 }
 
-/// One job of a sweep: its place, name, overrides and validated tuning job.
+/// One job of a sweep: its place, name, overrides and its tuning config, validated once
+/// (a validated [`Job`] holds its inputs, so only the one that runs is kept: [`SweepJob::job`]).
 pub struct SweepJob {
     /// Index in expansion order (0-based).
     pub index: usize,
@@ -84,8 +85,8 @@ pub struct SweepJob {
     pub name: String,
     /// The point's overrides (the common `set` not repeated), as (path, value).
     pub overrides: Vec<(String, Value)>,
-    /// The validated tuning job.
-    pub job: Job,
+    /// Its tuning config (measured records attached), valid.
+    pub spec: TuneSpec,
     /// Its config hash (`tune::integrity::ConfigStamp`).
     pub hash: String,
 }
@@ -101,6 +102,16 @@ pub struct Sweep {
     pub hash: String,
     /// The jobs, in expansion order.
     pub jobs: Vec<SweepJob>,
+}
+
+impl SweepJob {
+    /// The job to run: its config validated again (it was when the sweep was loaded; the
+    /// validated job holds its inputs, so it is built when it runs).
+    pub fn job(&self) -> Result<Job> {
+        self.spec
+            .validate()
+            .map_err(|p| invalid(&format!("sweep job {}", self.name), &p))
+    }
 }
 
 /// Where a point's overrides come from, for messages.
@@ -162,14 +173,14 @@ pub fn load_text(name: &str, text: &str, overrides: &[Override], dir: &Path) -> 
         } else {
             Origin::Point(index)
         };
-        let mut job = expand.job(&job_name, &common, &overrides, origin)?;
-        let hash = ConfigStamp::of(&job.spec).hash;
-        job.spec.description = described(&job.spec.description, &spec.name, &overrides);
+        let mut job_spec = expand.job(&job_name, &common, &overrides, origin)?.spec;
+        let hash = ConfigStamp::of(&job_spec).hash;
+        job_spec.description = described(&job_spec.description, &spec.name, &overrides);
         jobs.push(SweepJob {
             index,
             name: job_name,
             overrides,
-            job,
+            spec: job_spec,
             hash,
         });
     }
