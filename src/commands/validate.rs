@@ -39,6 +39,7 @@ fn kind_text(kind: &str) -> &'static str {
         "tuned" => "a tuned record (`tuned`)",
         "tune" => "a tuning config (`objective`, `free`)",
         "controller" => "a controller config (`controller`, `plant`)",
+        "sweep" => "a sweep config (`base`, `grid` or `list`: `sond sweep run` runs it)",
         _ => "a scenario config (`methods`)",
     }
 }
