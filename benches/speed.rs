@@ -536,15 +536,21 @@ fn iadrc_rows(report: &mut Report) {
     );
 }
 
-/// The scaling row: the robust IADRC job's PSO (its swarm, no early stop), its length
-/// chosen so that one thread takes at least 2 s, timed on a 1-thread and a 2-thread pool
-/// in turns (the order swapped each round); the median and the best of 3 each.
+/// The swarm of the scaling row: 32 particles, so that each of two threads gets 16
+/// candidates, the widest controller kernel's lanes on AVX-512 (`sim::batch::control`).
+/// With the job's own 16, one thread runs them in one 16-lane kernel and each of two
+/// threads its 8 in the 8-lane kernel, about 1.2× slower per evaluation: that run
+/// measured 1.38× on 2 threads on an idle machine (docs/performance.md), the kernel
+/// width's loss inside the thread count's gain.
+const SCALING_PARTICLES: usize = 32;
+
+/// The scaling row: the robust IADRC job's PSO ([`SCALING_PARTICLES`], no early stop),
+/// its length chosen so that one thread takes at least 2 s, timed on a 1-thread and a
+/// 2-thread pool in turns (the order swapped each round); the median and the best of 3
+/// each.
 fn scaling_row(report: &mut Report) {
     let j = job("iadrc_pmdc_robust");
-    let particles = serde_json::to_value(j.spec.solver).expect("settings serialise")["pso"]
-        ["particles"]
-        .as_u64()
-        .map_or(16, |p| p as usize);
+    let particles = SCALING_PARTICLES;
     let pools: Vec<rayon::ThreadPool> = [1, 2]
         .iter()
         .map(|&n| {
@@ -565,8 +571,8 @@ fn scaling_row(report: &mut Report) {
     let iterations = ((2.4 * 3.0 / short).ceil() as u64).clamp(3, 1000);
     // how much two shared cores give just then: two copies of the scalar C at once
     // against one alone, before and after the timed runs
-    let pair = || {
-        let exe = c_ref::build(c_ref::SOND)?;
+    let pair = |program: c_ref::Program| {
+        let exe = c_ref::build(program)?;
         slowdown(
             false,
             || Ok(c_ref::run(&exe)?.rate),
@@ -574,7 +580,11 @@ fn scaling_row(report: &mut Report) {
         )
         .map(|p| p.1)
     };
-    let before = pair();
+    let pair_scalar = || pair(c_ref::SOND);
+    // the vector units' share: the 8-lane IADRC C keeps them as busy as the batch path
+    // does, and two cores of a virtual machine may not each have their own
+    let vector_pair = pair(c_ref::IADRC8);
+    let before = pair_scalar();
     let mut t = [Vec::new(), Vec::new()];
     for round in 0..3 {
         let order = if round % 2 == 0 { [0, 1] } else { [1, 0] };
@@ -582,7 +592,7 @@ fn scaling_row(report: &mut Report) {
             t[k].push(time(iterations, &pools[k]));
         }
     }
-    let after = pair();
+    let after = pair_scalar();
     let context = match (before, after) {
         (Ok(b), Ok(a)) => Some(
             Row::new(
@@ -618,6 +628,17 @@ fn scaling_row(report: &mut Report) {
         .figure(Figure::new("scaling.speedup_best", b1 / b2, "ratio")),
     );
     report.rows.extend(context);
+    match vector_pair {
+        Ok(v) => report.rows.push(
+            Row::new(
+                "the same, for vector work: the slower of two copies of `iadrc_limit8.c` (8 lanes, AVX-512) running at once, against one alone; 2 / this is what two copies of the C get from the two cores",
+                format!("{v:.3}× ({:.2}× the throughput of one)", 2.0 / v),
+            )
+            .figure(Figure::new("scaling.c8_pair_slowdown", v, "ratio"))
+            .figure(Figure::new("scaling.c8_pair_throughput", 2.0 / v, "ratio")),
+        ),
+        Err(e) => eprintln!("the 8-lane C pair beside the scaling row: {e}"),
+    }
 }
 
 /// The retired target's row: a 40-particle × 200-iteration SOND PSO on 1 and 2 threads
