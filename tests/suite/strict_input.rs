@@ -129,6 +129,17 @@ fn a_file_of_another_kind_is_named_as_what_it_is() {
             "is a scenario config",
             "not a tuning config",
         ),
+        (
+            vec![
+                "sweep",
+                "run",
+                "configs/tune/sond_paper_case1.json",
+                "--out",
+                &out,
+            ],
+            "is a tuning config",
+            "not a sweep config",
+        ),
     ] {
         let o = sond(&args);
         refused(&o, &[is, not]);

@@ -10,6 +10,7 @@
 pub mod config;
 pub mod exit;
 pub mod fsutil;
+pub mod kind;
 pub mod records;
 pub mod runner;
 pub mod schema;

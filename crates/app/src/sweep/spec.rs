@@ -138,6 +138,13 @@ pub fn load(file: &Path) -> Result<Sweep> {
 /// [`load`] of the sweep config `text` (called `name` in messages) with `overrides` applied
 /// to it (`sond validate --set`), its base relative to the directory `dir`.
 pub fn load_text(name: &str, text: &str, overrides: &[Override], dir: &Path) -> Result<Sweep> {
+    crate::kind::expect_kind(
+        name,
+        text,
+        "sweep",
+        "a sweep config names a tuning config (`base`) and the points to tune it at \
+         (configs/sweeps/); `sond tune` runs a tuning config itself",
+    )?;
     let spec: SweepSpec = parse_json(name, text, overrides)?;
     let count = check(&spec).map_err(|(field, rule)| anyhow!("{name}: {field}: {rule}"))?;
     let base = dir.join(&spec.base);
