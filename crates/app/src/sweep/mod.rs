@@ -2,7 +2,7 @@
 //! tuning config, expanded into independent tuning jobs ([`spec`]); the jobs split into
 //! shards that separate processes (a Slurm job array, a Kubernetes Indexed Job) run, each
 //! writing its records and a manifest ([`shard`]); and the manifests merged into one summary
-//! and front, refusing a missing, repeated or foreign shard ([`merge`]). The jobs themselves
+//! and front, refusing a missing, repeated or foreign shard ([`mod@merge`]). The jobs themselves
 //! run through [`crate::runner::run_job`], as `sond tune`'s do.
 
 pub mod merge;
