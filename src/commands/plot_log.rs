@@ -169,7 +169,7 @@ fn parameter_names(records: &[LogRecord], record: &std::path::Path) -> Result<Ve
         .find(|r| !r.parameter_names.is_empty())
         .map(|r| r.parameter_names.clone());
     let from_record = || {
-        let text = std::fs::read_to_string(record).ok()?;
+        let text = app::fsutil::read_input(record).ok()?;
         let v: serde_json::Value = serde_json::from_str(&text).ok()?;
         let names: Option<Vec<String>> = v["config"]["free"]
             .as_array()?

@@ -1156,3 +1156,45 @@ fn sensitivity_finds_the_sonds_ridges_at_table_one() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--set"));
 }
+
+/// SIGTERM (a Slurm preemption, a Kubernetes pod's stop, `kill`) stops a run as Ctrl-C
+/// does: the best so far written, marked interrupted, exit 130, a checkpoint to resume.
+#[test]
+fn sigterm_stops_a_run_as_ctrl_c_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sond"))
+        .args(["tune", "--out", dir.path().to_str().unwrap()])
+        .args([
+            "--set",
+            "solver.pso.iterations=150",
+            "--set",
+            "stop.stall_iterations=0",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = dir.path().join("sond_paper_case1.log.ndjson");
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 12 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run never logged"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    assert_eq!(
+        child.wait().unwrap().code(),
+        Some(130),
+        "a stopped run exits 130"
+    );
+    let rec = json(&dir.path().join("sond_paper_case1.json"));
+    assert_eq!(rec["termination"], "interrupted");
+    assert!(dir.path().join("sond_paper_case1.checkpoint.json").exists());
+}

@@ -515,7 +515,10 @@ pub fn edited(
         controller.law.with_parameters(value(F::Law)),
         controller.observer.with_parameters(value(F::Observer)),
     );
-    check_gains(Some(b0), u_max, &mut c);
+    // b0 as the config path checks it: only where it is written (here: set), not the
+    // plant's input gain it defaults to
+    let b0_set = set.iter().any(|(f, _)| *f == F::B0);
+    check_gains(b0_set.then_some(b0), u_max, &mut c);
     let parts = parts_of(parts, &mut c);
     match parts {
         Some((tracking, law, observer)) if c.0.is_empty() => Ok(Controller {
