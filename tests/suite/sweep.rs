@@ -248,6 +248,11 @@ fn a_bad_sweep_point_is_named_where_the_sweep_config_writes_it() {
             "grid[0].path",
             "seed",
         ),
+        (
+            serde_json::json!([{"path": "seed", "values": [1, 2, 1]}]),
+            "jobs bad-000 and bad-002 tune the same config",
+            "repeated",
+        ),
     ];
     for (grid, at, rule) in cases {
         let (success, err) = sweep(grid.clone());
@@ -259,6 +264,18 @@ fn a_bad_sweep_point_is_named_where_the_sweep_config_writes_it() {
     }
     // and the good one lists its jobs
     let (success, err) = sweep(serde_json::json!([{"path": "seed", "values": [1, 2]}]));
+    assert!(success, "{err}");
+    assert!(err.contains("2 jobs"), "{err}");
+    // values valid only together (a list of two noise tones, and the second's amplitude:
+    // alone on the base's one tone, index 1 does not exist) are judged together
+    let two = serde_json::json!([
+        { "kind": "tone", "amplitude": 0.001, "frequency": 10.0, "phase": 0.0 },
+        { "kind": "tone", "amplitude": 0.001, "frequency": 20.0, "phase": 0.0 }
+    ]);
+    let (success, err) = sweep(serde_json::json!([
+        {"path": "objective.scenario.noise", "values": [two]},
+        {"path": "objective.scenario.noise[1].amplitude", "values": [0.002, 0.004]}
+    ]));
     assert!(success, "{err}");
     assert!(err.contains("2 jobs"), "{err}");
 }

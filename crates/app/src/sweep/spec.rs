@@ -162,15 +162,7 @@ pub fn load_text(name: &str, text: &str, overrides: &[Override], dir: &Path) -> 
         .iter()
         .map(|(p, v)| (p.clone(), v.clone()))
         .collect();
-    // Each axis value and list point alone first, so that a bad path or value is named
-    // where the sweep config writes it.
     expand.job("check", &common, &[], Origin::Set)?;
-    for (i, axis) in spec.grid.iter().enumerate() {
-        for (j, v) in axis.values.iter().enumerate() {
-            let one = [(axis.path.clone(), v.clone())];
-            expand.job("check", &common, &one, Origin::Axis(i, j))?;
-        }
-    }
     let points = points(&spec, count);
     let mut jobs = Vec::with_capacity(points.len());
     for (index, overrides) in points.into_iter().enumerate() {
@@ -180,7 +172,13 @@ pub fn load_text(name: &str, text: &str, overrides: &[Override], dir: &Path) -> 
         } else {
             Origin::Point(index)
         };
-        let mut job_spec = expand.job(&job_name, &common, &overrides, origin)?.spec;
+        let mut job_spec = match expand.job(&job_name, &common, &overrides, origin) {
+            Ok(job) => job.spec,
+            // Name the axis value at fault where the sweep config writes it, if one is bad
+            // on its own; a value that is valid only with another axis's (a list and an
+            // index into it) is judged with it, so only whole points are refused.
+            Err(e) => return Err(culprit(&expand, &spec, &common, index).unwrap_or(e)),
+        };
         let hash = ConfigStamp::of(&job_spec).hash;
         job_spec.description = described(&job_spec.description, &spec.name, &overrides);
         jobs.push(SweepJob {
@@ -190,6 +188,21 @@ pub fn load_text(name: &str, text: &str, overrides: &[Override], dir: &Path) -> 
             spec: job_spec,
             hash,
         });
+    }
+    // two points that tune the same config (a repeated list point, an axis that a later
+    // axis's path overwrites) are one job twice: refused, naming both
+    let mut seen: std::collections::HashMap<String, &str> = std::collections::HashMap::new();
+    for j in &jobs {
+        let mut same = j.spec.clone();
+        same.name.clear();
+        same.description.clear();
+        if let Some(first) = seen.insert(ConfigStamp::of(&same).hash, &j.name) {
+            return Err(anyhow!(
+                "{name}: jobs {first} and {} tune the same config: a point repeated, or an \
+                 axis whose path another axis overwrites",
+                j.name
+            ));
+        }
     }
     let hash = {
         let list: Vec<Value> = jobs
@@ -308,6 +321,32 @@ fn points(spec: &SweepSpec, count: usize) -> Vec<Vec<(String, Value)>> {
             point
         })
         .collect()
+}
+
+/// The error of the first axis value of grid point `index` that is bad on its own (with
+/// the common overrides only), named `grid[i].path` or `grid[i].values[j]`; `None` if each
+/// is valid alone (or the sweep is a list).
+fn culprit(
+    expand: &Expand<'_>,
+    spec: &SweepSpec,
+    common: &[(String, Value)],
+    index: usize,
+) -> Option<anyhow::Error> {
+    // the point's value index on each axis, the last axis fastest (as `points`)
+    let mut rest = index;
+    let mut at = vec![0; spec.grid.len()];
+    for (i, a) in spec.grid.iter().enumerate().rev() {
+        at[i] = rest % a.values.len();
+        rest /= a.values.len();
+    }
+    spec.grid
+        .iter()
+        .zip(at)
+        .enumerate()
+        .find_map(|(i, (axis, j))| {
+            let one = [(axis.path.clone(), axis.values[j].clone())];
+            expand.job("check", common, &one, Origin::Axis(i, j)).err()
+        })
 }
 
 /// A job's description: the base's, and the point it tunes at.
