@@ -16,7 +16,9 @@ use anyhow::{Context, Result};
 use app::exit::INTERRUPTED;
 use app::fsutil::{ensure_dir, write_atomic};
 use app::runner::{read_checkpoint, record_hash, run_job, stop_on_ctrl_c, threads, JobFiles};
-use app::sweep::{shard, Manifest, ManifestJob, ShardEnv, Summary, SweepJob};
+use app::sweep::{
+    shard, Manifest, ManifestJob, Placement, Reach, Scale, ShardEnv, Standing, Summary, SweepJob,
+};
 use tune::{Flow, Job, LogRecord, Termination, TunedRecord};
 
 use super::text_table::{self, left, right};
@@ -234,23 +236,119 @@ fn report(s: &Summary) -> String {
             s.jobs.len()
         ));
     }
+    if let Some(p) = &s.reference {
+        out.push('\n');
+        out.push_str(&placement(s, p));
+    }
+    if let Some(note) = &s.reference_note {
+        out.push_str(&format!("\n{note}"));
+    }
     out
 }
 
-/// The front as a line through its points, beside the summary: `<stem>_front.svg|png`;
-/// an axis is logarithmic where its figures are positive and span a decade or more.
+/// The reference's place against the front, in words: dominated or not, by which front
+/// points, and the best of each figure the front reaches at the reference's other one.
+fn placement(s: &Summary, p: &Placement) -> String {
+    let (Some(f), Some(front), Some(scale)) = (&s.front_figures, &s.front, &s.front_scale) else {
+        unreachable!("a placement is made against a front");
+    };
+    let num = |v: f64| format!("{v:.4e}");
+    let at = |name: &str| {
+        front
+            .iter()
+            .find(|q| q.name == name)
+            .map_or(String::new(), |q| {
+                format!("{name} ({} {}, {} {})", f.x, num(q.x), f.y, num(q.y))
+            })
+    };
+    let mut out = format!(
+        "reference (the base scenario's own gains, the same figures in every record): {} {}, {} {}\n",
+        f.x,
+        num(p.x),
+        f.y,
+        num(p.y)
+    );
+    out.push_str(&match p.standing {
+        Standing::Dominated => format!(
+            "  dominated by {} of the front's {} points: {}",
+            p.dominated_by.len(),
+            front.len(),
+            p.dominated_by
+                .iter()
+                .map(|n| at(n))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Standing::NonDominated => "  not dominated: no front point has less of both".into(),
+        Standing::Dominates => format!(
+            "  not dominated, and it dominates {} of the front's {} points: {}",
+            p.dominates.len(),
+            front.len(),
+            p.dominates
+                .iter()
+                .map(|n| at(n))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    });
+    let reach = |what: &str, other: &str, v: f64, r: &Reach| {
+        match r {
+        Reach::OnFront {
+            value,
+            ratio,
+            between,
+        } => {
+            let nb = if between[0] == between[1] {
+                format!("at {}", between[0])
+            } else {
+                format!("between {} and {}", between[0], between[1])
+            };
+            format!(
+                "\n  best {what} at the reference's {other} ({}): {} ({ratio:.3}× the reference's), {nb}",
+                num(v),
+                num(*value)
+            )
+        }
+        Reach::BeyondTheFront { span } => format!(
+            "\n  best {what} at the reference's {other} ({}): beyond the front (its {other} spans {} … {})",
+            num(v),
+            num(span[0]),
+            num(span[1])
+        ),
+    }
+    };
+    out.push_str(&reach(&f.x, &f.y, p.y, &p.best_x_at_its_y));
+    out.push_str(&reach(&f.y, &f.x, p.x, &p.best_y_at_its_x));
+    out.push_str(&format!(
+        "\n  interpolated linearly between neighbours on the front in {} {} and {} {} (the plot's axes)",
+        scale.x.word(),
+        f.x,
+        scale.y.word(),
+        f.y
+    ));
+    out
+}
+
+/// The front as a line through its points, beside the summary: `<stem>_front.svg|png`,
+/// each axis in the summary's `front_scale` (logarithmic where the front's figures are
+/// positive and span a decade or more); the reference, where placed, as a `+` named by
+/// its standing.
 fn draw(s: &Summary, out: &Path) -> Result<[std::path::PathBuf; 2]> {
     let (Some(f), Some(front)) = (&s.front_figures, &s.front) else {
         unreachable!("called with a front");
     };
-    let pts: Vec<(f64, f64)> = front.iter().map(|p| (p.x, p.y)).collect();
-    let decades = |v: Vec<f64>| {
-        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        lo > 0.0 && hi >= 10.0 * lo
+    let Some(scale) = s.front_scale else {
+        unreachable!("a front has its scale");
     };
-    let log_x = decades(pts.iter().map(|p| p.0).collect());
-    let log_y = decades(pts.iter().map(|p| p.1).collect());
+    let pts: Vec<(f64, f64)> = front.iter().map(|p| (p.x, p.y)).collect();
+    let (log_x, log_y) = (scale.x == Scale::Log, scale.y == Scale::Log);
+    let mut series = vec![Series::line("front", pts.clone())];
+    if let Some(p) = &s.reference {
+        series.push(Series::dashed(
+            format!("reference ({})", standing_word(p.standing)),
+            cross(&pts, (p.x, p.y), log_x, log_y),
+        ));
+    }
     let mut panel = Panel::new(
         format!(
             "non-dominated jobs of the sweep ({} of {})",
@@ -259,7 +357,7 @@ fn draw(s: &Summary, out: &Path) -> Result<[std::path::PathBuf; 2]> {
         ),
         &f.x,
         &f.y,
-        vec![Series::line("front", pts)],
+        series,
     );
     panel.log_x = log_x;
     panel.log_y = log_y;
@@ -274,4 +372,35 @@ fn draw(s: &Summary, out: &Path) -> Result<[std::path::PathBuf; 2]> {
     };
     let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
     plot::save(&fig, &dir, &format!("{stem}_front"))
+}
+
+fn standing_word(s: Standing) -> &'static str {
+    match s {
+        Standing::Dominated => "dominated",
+        Standing::NonDominated => "not dominated",
+        Standing::Dominates => "dominates front points",
+    }
+}
+
+/// A cross (×) at `c` drawn as one polyline, as `sond front` draws its reference: each arm
+/// reaches 4 % of the span of the front and `c` along each axis (in the axis's scale; at
+/// least a tenth of a decade on a log axis, a tenth of |c| on a linear one), so it reads as
+/// a marker whatever the figures' size.
+fn cross(front: &[(f64, f64)], c: (f64, f64), log_x: bool, log_y: bool) -> Vec<(f64, f64)> {
+    let arm = |vals: Vec<f64>, v: f64, log: bool| {
+        let t = |u: f64| if log { u.ln() } else { u };
+        let back = |u: f64| if log { u.exp() } else { u };
+        let lo = vals.iter().copied().map(t).fold(t(v), f64::min);
+        let hi = vals.iter().copied().map(t).fold(t(v), f64::max);
+        let least = if log {
+            0.1 * std::f64::consts::LN_10
+        } else {
+            0.1 * v.abs()
+        };
+        let d = 0.04 * (hi - lo).max(least);
+        (back(t(v) - d), back(t(v) + d))
+    };
+    let (x0, x1) = arm(front.iter().map(|p| p.0).collect(), c.0, log_x);
+    let (y0, y1) = arm(front.iter().map(|p| p.1).collect(), c.1, log_y);
+    vec![(x0, y0), (x1, y1), c, (x0, y1), (x1, y0)]
 }

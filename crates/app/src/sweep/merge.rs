@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use tune::{Termination, TunedRecord};
 
+use super::front::{front, place, FrontPoint, FrontScale, Placement};
 use super::spec::FrontSpec;
 use super::Shard;
 use crate::config::parse_json;
@@ -76,6 +77,17 @@ pub struct Summary {
     /// The non-dominated jobs (both figures minimised), by increasing x.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front: Option<Vec<FrontPoint>>,
+    /// The scale each axis of the front is drawn and interpolated in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front_scale: Option<FrontScale>,
+    /// The records' reference point (the base scenario's own gains under each job's
+    /// objective: the same figures in every record) placed against the front.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Placement>,
+    /// Why there is a front but no reference placed: the records' reference figures differ
+    /// (the sweep changes the scenario, not only the objective) or are missing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_note: Option<String>,
 }
 
 /// One job of the summary.
@@ -101,19 +113,6 @@ pub struct SummaryJob {
     pub figures: BTreeMap<String, f64>,
     /// The free parameters' tuned values.
     pub parameters: BTreeMap<String, f64>,
-}
-
-/// A job on the front.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FrontPoint {
-    /// Its index in the sweep.
-    pub index: usize,
-    /// Its name.
-    pub name: String,
-    /// Its x figure.
-    pub x: f64,
-    /// Its y figure.
-    pub y: f64,
 }
 
 /// The manifest files in `dir` (`*.shard-K-of-N.json`), sorted by name.
@@ -264,6 +263,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Summary> {
         );
     }
     let mut summary_jobs = Vec::with_capacity(jobs.len());
+    let mut references = Vec::with_capacity(jobs.len());
     for (manifest, j) in jobs.values() {
         let dir = manifest.parent().unwrap_or(Path::new("."));
         let path = dir.join(&j.record);
@@ -286,10 +286,21 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Summary> {
             );
         }
         summary_jobs.push(summary_job(j, &r));
+        references.push((j.name.clone(), r.reference.breakdown));
     }
+    let (mut front_scale, mut reference, mut reference_note) = (None, None, None);
     let front = match &first.front {
         None => None,
-        Some(f) => Some(front(f, &summary_jobs)?),
+        Some(f) => {
+            let points = front(f, &summary_jobs)?;
+            let scale = FrontScale::of(&points);
+            match shared_reference(f, &references) {
+                Ok((x, y)) => reference = Some(place(&points, scale, x, y)),
+                Err(why) => reference_note = Some(why),
+            }
+            front_scale = Some(scale);
+            Some(points)
+        }
     };
     Ok(Summary {
         schema_version: 1,
@@ -298,7 +309,43 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Summary> {
         jobs: summary_jobs,
         front_figures: first.front.clone(),
         front,
+        front_scale,
+        reference,
+        reference_note,
     })
+}
+
+/// The reference's (x, y): the same in every record (bit for bit: the same scenario and
+/// gains, whatever each job's weights), else why not.
+fn shared_reference(
+    f: &FrontSpec,
+    references: &[(String, BTreeMap<String, f64>)],
+) -> Result<(f64, f64), String> {
+    let mut shared: Option<(&str, f64, f64)> = None;
+    for (name, figures) in references {
+        let (Some(&x), Some(&y)) = (figures.get(&f.x), figures.get(&f.y)) else {
+            return Err(format!(
+                "the reference is not placed: job {name}'s record has no reference `{}` and \
+                 `{}` (its reference run failed?)",
+                f.x, f.y
+            ));
+        };
+        match shared {
+            None => shared = Some((name, x, y)),
+            Some((first, x0, y0)) if x.to_bits() != x0.to_bits() || y.to_bits() != y0.to_bits() => {
+                return Err(format!(
+                    "the reference is not placed: the records' reference figures differ ({first}: \
+                     {} {x0:e}, {} {y0:e}; {name}: {x:e}, {y:e}), so the sweep changes the \
+                     scenario the reference runs in, not only the objective",
+                    f.x, f.y
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    shared
+        .map(|(_, x, y)| (x, y))
+        .ok_or_else(|| "the reference is not placed: no record".to_string())
 }
 
 fn short(hash: &str) -> &str {
@@ -327,79 +374,35 @@ fn summary_job(j: &ManifestJob, r: &TunedRecord) -> SummaryJob {
     }
 }
 
-/// The jobs no other job dominates in (x, y), both minimised, by increasing x (then index);
-/// a job without both figures is refused by name, one that failed (no cost) is left out.
-fn front(f: &FrontSpec, jobs: &[SummaryJob]) -> Result<Vec<FrontPoint>> {
-    let mut pts = Vec::new();
-    for j in jobs.iter().filter(|j| j.cost.is_some()) {
-        let get = |k: &str| {
-            j.figures.get(k).copied().ok_or_else(|| {
-                anyhow!(
-                    "front: job {} has no figure `{k}`; its record has {}",
-                    j.name,
-                    j.figures.keys().cloned().collect::<Vec<_>>().join(", ")
-                )
-            })
-        };
-        pts.push(FrontPoint {
-            index: j.index,
-            name: j.name.clone(),
-            x: get(&f.x)?,
-            y: get(&f.y)?,
-        });
-    }
-    let dominated = |p: &FrontPoint| {
-        pts.iter()
-            .any(|q| q.x <= p.x && q.y <= p.y && (q.x < p.x || q.y < p.y))
-    };
-    let mut front: Vec<FrontPoint> = pts.iter().filter(|p| !dominated(p)).cloned().collect();
-    front.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.index.cmp(&b.index)));
-    Ok(front)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn job(index: usize, x: f64, y: f64) -> SummaryJob {
-        SummaryJob {
-            index,
-            name: format!("s-{index:03}"),
-            overrides: BTreeMap::new(),
-            record: String::new(),
-            termination: Termination::Iterations,
-            cost: Some(1.0),
-            reference_cost: None,
-            cost_ratio: None,
-            figures: [("a".to_string(), x), ("b".to_string(), y)].into(),
-            parameters: BTreeMap::new(),
-        }
+    fn refs(v: &[(&str, f64, f64)]) -> Vec<(String, BTreeMap<String, f64>)> {
+        v.iter()
+            .map(|&(n, x, y)| {
+                (
+                    n.to_string(),
+                    [("a".to_string(), x), ("b".to_string(), y)].into(),
+                )
+            })
+            .collect()
     }
 
     #[test]
-    fn the_front_is_the_non_dominated_set() {
+    fn the_reference_is_placed_only_when_every_record_has_the_same() {
         let f = FrontSpec {
             x: "a".into(),
             y: "b".into(),
         };
-        // 1 dominates 3 (less of both), 2 and 4 tie and stay, 0 is dominated by 1 in x alone
-        let jobs = [
-            job(0, 2.0, 1.0),
-            job(1, 1.0, 1.0),
-            job(2, 0.5, 3.0),
-            job(3, 1.5, 2.0),
-            job(4, 0.5, 3.0),
-        ];
-        let names: Vec<usize> = front(&f, &jobs).unwrap().iter().map(|p| p.index).collect();
-        assert_eq!(names, [2, 4, 1]);
-        let e = front(
-            &FrontSpec {
-                x: "a".into(),
-                y: "zz".into(),
-            },
-            &jobs,
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("no figure `zz`"), "{e}");
+        let same = refs(&[("s-000", 1.0, 2.0), ("s-001", 1.0, 2.0)]);
+        assert_eq!(shared_reference(&f, &same), Ok((1.0, 2.0)));
+        // one bit apart is another scenario
+        let apart = refs(&[("s-000", 1.0, 2.0), ("s-001", 1.0, 2.0f64.next_up())]);
+        let e = shared_reference(&f, &apart).unwrap_err();
+        assert!(e.contains("differ") && e.contains("s-001"), "{e}");
+        let missing = vec![("s-000".to_string(), BTreeMap::new())];
+        let e = shared_reference(&f, &missing).unwrap_err();
+        assert!(e.contains("s-000") && e.contains("no reference"), "{e}");
     }
 }
