@@ -23,4 +23,5 @@ mod serve;
 mod simulate;
 mod strict_input;
 mod sweep;
+mod sweep_front;
 mod validate;
