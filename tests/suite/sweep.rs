@@ -189,6 +189,15 @@ fn a_sweep_run_whole_and_as_three_shards_merges_to_the_same_records_and_front() 
         "sweep", "merge", &all, &s1, &s2, &s3, "--out", &out,
     ]));
     assert!(e.contains("not shards of one sweep"), "{e}");
+    // a manifest that pairs a job's index with another file (here outside its directory)
+    let manifest = Path::new(&s2).join(format!("{NAME}.shard-2-of-3.json"));
+    let original = std::fs::read_to_string(&manifest).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&original).unwrap();
+    doc["jobs"][0]["record"] = serde_json::json!("../elsewhere.json");
+    std::fs::write(&manifest, doc.to_string()).unwrap();
+    let e = refused(&sond(&["sweep", "merge", &s1, &s2, &s3, "--out", &out]));
+    assert!(e.contains("its record") && e.contains("elsewhere"), "{e}");
+    std::fs::write(&manifest, original).unwrap();
     std::fs::remove_file(Path::new(&s3).join(format!("{NAME}-005.json"))).unwrap();
     let e = refused(&sond(&["sweep", "merge", &s1, &s2, &s3, "--out", &out]));
     assert!(

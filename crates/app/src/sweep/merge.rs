@@ -221,6 +221,20 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Summary> {
                     m.jobs_total
                 );
             }
+            // a job's name and record file are its index's own, so that an index cannot be
+            // paired with another job's record, nor a record read from outside the directory
+            let own = format!("{}-{:03}", m.sweep, j.index);
+            if j.name != own || j.record != format!("{own}.json") {
+                bail!(
+                    "{}: job index {} is named `{}` with record `{}`: a sweep's job {} is `{own}`, \
+                     its record `{own}.json`",
+                    path.display(),
+                    j.index,
+                    j.name,
+                    j.record,
+                    j.index
+                );
+            }
             if jobs.insert(j.index, (path.as_path(), j)).is_some() {
                 bail!("{}: job index {} twice", path.display(), j.index);
             }
