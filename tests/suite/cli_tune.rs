@@ -141,29 +141,9 @@ fn ctrl_c_keeps_the_best_and_resume_ends_where_an_uninterrupted_run_does() {
     let cut = tempfile::tempdir().unwrap();
     let mut args = vec!["tune", "--out", cut.path().to_str().unwrap()];
     args.extend(long);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sond"))
-        .args(&args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
     let log = cut.path().join("sond_paper_case1.log.ndjson");
-    let t0 = Instant::now();
-    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 12 {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "the run never logged"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
     assert_eq!(
-        child.wait().unwrap().code(),
+        signalled_run(&args, &log, "-INT"),
         Some(130),
         "an interrupted run exits 130"
     );
@@ -1157,27 +1137,18 @@ fn sensitivity_finds_the_sonds_ridges_at_table_one() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--set"));
 }
 
-/// SIGTERM (a Slurm preemption, a Kubernetes pod's stop, `kill`) stops a run as Ctrl-C
-/// does: the best so far written, marked interrupted, exit 130, a checkpoint to resume.
-#[test]
-fn sigterm_stops_a_run_as_ctrl_c_does() {
-    let dir = tempfile::tempdir().unwrap();
+/// Start `sond args`, send it `signal` (`-INT`, `-TERM`) once its log has 12 lines, and
+/// give its exit code.
+fn signalled_run(args: &[&str], log: &Path, signal: &str) -> Option<i32> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_sond"))
-        .args(["tune", "--out", dir.path().to_str().unwrap()])
-        .args([
-            "--set",
-            "solver.pso.iterations=150",
-            "--set",
-            "stop.stall_iterations=0",
-        ])
+        .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let log = dir.path().join("sond_paper_case1.log.ndjson");
     let t0 = Instant::now();
-    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 12 {
+    while std::fs::read_to_string(log).map_or(0, |s| s.lines().count()) < 12 {
         assert!(
             t0.elapsed() < Duration::from_secs(60),
             "the run never logged"
@@ -1185,12 +1156,31 @@ fn sigterm_stops_a_run_as_ctrl_c_does() {
         std::thread::sleep(Duration::from_millis(5));
     }
     let sent = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(sent.success());
+    child.wait().unwrap().code()
+}
+
+/// SIGTERM (a Slurm preemption, a Kubernetes pod's stop, `kill`) stops a run as Ctrl-C
+/// does: the best so far written, marked interrupted, exit 130, a checkpoint to resume.
+#[test]
+fn sigterm_stops_a_run_as_ctrl_c_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let args = [
+        "tune",
+        "--out",
+        out,
+        "--set",
+        "solver.pso.iterations=150",
+        "--set",
+        "stop.stall_iterations=0",
+    ];
+    let log = dir.path().join("sond_paper_case1.log.ndjson");
     assert_eq!(
-        child.wait().unwrap().code(),
+        signalled_run(&args, &log, "-TERM"),
         Some(130),
         "a stopped run exits 130"
     );

@@ -2,12 +2,12 @@
 
 use std::process::Command;
 
-fn results() -> String {
+pub(crate) fn results() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/results.md")).unwrap()
 }
 
 /// The text between `<!-- {tag}:start -->` and `<!-- {tag}:end -->`.
-fn section(text: &str, tag: &str) -> String {
+pub(crate) fn section(text: &str, tag: &str) -> String {
     let start = format!("<!-- {tag}:start -->\n");
     let end = format!("<!-- {tag}:end -->");
     let a = text
@@ -175,18 +175,18 @@ fn tf_over_jw(num: &[f64], den: &[f64], z: (f64, f64), w: f64) -> (f64, f64) {
     (qi / w, -qr / w) // (qr + j·qi)/(jω)
 }
 
-/// The README's "Into python-control or MATLAB": its `freq` command writes transfer
+/// The guide's "Into python-control or MATLAB" (linked from the README): its `freq` command writes transfer
 /// functions that are the responses it writes (G(jω)/(jω) = `analytic`, Gz(e^{jωTs})/(jω)
 /// = `discrete`, at every point of every linearised method, to 1e-9 of the gain), and its
 /// Python lines run on that file: with python-control where it is installed, else against
 /// a stand-in `control` module that checks what `tf` is given (lists of numbers, a
 /// period).
 #[test]
-fn the_readmes_transfer_functions_are_the_responses_and_its_python_runs() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+fn the_guides_transfer_functions_are_the_responses_and_its_python_runs() {
+    let guide =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/guide.md")).unwrap();
     let cmd = "cargo run --release -- freq configs/honest/case2_sampled_500hz.json --out freq";
-    assert!(readme.contains(cmd), "the README shows `{cmd}`");
+    assert!(guide.contains(cmd), "the guide shows `{cmd}`");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("freq");
     let o = Command::new(env!("CARGO_BIN_EXE_sond"))
@@ -248,10 +248,10 @@ fn the_readmes_transfer_functions_are_the_responses_and_its_python_runs() {
     }
     assert!(checked > 100, "{checked} points");
 
-    // the Python lines, where the README's relative path `freq/` resolves
-    let marker = "<!-- readme:tf-python -->\n```python\n";
-    let start = readme.find(marker).expect("the README's Python block") + marker.len();
-    let code = &readme[start..start + readme[start..].find("```").unwrap()];
+    // the Python lines, where the guide's relative path `freq/` resolves
+    let marker = "<!-- guide:tf-python -->\n```python\n";
+    let start = guide.find(marker).expect("the guide's Python block") + marker.len();
+    let code = &guide[start..start + guide[start..].find("```").unwrap()];
     if !crate::common::available("python3") {
         return;
     }

@@ -29,25 +29,15 @@ fn merge(out: &Path) -> (String, Value) {
     )
 }
 
-/// The text between `<!-- {tag}:start -->` and `<!-- {tag}:end -->` of docs/results.md.
+/// The text between `<!-- {tag}:start -->` and `<!-- {tag}:end -->` of docs/results.md,
+/// which also shows the command that prints it.
 fn section(tag: &str) -> String {
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/results.md")).unwrap();
-    let start = format!("<!-- {tag}:start -->\n");
-    let end = format!("<!-- {tag}:end -->");
-    let a = text
-        .find(&start)
-        .unwrap_or_else(|| panic!("docs/results.md lacks {start}"))
-        + start.len();
-    let b = text[a..]
-        .find(&end)
-        .unwrap_or_else(|| panic!("docs/results.md lacks {end}"))
-        + a;
+    let text = crate::readme::results();
     assert!(
         text.contains(COMMAND),
         "docs/results.md shows the command `{COMMAND}`"
     );
-    text[a..b].to_string()
+    crate::readme::section(&text, tag)
 }
 
 #[test]
